@@ -1,0 +1,405 @@
+"""The simulated hand: MuJoCo model, DC motor, cups, striker, pour, and one 1 kHz sample step.
+
+``HandSimulator`` owns one ``MjModel``/``MjData`` pair built from
+``assets/prosthetic_hand.xml`` and advances it one sensor sample (1 ms) at a time.  It is
+shared by the Gymnasium environment and by :func:`envs.simulate_trial`, so both run the
+same physics.
+
+Moving mass
+-----------
+The pads are massless (see :mod:`envs.interface`), so while the cup sticks the only
+mass that rings on the pad compliance is the cup's own: ``m_eff = mass_kg``.  Its
+vertical natural frequency is ``sqrt(2*k_e/m)/(2*pi)``, two sides of vertical
+stiffness ``k_e`` each; with the silicone's Kelvin-Voigt damping the ringing is
+slightly damped (``zeta = omega*tau_kv/2``, about 0.03 at 100 Hz).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from envs import interface as itf
+
+ASSET_PATH = Path(__file__).with_name("assets") / "prosthetic_hand.xml"
+
+SAMPLE_PERIOD_S = 1e-3  # FSR sampling period of both rigs (NI PXIe-6363 at 1 ms)
+PHYSICS_TIMESTEP_S = 2e-4  # MuJoCo timestep; 5 substeps per sample
+FRAME_SKIP = int(round(SAMPLE_PERIOD_S / PHYSICS_TIMESTEP_S))
+GRAVITY_M_S2 = 9.81
+
+CUP_RADIUS_M = 0.035  # cup radius at the pads' height (the cup's centre of mass)
+CUP_HEIGHT_M = 0.100  # cup height; the pads sit at mid-height
+CUP_TAPER_DEG = 6.0  # wall half-angle: real cups widen towards the rim
+FINGER_Z_OFFSET_M = 0.012  # index above, middle finger below the thumb, +-12 mm, opposite it
+SHEAR_TO_NORMAL = 1.0 / 3.0  # silicone layer: shear stiffness over normal stiffness
+KELVIN_VOIGT_TAU_S = 1e-4  # silicone damping time constant: c = k * tau
+STRIBECK_VELOCITY_M_S = 2e-3  # sliding speed at which friction falls to kinetic
+
+HANDOVER_S = 0.05  # the experimenter lets go of the cup over this time ...
+SETTLE_S = 0.10  # ... and the grasp settles for this long before t = 0
+
+SLIP_ONSET_DISTANCE_M = 20e-6  # sliding past the pads beyond this is a slip (ground truth)
+DROP_DISTANCE_M = 0.02  # the cup has fallen this far through the grasp: dropped
+
+
+@dataclass(frozen=True)
+class MotorParameters:
+    """DC motor of the 2657 series (24 V coreless class) driving the thumb through a gear.
+
+    The datasheet is not part of ``shared/``; these are representative values for that
+    class, chosen so the time constants match the brief: electrical ``L/R`` = 0.4 ms,
+    mechanical ``J*R/k_m**2`` about 6 ms reflected at the pad.
+    """
+
+    resistance_ohm: float = 5.0  # armature resistance
+    inductance_h: float = 2.0e-3  # armature inductance
+    torque_constant_nm_per_a: float = 0.035  # k_m (equals the back-EMF constant in SI)
+    rotor_inertia_kg_m2: float = 1.5e-6  # rotor inertia
+    gear_ratio: float = 80.0  # motor turns per thumb turn
+    thumb_lever_m: float = 0.06  # thumb joint axis to pad
+    torque_limit_nm: float = 0.030  # motor torque limit (thermal)
+    max_voltage_v: float = 24.0  # supply
+
+    @property
+    def electrical_time_constant_s(self) -> float:
+        return self.inductance_h / self.resistance_ohm
+
+    @property
+    def reflected_mass_kg(self) -> float:
+        """Rotor inertia seen at the pad, as a mass on the thumb slide."""
+        return self.rotor_inertia_kg_m2 * self.gear_ratio**2 / self.thumb_lever_m**2
+
+    @property
+    def back_emf_damping_n_s_per_m(self) -> float:
+        """Voltage-driven motor: back-EMF acts as a viscous damper on the thumb."""
+        k = self.torque_constant_nm_per_a * self.gear_ratio / self.thumb_lever_m
+        return k * k / self.resistance_ohm
+
+    @property
+    def mechanical_time_constant_s(self) -> float:
+        return self.reflected_mass_kg / self.back_emf_damping_n_s_per_m
+
+    @property
+    def force_per_volt_n(self) -> float:
+        """Stall force at the pad per volt of armature voltage."""
+        return self.torque_constant_nm_per_a * self.gear_ratio / (self.resistance_ohm * self.thumb_lever_m)
+
+    @property
+    def force_limit_n(self) -> float:
+        return self.torque_limit_nm * self.gear_ratio / self.thumb_lever_m
+
+
+@dataclass(frozen=True)
+class CupMaterial:
+    """A cup material: the paper's equivalent stiffness and the silicone-on-material friction.
+
+    Friction coefficients are chosen so every Table I object is held, with margin, at the
+    lowest grasp force the weight paper used for it (metal a: 0.42 kg at 1 N).  They are
+    high for silicone because the papers' grasp force is the thumb FSR's reading only.
+    """
+
+    name: str
+    stiffness_n_per_m: float  # k_e, equivalent vertical stiffness per contact side (Table I)
+    static_friction: float  # mu_s
+    kinetic_friction: float  # mu_k
+    crush_force_n: float  # normal pad force at which the wall buckles (inf: never)
+
+
+MATERIALS: dict[str, CupMaterial] = {
+    "metal": CupMaterial("metal", 107117.0, 1.8, 1.4, math.inf),
+    "plastic": CupMaterial("plastic", 38343.0, 1.1, 0.85, 25.0),
+    "paper": CupMaterial("paper", 9738.0, 1.2, 0.9, 8.0),
+}
+
+MASS_RANGE_KG = (0.02, 2.0)  # masses the model accepts
+TAPER_RANGE_DEG = (0.0, 20.0)
+
+
+@dataclass(frozen=True)
+class CupParameters:
+    """Everything that defines one cup in the simulator."""
+
+    material: str
+    mass_kg: float
+    stiffness_n_per_m: float
+    static_friction: float
+    kinetic_friction: float
+    crush_force_n: float
+    taper_deg: float = CUP_TAPER_DEG
+
+    @classmethod
+    def from_material(cls, material: str, mass_kg: float, **overrides: float) -> "CupParameters":
+        if material not in MATERIALS:
+            raise ValueError(f"material must be one of {sorted(MATERIALS)}, got {material!r}")
+        m = MATERIALS[material]
+        params = cls(
+            material=material,
+            mass_kg=mass_kg,
+            stiffness_n_per_m=m.stiffness_n_per_m,
+            static_friction=m.static_friction,
+            kinetic_friction=m.kinetic_friction,
+            crush_force_n=m.crush_force_n,
+        )
+        params = dataclasses.replace(params, **overrides)
+        params.validate()
+        return params
+
+    def validate(self) -> None:
+        _check_range("mass_kg", self.mass_kg, *MASS_RANGE_KG, "kg")
+        _check_range("stiffness_n_per_m", self.stiffness_n_per_m, 100.0, 1e7, "N/m")
+        _check_range("static_friction", self.static_friction, 0.01, 5.0, "")
+        _check_range("kinetic_friction", self.kinetic_friction, 0.01, self.static_friction, "(at most mu_s)")
+        _check_range("taper_deg", self.taper_deg, *TAPER_RANGE_DEG, "deg")
+        if not self.crush_force_n > 0:
+            raise ValueError(f"crush_force_n must be > 0 N (inf for never), got {self.crush_force_n}")
+
+    def holding_force_n(self, load_kg: float | None = None) -> float:
+        """Least thumb grasp force (along the FSR axis) that holds ``load_kg`` statically.
+
+        Per side the wall takes ``F_N*(sin a + mu_s cos a)`` upwards while the thumb's
+        axial force is ``F_N*(cos a - mu_s sin a)``; two sides carry the weight.
+        """
+        load = self.mass_kg if load_kg is None else load_kg
+        a = math.radians(self.taper_deg)
+        mu = self.static_friction
+        per_newton = 2.0 * (math.sin(a) + mu * math.cos(a)) / (math.cos(a) - mu * math.sin(a))
+        return load * GRAVITY_M_S2 / per_newton
+
+
+def _check_range(name: str, value: float, low: float, high: float, unit: str) -> None:
+    if not (isinstance(value, (int, float)) and math.isfinite(value) and low <= value <= high):
+        raise ValueError(f"{name} must be in [{low}, {high}] {unit}, got {value!r}")
+
+
+class HandSimulator:
+    """One hand and one cup in MuJoCo, stepped one 1 kHz sample at a time.
+
+    Call :meth:`configure` with a cup, :meth:`grasp` with a grasp force, then
+    :meth:`step` with the commanded grasp force and the striker's force.  After each step
+    the attributes ``true_force_n`` (axial force on the thumb's FSR), ``normal_force_n``
+    (thumb pad normal force on the wall), ``slide_velocity_m_s`` (cup's vertical sliding
+    velocity past the pads, negative downwards), ``slid_m`` (distance slid this sample)
+    and ``drop_m`` (how far the cup has moved down since the grasp settled) hold the
+    ground truth.
+    """
+
+    def __init__(self, motor: MotorParameters | None = None) -> None:
+        self.motor = motor or MotorParameters()
+        self.model = mujoco.MjModel.from_xml_path(str(ASSET_PATH))
+        self.data = mujoco.MjData(self.model)
+        m = self.model
+        m.opt.timestep = PHYSICS_TIMESTEP_S
+        self.frame_skip = FRAME_SKIP
+        self._cup_body = m.body("cup").id
+        self._striker_mocap = m.body_mocapid[m.body("striker").id]
+        cup_joint = m.joint("cup_free")
+        thumb_joint = m.joint("thumb_flexion")
+        self._cup_qpos = int(cup_joint.qposadr[0])
+        self._cup_dof = int(cup_joint.dofadr[0])
+        self._thumb_qpos = int(thumb_joint.qposadr[0])
+        self._thumb_dof = int(thumb_joint.dofadr[0])
+        self._addr = np.array([self._cup_qpos, self._cup_dof, self._thumb_qpos, self._thumb_dof], dtype=np.int64)
+        self._motor_actuator = m.actuator("motor").id
+        m.dof_armature[self._thumb_dof] = self.motor.reflected_mass_kg
+        m.dof_damping[self._thumb_dof] = self.motor.back_emf_damping_n_s_per_m
+        m.actuator_dynprm[self._motor_actuator, 0] = self.motor.electrical_time_constant_s
+        m.actuator_gainprm[self._motor_actuator, 0] = self.motor.force_per_volt_n
+        m.actuator_forcerange[self._motor_actuator] = (-self.motor.force_limit_n, self.motor.force_limit_n)
+        m.actuator_ctrlrange[self._motor_actuator] = (-self.motor.max_voltage_v, self.motor.max_voltage_v)
+
+        mujoco.mj_forward(m, self.data)
+        site_names = ("thumb_pad", "finger_1_pad", "finger_2_pad")
+        self._pad_sites = [m.site(name).id for name in site_names]
+        self.pads, self.pad_state, self.pad_out = itf.new_pad_arrays(len(site_names))
+        self.pads[0, itf.PAD_ON_THUMB] = 1.0
+        self._cup_geometry = np.array([CUP_RADIUS_M, math.tan(math.radians(CUP_TAPER_DEG)), CUP_HEIGHT_M / 2])
+        self._xfrc_cup = self.data.xfrc_applied[self._cup_body]
+        self._qfrc = self.data.qfrc_applied
+        self.cup: CupParameters | None = None
+        self.time_s = 0.0
+        self.added_mass_kg = 0.0
+        self._reset_outputs()
+
+    # -- set-up -------------------------------------------------------------------------
+
+    def configure(self, cup: CupParameters) -> None:
+        """Put ``cup`` in the hand's model: mass, inertia, taper, pad stiffness, friction."""
+        cup.validate()
+        self.cup = cup
+        self._cup_geometry[itf.CUP_TAN_TAPER] = math.tan(math.radians(cup.taper_deg))
+        self._set_cup_mass(cup.mass_kg)
+        a = math.radians(cup.taper_deg)
+        # Each side's vertical stiffness must be k_e: k_n sin^2 a + k_t cos^2 a = k_e.
+        k_t_side = cup.stiffness_n_per_m / (math.cos(a) ** 2 + math.sin(a) ** 2 / SHEAR_TO_NORMAL)
+        k_n_side = k_t_side / SHEAR_TO_NORMAL
+        for i, share in enumerate((1.0, 0.5, 0.5)):  # thumb alone against two fingers
+            p = self.pads[i]
+            p[itf.PAD_K_NORMAL] = share * k_n_side
+            p[itf.PAD_K_TANGENT] = share * k_t_side
+            p[itf.PAD_C_NORMAL] = share * k_n_side * KELVIN_VOIGT_TAU_S
+            p[itf.PAD_C_TANGENT] = share * k_t_side * KELVIN_VOIGT_TAU_S
+            p[itf.PAD_MU_STATIC] = cup.static_friction
+            p[itf.PAD_MU_KINETIC] = cup.kinetic_friction
+            p[itf.PAD_STRIBECK_V] = STRIBECK_VELOCITY_M_S
+
+    def _set_cup_mass(self, mass_kg: float) -> None:
+        m = self.model
+        m.body_mass[self._cup_body] = mass_kg
+        # Thin-walled cylinder of the cup's size.
+        r, h = CUP_RADIUS_M, CUP_HEIGHT_M
+        i_axial = mass_kg * r * r
+        i_lateral = mass_kg * (r * r / 2 + h * h / 12)
+        m.body_inertia[self._cup_body] = (i_lateral, i_lateral, i_axial)
+        # MuJoCo caches mass-derived constants; mj_setConst recomputes them but resets
+        # qpos to qpos0 on the way, so the state is put back.
+        d = self.data
+        qpos = d.qpos.copy()
+        mujoco.mj_setConst(m, d)
+        d.qpos[:] = qpos
+
+    def grasp(self, grasp_force_n: float) -> None:
+        """Start a trial: the cup is placed in the hand, which closes at ``grasp_force_n``.
+
+        The pads are pre-loaded to the grasp force, the cup's weight is handed over
+        smoothly, and the grasp settles; then the clock is set to zero.
+        """
+        if self.cup is None:
+            raise RuntimeError("configure() a cup before grasp()")
+        m, d = self.model, self.data
+        mujoco.mj_resetData(m, d)
+        self._set_cup_mass(self.cup.mass_kg)
+        self.added_mass_kg = 0.0
+        self.pad_state[:] = 0.0
+        # Pad points at the cup's surface, thumb at q = 0.
+        tan_a = self._cup_geometry[itf.CUP_TAN_TAPER]
+        cos_a = 1.0 / math.sqrt(1.0 + tan_a * tan_a)
+        # Fingers opposite the thumb, one above and one below its height, so that each side's
+        # shear-normal coupling mirrors the other's and a vertical knock stays vertical.
+        anchors = (
+            (-CUP_RADIUS_M, 0.0),
+            (CUP_RADIUS_M + FINGER_Z_OFFSET_M * tan_a, FINGER_Z_OFFSET_M),
+            (CUP_RADIUS_M - FINGER_Z_OFFSET_M * tan_a, -FINGER_Z_OFFSET_M),
+        )
+        for i, (x, z) in enumerate(anchors):
+            self.pads[i, itf.PAD_ANCHOR_X : itf.PAD_ANCHOR_Z + 1] = (x, 0.0, z)
+        # Pre-load: the thumb and the fingers each penetrate by half the closing travel
+        # (equal stiffness per side), which puts the thumb's axial force at the grasp force.
+        depth_m = grasp_force_n / (self.pads[0, itf.PAD_K_NORMAL] * cos_a * cos_a)
+        d.qpos[self._thumb_qpos] = 2.0 * depth_m
+        d.qpos[self._cup_qpos] = depth_m
+        d.qpos[self._cup_qpos + 3 : self._cup_qpos + 7] = (1.0, 0.0, 0.0, 0.0)
+        d.act[self._motor_actuator] = grasp_force_n / self.motor.force_per_volt_n
+        self._reset_outputs()
+        self.time_s = -(HANDOVER_S + SETTLE_S)
+        n_handover = int(round(HANDOVER_S / SAMPLE_PERIOD_S))
+        n_settle = int(round(SETTLE_S / SAMPLE_PERIOD_S))
+        weight_n = self.cup.mass_kg * GRAVITY_M_S2
+        for k in range(n_handover + n_settle):
+            frac = min(1.0, (k + 1) / n_handover)
+            support = 0.5 * (1 + math.cos(math.pi * frac)) * weight_n
+            self.step(grasp_force_n, 0.0, support_n=support)
+        self.time_s = 0.0
+        self._z_reference = float(d.qpos[self._cup_qpos + 2])
+        self.slid_total_m = 0.0
+        self.drop_m = 0.0
+
+    def _reset_outputs(self) -> None:
+        self.true_force_n = 0.0
+        self.normal_force_n = 0.0
+        self.slide_velocity_m_s = 0.0
+        self.slid_m = 0.0
+        self.slid_total_m = 0.0
+        self.drop_m = 0.0
+        self.in_contact = True
+        self._z_reference = 0.0
+
+    # -- stepping -----------------------------------------------------------------------
+
+    def step(
+        self,
+        grasp_command_n: float,
+        striker_force_n: float,
+        *,
+        support_n: float = 0.0,
+        pour_rate_kg_s: float = 0.0,
+        pour_speed_m_s: float = 0.0,
+    ) -> None:
+        """Advance one sensor sample.
+
+        grasp_command_n: grasp force the low-level controller asks the motor for (N); it
+            sets the armature voltage through the stall relation, clipped to the supply.
+        striker_force_n: striker's downward force on the cup's rim (N), held for the sample.
+        support_n: upward force of the experimenter's hand during the hand-over (N).
+        pour_rate_kg_s, pour_speed_m_s: liquid poured in: the cup gains mass and the
+            stream's momentum ``rate*speed`` pushes down.
+        """
+        m, d = self.model, self.data
+        if pour_rate_kg_s > 0.0:
+            self.added_mass_kg += pour_rate_kg_s * SAMPLE_PERIOD_S
+            self._set_cup_mass(self.cup.mass_kg + self.added_mass_kg)
+        voltage = grasp_command_n / self.motor.force_per_volt_n
+        vmax = self.motor.max_voltage_v
+        d.ctrl[self._motor_actuator] = min(vmax, max(-vmax, voltage))
+        external_z = support_n - striker_force_n - pour_rate_kg_s * pour_speed_m_s
+        xfrc = self._xfrc_cup
+        qfrc = self._qfrc
+        pads, state, out, geom, addr = self.pads, self.pad_state, self.pad_out, self._cup_geometry, self._addr
+        qpos, qvel = d.qpos, d.qvel
+        dt = PHYSICS_TIMESTEP_S
+        thumb_dof = self._thumb_dof
+        force_sum = 0.0
+        normal_sum = 0.0
+        slid = 0.0
+        slide_vz = 0.0
+        for _ in range(self.frame_skip):
+            xfrc[:] = 0.0
+            xfrc[2] = external_z
+            qfrc[thumb_dof] = itf.interface_forces(qpos, qvel, addr, pads, geom, state, out, xfrc, dt)
+            mujoco.mj_step(m, d)
+            force_sum += out[0, itf.OUT_AXIS_FORCE]
+            normal_sum += out[0, itf.OUT_NORMAL_FORCE]
+            slid = max(slid, out[0, itf.OUT_SLIDE_STEP], out[1, itf.OUT_SLIDE_STEP], out[2, itf.OUT_SLIDE_STEP])
+            slide_vz += out[0, itf.OUT_SLIDE_VZ]
+        # The sensor integrates over its sample period (the FSR's polymer and the ADC's
+        # anti-alias filter are slower than the physics step).
+        self.true_force_n = max(0.0, force_sum / self.frame_skip)
+        self.normal_force_n = normal_sum / self.frame_skip
+        self.slide_velocity_m_s = slide_vz / self.frame_skip
+        self.slid_m = slid * self.frame_skip
+        self.slid_total_m += self.slid_m
+        self.in_contact = bool(out[:, itf.OUT_IN_CONTACT].any())
+        self.drop_m = self._z_reference - float(qpos[self._cup_qpos + 2])
+        self.time_s += SAMPLE_PERIOD_S
+        d.mocap_pos[self._striker_mocap, 2] = float(qpos[self._cup_qpos + 2]) + CUP_HEIGHT_M / 2 + 0.03 + (
+            0.0 if striker_force_n > 0 else 0.01
+        )
+
+    @property
+    def max_pad_normal_force_n(self) -> float:
+        return float(self.pad_out[:, itf.OUT_NORMAL_FORCE].max())
+
+    @property
+    def motor_force_n(self) -> float:
+        return float(self.data.actuator_force[self._motor_actuator])
+
+    @property
+    def thumb_position_m(self) -> float:
+        return float(self.data.qpos[self._thumb_qpos])
+
+    @property
+    def thumb_velocity_m_s(self) -> float:
+        return float(self.data.qvel[self._thumb_dof])
+
+    @property
+    def cup_mass_kg(self) -> float:
+        return float(self.model.body_mass[self._cup_body])
+
+    @property
+    def dropped(self) -> bool:
+        return self.drop_m > DROP_DISTANCE_M or not self.in_contact

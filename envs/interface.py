@@ -1,0 +1,205 @@
+"""The pad-cup interface: silicone compliance, Stribeck friction and the FSR's load path.
+
+Why this is not a MuJoCo contact
+--------------------------------
+MuJoCo's contacts are soft constraints whose stiffness is set in acceleration units,
+so the force they make scales with the mass behind them.  A silicone pad is a spring in
+series with that contact, and a light pad body between the two gives a local mode that
+the constraint must out-run (timesteps of tens of microseconds), while a heavy pad adds
+its mass to the cup's.  MuJoCo's friction is also a single coefficient that lets a held
+object creep.  So the interface is an explicit, massless compliant contact of the
+elasto-plastic ("bristle") kind, computed every physics step from the bodies' MuJoCo
+state and applied back as forces; MuJoCo integrates the rigid bodies, the motor and
+gravity.  Nothing here looks at a signal that a later estimator reads: the FSR force is
+the load through the pad, whatever the dynamics make of it.
+
+Per pad
+-------
+* The cup is a truncated cone (radius ``r0`` at its centre of mass, half-angle alpha).
+  The pad is a point fixed to the thumb or to a finger; its penetration into the cone
+  along the wall normal compresses the silicone: ``F_N = k_n*delta + c_n*d(delta)/dt``,
+  never pulling.
+* Tangentially, a bristle of stiffness ``k_t`` stretches with the relative motion while
+  it sticks (no creep: a held cup stays put) and saturates at ``mu(v)*F_N`` when it
+  slides, with the Stribeck law ``mu(v) = mu_k + (mu_s - mu_k) * exp(-(v/v_s)**2)``
+  evaluated at the pad's *sliding* speed (zero while stuck), so static friction exceeds
+  kinetic.
+* Because the wall is inclined, the cup's vertical motion loads the pad both normally
+  and in shear; with ``k_n != k_t`` that changes the force along the thumb's axis, which
+  is what the FSR (flat on the thumb) carries.  That is the only path by which the cup's
+  vertical ringing reaches the sensor.
+
+The kernel is compiled with numba because it runs once per physics step (5 kHz).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+# Columns of the per-pad parameter array.
+PAD_ANCHOR_X, PAD_ANCHOR_Y, PAD_ANCHOR_Z = 0, 1, 2  # pad point, world frame, thumb at q=0 (m)
+PAD_ON_THUMB = 3  # 1.0 if the pad moves with the thumb slide, else 0.0
+PAD_K_NORMAL = 4  # silicone normal stiffness (N/m)
+PAD_K_TANGENT = 5  # silicone shear (bristle) stiffness (N/m)
+PAD_C_NORMAL = 6  # normal damping (N*s/m)
+PAD_C_TANGENT = 7  # shear damping (N*s/m)
+PAD_MU_STATIC = 8  # static friction coefficient
+PAD_MU_KINETIC = 9  # kinetic friction coefficient
+PAD_STRIBECK_V = 10  # Stribeck velocity (m/s)
+N_PAD_PARAMS = 11
+
+# Columns of the per-pad state array (carried between physics steps).
+STATE_BRISTLE_X, STATE_BRISTLE_Y, STATE_BRISTLE_Z = 0, 1, 2  # bristle stretch, world (m)
+STATE_SLIDE_SPEED = 3  # sliding speed at the last step (m/s); 0 while stuck
+N_PAD_STATE = 4
+
+# Columns of the per-pad output array (rewritten every physics step).
+OUT_NORMAL_FORCE = 0  # F_N on the cup wall (N)
+OUT_TANGENT_FORCE = 1  # |F_t| (N)
+OUT_SLIDING = 2  # 1.0 while the bristle is saturated and the pad slides
+OUT_SLIDE_STEP = 3  # distance slid during this step (m)
+OUT_AXIS_FORCE = 4  # force along the pad's grasp axis, i.e. what a flat sensor carries (N)
+OUT_IN_CONTACT = 5  # 1.0 if the pad touches the wall
+OUT_SLIDE_VZ = 6  # vertical sliding velocity of the cup past the pad (m/s), <0 downwards
+N_PAD_OUT = 7
+
+# Cup geometry vector.
+CUP_RADIUS_M, CUP_TAN_TAPER, CUP_HALF_HEIGHT_M = 0, 1, 2
+
+
+@numba.njit(cache=True, fastmath=False, nogil=True)
+def interface_forces(qpos, qvel, addr, pads, cup, state, out, xfrc_cup, dt):  # pragma: no cover - jitted
+    """Compute every pad's force on the cup; write the cup's wrench, return the thumb's force.
+
+    ``addr`` = [cup qpos adr, cup dof adr, thumb qpos adr, thumb dof adr].  ``xfrc_cup`` (6,)
+    receives force and torque (world frame, at the cup's centre of mass) and is *added to*.
+    Returns the generalised force on the thumb slide (N).
+    """
+    cq = addr[0]
+    cd = addr[1]
+    q_thumb = qpos[addr[2]]
+    v_thumb = qvel[addr[3]]
+    px, py, pz = qpos[cq], qpos[cq + 1], qpos[cq + 2]
+    w, x, y, z = qpos[cq + 3], qpos[cq + 4], qpos[cq + 5], qpos[cq + 6]
+    norm = math.sqrt(w * w + x * x + y * y + z * z)
+    w, x, y, z = w / norm, x / norm, y / norm, z / norm
+    # Rotation matrix of the cup (body to world).
+    r00 = 1 - 2 * (y * y + z * z)
+    r01 = 2 * (x * y - w * z)
+    r02 = 2 * (x * z + w * y)
+    r10 = 2 * (x * y + w * z)
+    r11 = 1 - 2 * (x * x + z * z)
+    r12 = 2 * (y * z - w * x)
+    r20 = 2 * (x * z - w * y)
+    r21 = 2 * (y * z + w * x)
+    r22 = 1 - 2 * (x * x + y * y)
+    vx, vy, vz = qvel[cd], qvel[cd + 1], qvel[cd + 2]
+    # Free-joint angular velocity is in the body frame; rotate it to world.
+    bx, by, bz = qvel[cd + 3], qvel[cd + 4], qvel[cd + 5]
+    wx = r00 * bx + r01 * by + r02 * bz
+    wy = r10 * bx + r11 * by + r12 * bz
+    wz = r20 * bx + r21 * by + r22 * bz
+
+    r0 = cup[CUP_RADIUS_M]
+    tan_a = cup[CUP_TAN_TAPER]
+    half_h = cup[CUP_HALF_HEIGHT_M]
+    cos_a = 1.0 / math.sqrt(1.0 + tan_a * tan_a)
+    sin_a = tan_a * cos_a
+
+    thumb_force = 0.0
+    for i in range(pads.shape[0]):
+        on_thumb = pads[i, PAD_ON_THUMB]
+        ax = pads[i, PAD_ANCHOR_X] + on_thumb * q_thumb
+        ay = pads[i, PAD_ANCHOR_Y]
+        az = pads[i, PAD_ANCHOR_Z]
+        # Pad point relative to the cup's centre, in world and in cup coordinates.
+        dx, dy, dz = ax - px, ay - py, az - pz
+        lx = r00 * dx + r10 * dy + r20 * dz
+        ly = r01 * dx + r11 * dy + r21 * dz
+        lz = r02 * dx + r12 * dy + r22 * dz
+        rho = math.sqrt(lx * lx + ly * ly)
+        pen_radial = r0 + lz * tan_a - rho
+        for k in range(N_PAD_OUT):
+            out[i, k] = 0.0
+        if abs(lz) > half_h or rho < 1e-9 or pen_radial <= 0.0:
+            # Off the wall: the silicone relaxes, the bristle forgets.
+            for k in range(N_PAD_STATE):
+                state[i, k] = 0.0
+            continue
+        # Outward wall normal (cone leans outwards going up), to world.
+        nlx, nly, nlz = cos_a * lx / rho, cos_a * ly / rho, -sin_a
+        nx = r00 * nlx + r01 * nly + r02 * nlz
+        ny = r10 * nlx + r11 * nly + r12 * nlz
+        nz = r20 * nlx + r21 * nly + r22 * nlz
+        delta = pen_radial * cos_a
+        # Velocity of the cup's material point at the pad, relative to the pad.
+        ux = vx + wy * dz - wz * dy - on_thumb * v_thumb
+        uy = vy + wz * dx - wx * dz
+        uz = vz + wx * dy - wy * dx
+        delta_rate = ux * nx + uy * ny + uz * nz
+        f_n = pads[i, PAD_K_NORMAL] * delta + pads[i, PAD_C_NORMAL] * delta_rate
+        if f_n < 0.0:
+            f_n = 0.0
+        tx, ty, tz = ux - delta_rate * nx, uy - delta_rate * ny, uz - delta_rate * nz
+        # Keep the bristle in the (rotating) tangent plane, then stretch it.
+        b_n = state[i, 0] * nx + state[i, 1] * ny + state[i, 2] * nz
+        b_x = state[i, 0] - b_n * nx + tx * dt
+        b_y = state[i, 1] - b_n * ny + ty * dt
+        b_z = state[i, 2] - b_n * nz + tz * dt
+        k_t = pads[i, PAD_K_TANGENT]
+        mu_s = pads[i, PAD_MU_STATIC]
+        mu_k = pads[i, PAD_MU_KINETIC]
+        v_s = pads[i, PAD_STRIBECK_V]
+        slide_prev = state[i, STATE_SLIDE_SPEED] / v_s
+        limit = (mu_k + (mu_s - mu_k) * math.exp(-slide_prev * slide_prev)) * f_n
+        b_len = math.sqrt(b_x * b_x + b_y * b_y + b_z * b_z)
+        t_speed = math.sqrt(tx * tx + ty * ty + tz * tz)
+        if k_t * b_len > limit:
+            # Sliding: the bristle sits at the friction limit; the rest of the motion slips.
+            scale = limit / (k_t * b_len)
+            b_x, b_y, b_z = b_x * scale, b_y * scale, b_z * scale
+            ft_x, ft_y, ft_z = k_t * b_x, k_t * b_y, k_t * b_z
+            state[i, STATE_SLIDE_SPEED] = t_speed
+            out[i, OUT_SLIDING] = 1.0
+            out[i, OUT_SLIDE_STEP] = t_speed * dt
+            out[i, OUT_SLIDE_VZ] = tz
+        else:
+            c_t = pads[i, PAD_C_TANGENT]
+            ft_x, ft_y, ft_z = k_t * b_x + c_t * tx, k_t * b_y + c_t * ty, k_t * b_z + c_t * tz
+            ft_len = math.sqrt(ft_x * ft_x + ft_y * ft_y + ft_z * ft_z)
+            if ft_len > limit:
+                scale = limit / ft_len
+                ft_x, ft_y, ft_z = ft_x * scale, ft_y * scale, ft_z * scale
+            state[i, STATE_SLIDE_SPEED] = 0.0
+        state[i, 0], state[i, 1], state[i, 2] = b_x, b_y, b_z
+        # Force on the cup: the wall is pushed inwards, friction resists the relative motion.
+        fx = -f_n * nx - ft_x
+        fy = -f_n * ny - ft_y
+        fz = -f_n * nz - ft_z
+        xfrc_cup[0] += fx
+        xfrc_cup[1] += fy
+        xfrc_cup[2] += fz
+        xfrc_cup[3] += dy * fz - dz * fy
+        xfrc_cup[4] += dz * fx - dx * fz
+        xfrc_cup[5] += dx * fy - dy * fx
+        thumb_force -= on_thumb * fx
+        # The pad's grasp axis points from the pad towards the cup's axis, horizontally.
+        hx, hy = -dx, -dy
+        h_len = math.sqrt(hx * hx + hy * hy)
+        out[i, OUT_NORMAL_FORCE] = f_n
+        out[i, OUT_TANGENT_FORCE] = math.sqrt(ft_x * ft_x + ft_y * ft_y + ft_z * ft_z)
+        out[i, OUT_AXIS_FORCE] = (fx * hx + fy * hy) / h_len
+        out[i, OUT_IN_CONTACT] = 1.0
+    return thumb_force
+
+
+def new_pad_arrays(n_pads: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Zeroed (params, state, out) arrays for ``n_pads`` pads."""
+    return (
+        np.zeros((n_pads, N_PAD_PARAMS)),
+        np.zeros((n_pads, N_PAD_STATE)),
+        np.zeros((n_pads, N_PAD_OUT)),
+    )
