@@ -37,7 +37,7 @@ CUP_RADIUS_M = 0.035  # cup radius at the pads' height (the cup's centre of mass
 CUP_HEIGHT_M = 0.100  # cup height; the pads sit at mid-height
 CUP_TAPER_DEG = 6.0  # wall half-angle: real cups widen towards the rim
 FINGER_Z_OFFSET_M = 0.012  # index above, middle finger below the thumb, +-12 mm, opposite it
-SHEAR_TO_NORMAL = 1.0 / 3.0  # silicone layer: shear stiffness over normal stiffness
+SHEAR_TO_NORMAL = 0.5  # silicone layer: shear stiffness over normal stiffness
 KELVIN_VOIGT_TAU_S = 1e-4  # silicone damping time constant: c = k * tau
 STRIBECK_VELOCITY_M_S = 2e-3  # sliding speed at which friction falls to kinetic
 

@@ -1,0 +1,94 @@
+"""Disturbances: the striker's impulses, liquid poured into the cup, and slip ground truth.
+
+These describe *inputs* to the simulation (forces on the cup, mass added to it).  What
+the pads and the FSR make of them is left to the dynamics.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+DEFAULT_IMPULSE_DURATION_S = 0.005  # contact time of the slip paper's striker (assumed)
+STRIKER_MAX_FORCE_N = 20.0  # the disturbance generator's range is 0-20 N
+POUR_SPEED_M_S = 1.0  # speed of the poured stream at the rim
+
+
+@dataclass(frozen=True)
+class Impulse:
+    """One strike of the striker on the cup's rim: a half-sine force pulse, downwards."""
+
+    time_s: float  # start of the contact
+    peak_force_n: float  # peak of the half sine, 0-20 N
+    duration_s: float = DEFAULT_IMPULSE_DURATION_S
+
+    def force_n(self, t_s: float) -> float:
+        u = (t_s - self.time_s) / self.duration_s
+        if 0.0 <= u < 1.0:
+            return self.peak_force_n * math.sin(math.pi * u)
+        return 0.0
+
+    def as_event(self) -> dict:
+        return {"kind": "impulse", **asdict(self)}
+
+
+@dataclass(frozen=True)
+class Pour:
+    """Liquid poured in from ``start_s`` for ``duration_s`` at ``rate_kg_s``."""
+
+    start_s: float
+    duration_s: float
+    rate_kg_s: float
+    speed_m_s: float = POUR_SPEED_M_S
+
+    def rate_at(self, t_s: float) -> float:
+        return self.rate_kg_s if self.start_s <= t_s < self.start_s + self.duration_s else 0.0
+
+    def as_event(self) -> dict:
+        return {"kind": "pour", **asdict(self)}
+
+
+def validate_impulse(peak_force_n: float, duration_s: float, name: str = "impulse_n") -> None:
+    if not (math.isfinite(peak_force_n) and 0.0 <= peak_force_n <= STRIKER_MAX_FORCE_N):
+        raise ValueError(f"{name} must be in [0, {STRIKER_MAX_FORCE_N}] N (the striker's range), got {peak_force_n!r}")
+    if not (math.isfinite(duration_s) and 1e-3 <= duration_s <= 0.1):
+        raise ValueError(f"impulse_duration_s must be in [0.001, 0.1] s, got {duration_s!r}")
+
+
+class SlipOnsetTracker:
+    """Ground-truth slip onsets from the distance the cup slides past the pads each sample.
+
+    A slip is a run of consecutive sliding samples whose distance adds up to more than
+    ``threshold_m``; its onset is the run's first sample.  Micro-slips that stop short of
+    the threshold are not slips.
+    """
+
+    def __init__(self, threshold_m: float) -> None:
+        self.threshold_m = threshold_m
+        self.reset()
+
+    def reset(self) -> None:
+        self._run_start_s: float | None = None
+        self._run_distance_m = 0.0
+        self._reported = False
+        self.onsets_s: list[float] = []
+
+    def update(self, slid_m: float, time_s: float) -> float | None:
+        """Feed one sample (``time_s`` at the sample's start); returns an onset when one is confirmed."""
+        if slid_m <= 0.0:
+            self._run_start_s = None
+            self._run_distance_m = 0.0
+            self._reported = False
+            return None
+        if self._run_start_s is None:
+            self._run_start_s = time_s
+        self._run_distance_m += slid_m
+        if not self._reported and self._run_distance_m > self.threshold_m:
+            self._reported = True
+            self.onsets_s.append(self._run_start_s)
+            return self._run_start_s
+        return None
+
+    @property
+    def first_onset_s(self) -> float | None:
+        return self.onsets_s[0] if self.onsets_s else None

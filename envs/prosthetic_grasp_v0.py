@@ -1,0 +1,412 @@
+"""``ProstheticGrasp-v0``: hold a cup with a single-DOF prosthetic hand while it is knocked and filled."""
+
+from __future__ import annotations
+
+import math
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+from gymnasium import spaces
+
+from envs.disturbances import (
+    DEFAULT_IMPULSE_DURATION_S,
+    STRIKER_MAX_FORCE_N,
+    Impulse,
+    Pour,
+    SlipOnsetTracker,
+    validate_impulse,
+)
+from envs.fsr import FSR402
+from envs.hand_model import SAMPLE_PERIOD_S, SLIP_ONSET_DISTANCE_M, HandSimulator
+from envs.scenarios import Scenario, get_scenario_set
+
+MIN_COMMAND_N = 0.05  # the motor is never asked to open the hand: it would drop the cup
+N_MOTOR_OBS = 5  # observation entries after the FSR history
+
+
+def saturating_cost(value: float, scale: float) -> float:
+    """Bounded cost in [0, 1): 0 at 0, 1/2 at ``scale``, approaching 1 for large ``value``."""
+    value = max(0.0, value)
+    return value / (value + scale)
+
+
+class ProstheticGraspEnv(gym.Env):
+    r"""
+    ## Description
+
+    A single-DOF, three-fingered prosthetic hand (thumb against two fingers, one DC motor)
+    holds a tapered cup.  The user's EMG decoder asks for a grasp force $F_d$; the policy
+    adds a force on top of it to keep the cup from slipping when a striker knocks it on
+    the rim or liquid is poured in, without squeezing harder than the load needs.  The
+    hand's only touch sense is an FSR 402 on the thumb pad, sampled at 1 kHz.  The
+    physics (pad compliance, Stribeck friction, the motor) is in :mod:`envs.hand_model`
+    and :mod:`envs.interface`.
+
+    ## Action Space
+
+    ``Box(-max_added_force_n, max_added_force_n, (1,), float32)``: the added grasp force
+    (N).  The motor is asked for $\max(F_d + a, 0.05)$ N, held for the whole policy
+    period.  Actions outside the box are clipped to it; NaN or infinite actions raise
+    ``ValueError``.
+
+    ## Observation Space
+
+    ``Box(-inf, inf, (fsr_history_ms + 5,), float32)``:
+
+    | index | observation | unit |
+    |---|---|---|
+    | 0 .. H-1 | FSR readings of the last H = ``fsr_history_ms`` samples, oldest first | N |
+    | H | desired grasp force $F_d$ (the EMG command) | N |
+    | H+1 | motor force on the thumb | N |
+    | H+2 | thumb position (the hand's angle sensor, as travel at the pad) | mm |
+    | H+3 | thumb velocity | mm/s |
+    | H+4 | the previous action (after clipping) | N |
+
+    Every sample of a policy period is in the history (``fsr_history_ms`` must be at least
+    ``policy_period_ms``).  Nothing here is ground truth; that is in ``info``.
+
+    ## Rewards
+
+    Per policy step, ``reward = sum of info["reward_<term>"]``:
+
+    | term | value |
+    |---|---|
+    | ``hold`` | ``+hold_reward`` while the cup is held |
+    | ``slip`` | ``-slip_weight * s/(s + slip_scale_mm)``, s = distance slid this step (mm) |
+    | ``excess`` | ``-excess_force_weight * x/(x + 1)``, x = (grip - holding force)/holding force, grip above it |
+    | ``effort`` | ``-effort_weight * (a/max_added_force_n)^2`` |
+    | ``drop`` | ``-drop_penalty`` on the step the cup is dropped |
+    | ``crush`` | ``-crush_penalty`` on the step the cup is crushed |
+
+    The holding force is the least grasp force that holds the cup's current mass at its
+    static friction (``CupParameters.holding_force_n``).
+
+    ## Starting State
+
+    A cup is drawn from the ``scenario`` set, grasped at $F_d$, handed over and settled
+    (0.15 s, not part of the episode).  Impulses and a pour are scheduled at random.
+
+    ## Episode End
+
+    Terminates when the cup is dropped (slid 20 mm through the grasp, or off the pads) or
+    crushed (a pad's normal force beyond the material's crush force).  Truncates through
+    ``TimeLimit`` after ``episode_duration_s``.
+
+    ## Information
+
+    ``true_mass_kg``, ``material``, ``stiffness_n_per_m``, ``desired_force_n``,
+    ``holding_force_n``, ``true_force_n`` (axial force on the FSR), ``normal_force_n``
+    (thumb pad normal force), ``slip_velocity_m_s``, ``slip_distance_m`` (total),
+    ``slip_onset_s`` (first, or None), ``slip_onsets_s``, ``disturbance_events`` (started
+    this step), ``dropped``, ``crushed``, ``time_s``, and the ``reward_<term>`` values.
+    ``reset`` returns the scenario and the whole disturbance schedule.
+
+    ## Arguments
+
+    | argument | default | unit | meaning |
+    |---|---|---|---|
+    | ``scenario`` | ``"train"`` | | scenario set: ``paper``, ``train`` or ``heldout`` |
+    | ``policy_period_ms`` | 10 | ms | sensor samples per policy step (1 works) |
+    | ``episode_duration_s`` | 2.0 | s | episode length |
+    | ``fsr_history_ms`` | 32 | ms | FSR samples in the observation |
+    | ``max_added_force_n`` | 10.0 | N | action bound |
+    | ``sensor_noise`` | True | | FSR noise on |
+    | ``impulse_rate_hz`` | 1.5 | 1/s | mean rate of striker hits |
+    | ``impulse_force_range_n`` | (0.5, 6.0) | N | range of the hits' peak forces (within 0-20) |
+    | ``impulse_duration_s`` | 0.005 | s | the striker's contact time |
+    | ``pour_probability`` | 0.3 | | chance that liquid is poured in during an episode |
+    | ``pour_rate_range_kg_s`` | (0.05, 0.25) | kg/s | range of pour rates |
+    | ``pour_duration_range_s`` | (0.2, 0.8) | s | range of pour durations |
+    | ``hold_reward`` | 1.0 | | per-step reward while held |
+    | ``slip_weight`` | 1.0 | | weight of the slip cost |
+    | ``slip_scale_mm`` | 0.1 | mm | slip distance at which the slip cost is half its weight |
+    | ``excess_force_weight`` | 0.5 | | weight of the excess-grip cost |
+    | ``effort_weight`` | 0.05 | | weight of the effort cost |
+    | ``drop_penalty`` | 50.0 | | one-off cost of a drop |
+    | ``crush_penalty`` | 50.0 | | one-off cost of a crush |
+    | ``render_mode`` | None | | ``"rgb_array"`` renders headless (``MUJOCO_GL=egl``) |
+    | ``width``, ``height`` | 480, 360 | px | render size |
+
+    Why 10 ms by default: the motor's mechanical time constant is about 6 ms, so faster
+    decisions barely change the force; the human slip reflex takes 60-90 ms, so 10 ms
+    leaves 6-9 decisions to beat it; and SB3 trains at 1-2 k steps/s on two cores, so an
+    episode of 200 decisions keeps training runs in minutes.
+
+    ## Version History
+
+    * v0: initial release.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 100}
+
+    def __init__(
+        self,
+        scenario: str = "train",
+        policy_period_ms: int = 10,
+        episode_duration_s: float = 2.0,
+        fsr_history_ms: int = 32,
+        max_added_force_n: float = 10.0,
+        sensor_noise: bool = True,
+        impulse_rate_hz: float = 1.5,
+        impulse_force_range_n: tuple[float, float] = (0.5, 6.0),
+        impulse_duration_s: float = DEFAULT_IMPULSE_DURATION_S,
+        pour_probability: float = 0.3,
+        pour_rate_range_kg_s: tuple[float, float] = (0.05, 0.25),
+        pour_duration_range_s: tuple[float, float] = (0.2, 0.8),
+        hold_reward: float = 1.0,
+        slip_weight: float = 1.0,
+        slip_scale_mm: float = 0.1,
+        excess_force_weight: float = 0.5,
+        effort_weight: float = 0.05,
+        drop_penalty: float = 50.0,
+        crush_penalty: float = 50.0,
+        render_mode: str | None = None,
+        width: int = 480,
+        height: int = 360,
+    ) -> None:
+        self.scenario_set = get_scenario_set(scenario)
+        _check_int("policy_period_ms", policy_period_ms, 1, 1000)
+        _check_int("fsr_history_ms", fsr_history_ms, policy_period_ms, 4096, "(at least policy_period_ms)")
+        _check_number("episode_duration_s", episode_duration_s, policy_period_ms * SAMPLE_PERIOD_S, 600.0, "s")
+        _check_number("max_added_force_n", max_added_force_n, 0.01, 30.0, "N")
+        _check_interval("impulse_force_range_n", impulse_force_range_n, 0.0, STRIKER_MAX_FORCE_N, "N")
+        validate_impulse(impulse_force_range_n[1], impulse_duration_s, "impulse_force_range_n")
+        _check_number("impulse_rate_hz", impulse_rate_hz, 0.0, 50.0, "1/s")
+        _check_number("pour_probability", pour_probability, 0.0, 1.0, "")
+        _check_interval("pour_rate_range_kg_s", pour_rate_range_kg_s, 0.0, 2.0, "kg/s")
+        _check_interval("pour_duration_range_s", pour_duration_range_s, 0.0, 600.0, "s")
+        for name, value in (
+            ("hold_reward", hold_reward),
+            ("slip_weight", slip_weight),
+            ("excess_force_weight", excess_force_weight),
+            ("effort_weight", effort_weight),
+            ("drop_penalty", drop_penalty),
+            ("crush_penalty", crush_penalty),
+        ):
+            _check_number(name, value, 0.0, 1e6, "")
+        _check_number("slip_scale_mm", slip_scale_mm, 1e-6, 1e3, "mm")
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be None or one of {self.metadata['render_modes']}, got {render_mode!r}")
+        _check_int("width", width, 16, 4096)
+        _check_int("height", height, 16, 4096)
+
+        self.policy_period_ms = int(policy_period_ms)
+        self.episode_duration_s = float(episode_duration_s)
+        self.fsr_history_ms = int(fsr_history_ms)
+        self.max_added_force_n = float(max_added_force_n)
+        self.sensor_noise = bool(sensor_noise)
+        self.impulse_rate_hz = float(impulse_rate_hz)
+        self.impulse_force_range_n = tuple(float(v) for v in impulse_force_range_n)
+        self.impulse_duration_s = float(impulse_duration_s)
+        self.pour_probability = float(pour_probability)
+        self.pour_rate_range_kg_s = tuple(float(v) for v in pour_rate_range_kg_s)
+        self.pour_duration_range_s = tuple(float(v) for v in pour_duration_range_s)
+        self.hold_reward = float(hold_reward)
+        self.slip_weight = float(slip_weight)
+        self.slip_scale_mm = float(slip_scale_mm)
+        self.excess_force_weight = float(excess_force_weight)
+        self.effort_weight = float(effort_weight)
+        self.drop_penalty = float(drop_penalty)
+        self.crush_penalty = float(crush_penalty)
+        self.render_mode = render_mode
+        self.width, self.height = int(width), int(height)
+        self.metadata = {**self.metadata, "render_fps": int(round(1000 / self.policy_period_ms))}
+
+        self.sim = HandSimulator()
+        self.model = self.sim.model
+        self.data = self.sim.data
+        self.frame_skip = self.sim.frame_skip * self.policy_period_ms  # physics steps per env step
+        self.dt = self.policy_period_ms * SAMPLE_PERIOD_S
+        self.fsr = FSR402(noise=self.sensor_noise)
+        self._onsets = SlipOnsetTracker(SLIP_ONSET_DISTANCE_M)
+        self.action_space = spaces.Box(-self.max_added_force_n, self.max_added_force_n, (1,), np.float32)
+        n_obs = self.fsr_history_ms + N_MOTOR_OBS
+        self.observation_space = spaces.Box(-np.inf, np.inf, (n_obs,), np.float32)
+        # FSR history as a doubled ring buffer: each sample is written twice so the window
+        # is always one contiguous slice.
+        self._history = np.zeros(2 * self.fsr_history_ms)
+        self._history_index = 0
+        self._obs = np.zeros(n_obs, dtype=np.float32)
+        self._renderer: mujoco.Renderer | None = None
+        self.scenario: Scenario | None = None
+        self._impulses: list[Impulse] = []
+        self._pour: Pour | None = None
+        self._last_action_n = 0.0
+
+    # -- gymnasium API ------------------------------------------------------------------
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        rng = self.np_random
+        self.scenario = self.scenario_set.sample(rng)
+        self._schedule_disturbances(rng)
+        self.sim.configure(self.scenario.cup)
+        self.sim.grasp(self.scenario.desired_force_n)
+        self.fsr.reset(rng, self.scenario.fsr)
+        self._onsets.reset()
+        self._last_action_n = 0.0
+        self._dropped = self._crushed = False
+        self._history[:] = 0.0
+        self._history_index = 0
+        # The grasp is static by now; the sensor has been logging it for a while.
+        for _ in range(self.fsr_history_ms):
+            self._push_sample(self.fsr.read(self.sim.true_force_n))
+        info = self._scenario_info()
+        info["disturbances"] = [imp.as_event() for imp in self._impulses] + ([self._pour.as_event()] if self._pour else [])
+        return self._get_obs(), info
+
+    def step(self, action):
+        added_n = self._validated_action(action)
+        command_n = max(MIN_COMMAND_N, self.scenario.desired_force_n + added_n)
+        sim = self.sim
+        crush_limit = self.scenario.cup.crush_force_n
+        slid_m = 0.0
+        grip_sum = 0.0
+        samples = 0
+        events: list[dict] = []
+        for _ in range(self.policy_period_ms):
+            t0 = sim.time_s
+            mid = t0 + SAMPLE_PERIOD_S / 2
+            striker_n = 0.0
+            for imp in self._impulses:
+                f = imp.force_n(mid)
+                if f > 0.0:
+                    striker_n += f
+                    if t0 <= imp.time_s < t0 + SAMPLE_PERIOD_S:
+                        events.append(imp.as_event())
+            pour_rate = 0.0
+            if self._pour is not None:
+                pour_rate = self._pour.rate_at(mid)
+                if t0 <= self._pour.start_s < t0 + SAMPLE_PERIOD_S:
+                    events.append(self._pour.as_event())
+            sim.step(command_n, striker_n, pour_rate_kg_s=pour_rate, pour_speed_m_s=self._pour.speed_m_s if self._pour else 0.0)
+            self._push_sample(self.fsr.read(sim.true_force_n))
+            self._onsets.update(sim.slid_m, t0)
+            slid_m += sim.slid_m
+            grip_sum += sim.true_force_n
+            samples += 1
+            if sim.max_pad_normal_force_n > crush_limit:
+                self._crushed = True
+            if sim.dropped:
+                self._dropped = True
+            if self._dropped or self._crushed:
+                break
+        self._last_action_n = added_n
+        holding_n = self.scenario.cup.holding_force_n(sim.cup_mass_kg)
+        reward, reward_info = self._get_rew(slid_m, grip_sum / samples, holding_n, added_n)
+        terminated = self._dropped or self._crushed
+        info = self._scenario_info()
+        info.update(reward_info)
+        info.update(
+            holding_force_n=holding_n,
+            true_force_n=sim.true_force_n,
+            normal_force_n=sim.normal_force_n,
+            slip_velocity_m_s=sim.slide_velocity_m_s,
+            slip_distance_m=sim.slid_total_m,
+            slip_onset_s=self._onsets.first_onset_s,
+            slip_onsets_s=list(self._onsets.onsets_s),
+            disturbance_events=events,
+            dropped=self._dropped,
+            crushed=self._crushed,
+            time_s=sim.time_s,
+            true_mass_kg=sim.cup_mass_kg,
+        )
+        return self._get_obs(), reward, terminated, False, info
+
+    def render(self):
+        if self.render_mode != "rgb_array":
+            return None
+        if self._renderer is None:
+            self._renderer = mujoco.Renderer(self.model, self.height, self.width)
+        mujoco.mj_forward(self.model, self.data)
+        self._renderer.update_scene(self.data, camera="side")
+        return self._renderer.render()
+
+    def close(self):
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+    # -- pieces -------------------------------------------------------------------------
+
+    def _get_obs(self) -> np.ndarray:
+        h = self.fsr_history_ms
+        i = self._history_index
+        obs = self._obs
+        obs[:h] = self._history[i : i + h]
+        obs[h] = self.scenario.desired_force_n
+        obs[h + 1] = self.sim.motor_force_n
+        obs[h + 2] = self.sim.thumb_position_m * 1e3
+        obs[h + 3] = self.sim.thumb_velocity_m_s * 1e3
+        obs[h + 4] = self._last_action_n
+        return obs.copy()
+
+    def _get_rew(self, slid_m: float, grip_n: float, holding_n: float, added_n: float) -> tuple[float, dict]:
+        held = not (self._dropped or self._crushed)
+        excess = max(0.0, grip_n - holding_n) / holding_n if holding_n > 0 else 0.0
+        terms = {
+            "reward_hold": self.hold_reward if held else 0.0,
+            "reward_slip": -self.slip_weight * saturating_cost(slid_m * 1e3, self.slip_scale_mm),
+            "reward_excess": -self.excess_force_weight * saturating_cost(excess, 1.0),
+            "reward_effort": -self.effort_weight * (added_n / self.max_added_force_n) ** 2,
+            "reward_drop": -self.drop_penalty if self._dropped else 0.0,
+            "reward_crush": -self.crush_penalty if self._crushed else 0.0,
+        }
+        return float(sum(terms.values())), terms
+
+    def _push_sample(self, value: float) -> None:
+        h = self.fsr_history_ms
+        i = self._history_index
+        self._history[i] = value
+        self._history[i + h] = value
+        self._history_index = (i + 1) % h
+
+    def _validated_action(self, action) -> float:
+        a = np.asarray(action, dtype=np.float64).reshape(-1)
+        if a.shape != (1,):
+            raise ValueError(f"action must have shape (1,) (added grasp force in N), got shape {np.shape(action)}")
+        value = float(a[0])
+        if not math.isfinite(value):
+            raise ValueError(f"action must be a finite added grasp force in N, got {value!r}")
+        return min(self.max_added_force_n, max(-self.max_added_force_n, value))
+
+    def _schedule_disturbances(self, rng: np.random.Generator) -> None:
+        duration = self.episode_duration_s
+        n_impulses = int(rng.poisson(self.impulse_rate_hz * duration))
+        times = np.sort(rng.uniform(0.05, max(0.05, duration - 0.05), n_impulses))
+        peaks = rng.uniform(*self.impulse_force_range_n, n_impulses)
+        self._impulses = [Impulse(float(t), float(p), self.impulse_duration_s) for t, p in zip(times, peaks)]
+        self._pour = None
+        if rng.uniform() < self.pour_probability:
+            self._pour = Pour(
+                start_s=float(rng.uniform(0.05, max(0.05, duration / 2))),
+                duration_s=float(rng.uniform(*self.pour_duration_range_s)),
+                rate_kg_s=float(rng.uniform(*self.pour_rate_range_kg_s)),
+            )
+
+    def _scenario_info(self) -> dict:
+        cup = self.scenario.cup
+        return {
+            "material": cup.material,
+            "true_mass_kg": self.sim.cup_mass_kg,
+            "stiffness_n_per_m": cup.stiffness_n_per_m,
+            "desired_force_n": self.scenario.desired_force_n,
+        }
+
+
+def _check_number(name: str, value, low: float, high: float, unit: str) -> None:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or not low <= value <= high:
+        raise ValueError(f"{name} must be a number in [{low}, {high}] {unit}, got {value!r}")
+
+
+def _check_int(name: str, value, low: int, high: int, note: str = "") -> None:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not low <= value <= high:
+        raise ValueError(f"{name} must be an integer in [{low}, {high}] {note}, got {value!r}".replace("  ", " "))
+
+
+def _check_interval(name: str, value, low: float, high: float, unit: str) -> None:
+    ok = isinstance(value, (tuple, list)) and len(value) == 2
+    ok = ok and all(isinstance(v, (int, float)) and math.isfinite(v) for v in value)
+    if not ok or not low <= value[0] <= value[1] <= high:
+        raise ValueError(f"{name} must be (low, high) with {low} <= low <= high <= {high} {unit}, got {value!r}")

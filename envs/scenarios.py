@@ -1,0 +1,154 @@
+"""Named scenario sets: which cups, grasp forces and sensors an episode draws from.
+
+* ``paper`` - the nine objects of the weight paper's Table I, with its grasp forces and the
+  nominal materials and sensor.
+* ``train`` - domain randomisation over material, mass, stiffness, friction, taper and
+  sensor, for training.
+* ``heldout`` - masses and stiffness scales outside ``train``'s ranges, for evaluation
+  on objects the policy has not seen.
+
+Every draw uses the generator it is given (the environment's ``np_random``).
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from envs.fsr import FSRParameters
+from envs.hand_model import MATERIALS, CupParameters
+
+Interval = tuple[float, float]
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One episode's object, grasp and sensor."""
+
+    cup: CupParameters
+    desired_force_n: float  # the grasp force the EMG decoder asks for (N)
+    fsr: FSRParameters
+
+
+# Weight paper, Table I: (material, group, mass kg, grasp forces N).
+PAPER_OBJECTS: tuple[tuple[str, str, float, tuple[float, ...]], ...] = (
+    ("metal", "a", 0.420, (1.0, 2.0, 4.0, 6.0)),
+    ("metal", "b", 0.620, (2.0, 4.0, 6.0, 8.0)),
+    ("metal", "c", 0.820, (4.0, 6.0, 8.0, 10.0)),
+    ("plastic", "d", 0.235, (1.0, 2.0, 3.0, 4.0)),
+    ("plastic", "e", 0.435, (2.0, 3.0, 4.0, 5.0)),
+    ("plastic", "f", 0.635, (3.0, 4.0, 5.0, 6.0)),
+    ("paper", "g", 0.105, (0.5, 1.0, 1.5, 2.0)),
+    ("paper", "h", 0.265, (1.0, 1.5, 2.0, 2.5)),
+    ("paper", "i", 0.315, (1.5, 2.0, 2.5, 3.0)),
+)
+
+
+def read_paper_objects(path: str | Path) -> tuple[tuple[str, str, float, tuple[float, ...]], ...]:
+    """Parse ``weight_experiments.csv`` (the papers' Table I) into the ``PAPER_OBJECTS`` layout."""
+    rows = []
+    with Path(path).open(newline="") as fh:
+        for row in csv.DictReader(fh):
+            forces = tuple(float(v) for v in row["grasp_forces_N"].split(";"))
+            rows.append((row["material"], row["group"], float(row["mass_kg"]), forces))
+    return tuple(rows)
+
+
+@dataclass(frozen=True)
+class ScenarioSet:
+    """Ranges to draw scenarios from; a union of intervals wherever a tuple of intervals is given."""
+
+    name: str
+    mass_kg: dict[str, tuple[Interval, ...]]  # per material
+    stiffness_scale: tuple[Interval, ...] = ((1.0, 1.0),)  # multiplies the material's k_e
+    friction_scale: Interval = (1.0, 1.0)  # multiplies mu_s and mu_k
+    taper_deg: Interval = (6.0, 6.0)
+    force_margin: Interval = (1.3, 2.0)  # desired force over the least holding force
+    noise_n: Interval = (0.005, 0.005)
+    gain_error: Interval = (0.0, 0.0)
+    hysteresis_n: Interval = (0.0, 0.0)
+    drift_n_per_s: Interval = (0.0, 0.0)
+    paper_objects: bool = False  # draw Table I objects and grasp forces instead of ranges
+
+    def sample(self, rng: np.random.Generator) -> Scenario:
+        fsr = FSRParameters(
+            noise_n=_uniform(rng, self.noise_n),
+            gain_error=_uniform(rng, self.gain_error),
+            hysteresis_n=_uniform(rng, self.hysteresis_n),
+            drift_n_per_s=_uniform(rng, self.drift_n_per_s),
+        )
+        if self.paper_objects:
+            material, _, mass, forces = PAPER_OBJECTS[int(rng.integers(len(PAPER_OBJECTS)))]
+            cup = CupParameters.from_material(material, mass)
+            return Scenario(cup, float(forces[int(rng.integers(len(forces)))]), fsr)
+        materials = sorted(self.mass_kg)
+        material = materials[int(rng.integers(len(materials)))]
+        base = MATERIALS[material]
+        friction = _uniform(rng, self.friction_scale)
+        cup = CupParameters.from_material(
+            material,
+            _uniform_union(rng, self.mass_kg[material]),
+            stiffness_n_per_m=base.stiffness_n_per_m * _uniform_union(rng, self.stiffness_scale),
+            static_friction=base.static_friction * friction,
+            kinetic_friction=base.kinetic_friction * friction,
+            taper_deg=_uniform(rng, self.taper_deg),
+        )
+        desired = cup.holding_force_n() * _uniform(rng, self.force_margin)
+        return Scenario(cup, float(desired), fsr)
+
+    def replace(self, **changes) -> "ScenarioSet":
+        return dataclasses.replace(self, **changes)
+
+
+def _uniform(rng: np.random.Generator, interval: Interval) -> float:
+    low, high = interval
+    return float(low) if low == high else float(rng.uniform(low, high))
+
+
+def _uniform_union(rng: np.random.Generator, intervals: tuple[Interval, ...]) -> float:
+    widths = np.array([high - low for low, high in intervals], dtype=float)
+    if widths.sum() == 0:
+        return float(intervals[int(rng.integers(len(intervals)))][0])
+    k = int(rng.choice(len(intervals), p=widths / widths.sum()))
+    return _uniform(rng, intervals[k])
+
+
+SCENARIO_SETS: dict[str, ScenarioSet] = {
+    "paper": ScenarioSet(name="paper", mass_kg={}, paper_objects=True),
+    "train": ScenarioSet(
+        name="train",
+        mass_kg={"metal": ((0.20, 0.85),), "plastic": ((0.15, 0.65),), "paper": ((0.08, 0.32),)},
+        stiffness_scale=((0.85, 1.15),),
+        friction_scale=(0.85, 1.15),
+        taper_deg=(4.0, 8.0),
+        noise_n=(0.003, 0.008),
+        gain_error=(-0.05, 0.05),
+        hysteresis_n=(0.0, 0.02),
+        drift_n_per_s=(-0.01, 0.01),
+    ),
+    "heldout": ScenarioSet(
+        name="heldout",
+        mass_kg={
+            "metal": ((0.12, 0.20), (0.85, 1.00)),
+            "plastic": ((0.10, 0.15), (0.65, 0.80)),
+            "paper": ((0.05, 0.08), (0.32, 0.40)),
+        },
+        stiffness_scale=((0.70, 0.85), (1.15, 1.30)),
+        friction_scale=(0.85, 1.15),
+        taper_deg=(4.0, 8.0),
+        noise_n=(0.003, 0.008),
+        gain_error=(-0.05, 0.05),
+        hysteresis_n=(0.0, 0.02),
+        drift_n_per_s=(-0.01, 0.01),
+    ),
+}
+
+
+def get_scenario_set(name: str) -> ScenarioSet:
+    if name not in SCENARIO_SETS:
+        raise ValueError(f"scenario must be one of {sorted(SCENARIO_SETS)}, got {name!r}")
+    return SCENARIO_SETS[name]

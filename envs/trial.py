@@ -1,0 +1,168 @@
+"""Scripted trials, independent of RL: grasp a cup, knock it, record the 1 kHz streams.
+
+``simulate_trial`` is what the paper experiments and users' scripts call.  The names of
+the record's fields are a stable interface: other tools depend on them.
+"""
+
+from __future__ import annotations
+
+import csv
+import functools
+import math
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from envs.disturbances import DEFAULT_IMPULSE_DURATION_S, Impulse, SlipOnsetTracker, validate_impulse
+from envs.fsr import FSR402, FSRParameters
+from envs.hand_model import (
+    SAMPLE_PERIOD_S,
+    SLIP_ONSET_DISTANCE_M,
+    CupParameters,
+    HandSimulator,
+)
+
+MAX_DURATION_S = 60.0
+GRASP_FORCE_RANGE_N = (0.05, 30.0)
+
+
+@dataclass
+class TrialRecord:
+    """One trial's 1 kHz streams (index k is the sample ending at ``time_s[k]``) and outcome."""
+
+    time_s: np.ndarray  # sample times (s), first sample at 1 ms
+    fsr_n: np.ndarray  # FSR reading as the rig logs it (N)
+    true_force_n: np.ndarray  # true axial force through the thumb pad onto the FSR (N)
+    slip_velocity_m_s: np.ndarray  # cup's vertical sliding velocity past the thumb pad (m/s), < 0 down
+    object_drop_m: np.ndarray  # how far the cup has moved down since the grasp settled (m)
+    commanded_force_n: np.ndarray  # grasp force asked of the motor (N)
+    impulse_time_s: float | None  # start of the striker's contact, None without an impulse
+    slip_onset_s: float | None  # first ground-truth slip onset, None if the cup never slipped
+    slip_onsets_s: list[float]  # every slip onset
+    dropped: bool
+    crushed: bool
+    params: dict = field(default_factory=dict)  # everything the trial was run with
+
+    @property
+    def fs_hz(self) -> float:
+        return 1.0 / SAMPLE_PERIOD_S
+
+    def window(self, start_s: float, length: int) -> slice:
+        """Index slice of ``length`` samples starting at the first sample after ``start_s``."""
+        first = int(math.floor(start_s / SAMPLE_PERIOD_S + 1e-9))
+        return slice(first, first + length)
+
+    def to_csv(self, path: str | Path) -> Path:
+        """Write the streams as CSV (``time_s, fsr_n, true_force_n, ...``), readable by ``features``."""
+        path = Path(path)
+        columns = ("time_s", "fsr_n", "true_force_n", "slip_velocity_m_s", "object_drop_m", "commanded_force_n")
+        with path.open("w", newline="") as fh:
+            writer = csv.writer(fh)
+            writer.writerow(columns)
+            for row in zip(*(getattr(self, c) for c in columns)):
+                writer.writerow(f"{v:.9g}" for v in row)
+        return path
+
+
+@functools.cache
+def shared_simulator() -> HandSimulator:
+    """One simulator per process: building the model and compiling the interface costs time."""
+    return HandSimulator()
+
+
+def simulate_trial(
+    material: str,
+    mass_kg: float,
+    grasp_force_n: float | np.ndarray,
+    impulse_n: float,
+    *,
+    duration_s: float = 1.0,
+    seed: int = 0,
+    noise: bool = True,
+    impulse_time_s: float = 0.2,
+    impulse_duration_s: float = DEFAULT_IMPULSE_DURATION_S,
+    fsr: FSRParameters | None = None,
+    cup_overrides: dict | None = None,
+) -> TrialRecord:
+    """Grasp a cup at ``grasp_force_n``, strike it once with ``impulse_n``, record ``duration_s``.
+
+    material: "metal", "plastic" or "paper" (stiffness k_e and friction from ``MATERIALS``).
+    mass_kg: the cup's mass (kg).
+    grasp_force_n: grasp force asked of the hand (N); a scalar, or one value per sample
+        (length ``round(duration_s*1000)``) for loading/unloading profiles.  The grasp
+        settles at the first value before t = 0.
+    impulse_n: the striker's peak force (N, 0-20); 0 for no strike.
+    duration_s: recorded time after the grasp has settled (s).
+    seed: seeds the sensor noise.
+    noise: False gives a noise-free (but still quantised) FSR.
+    impulse_time_s: when the strike starts (s).
+    impulse_duration_s: the striker's contact time (s).
+    fsr: sensor parameters; default ``FSRParameters()``.
+    cup_overrides: fields of ``CupParameters`` to change (e.g. ``{"taper_deg": 4.0}``).
+    """
+    if not (math.isfinite(duration_s) and SAMPLE_PERIOD_S * 16 <= duration_s <= MAX_DURATION_S):
+        raise ValueError(f"duration_s must be in [0.016, {MAX_DURATION_S}] s, got {duration_s!r}")
+    n = int(round(duration_s / SAMPLE_PERIOD_S))
+    command = np.broadcast_to(np.asarray(grasp_force_n, dtype=float), (n,)) if np.ndim(grasp_force_n) == 0 else np.asarray(grasp_force_n, dtype=float)
+    if command.shape != (n,):
+        raise ValueError(f"grasp_force_n must be a scalar or have {n} samples (duration_s*1000), got shape {command.shape}")
+    low, high = GRASP_FORCE_RANGE_N
+    if not (np.all(np.isfinite(command)) and command.min() >= low and command.max() <= high):
+        raise ValueError(f"grasp_force_n must be in [{low}, {high}] N, got values in [{command.min()}, {command.max()}]")
+    validate_impulse(impulse_n, impulse_duration_s)
+    if impulse_n > 0 and not (0.0 <= impulse_time_s < duration_s):
+        raise ValueError(f"impulse_time_s must be in [0, duration_s={duration_s}) s, got {impulse_time_s!r}")
+    cup = CupParameters.from_material(material, mass_kg, **(cup_overrides or {}))
+    sensor = FSR402(fsr, noise=noise)
+    sensor.reset(np.random.default_rng(seed))
+    impulse = Impulse(impulse_time_s, impulse_n, impulse_duration_s) if impulse_n > 0 else None
+
+    sim = shared_simulator()
+    sim.configure(cup)
+    sim.grasp(float(command[0]))
+    onsets = SlipOnsetTracker(SLIP_ONSET_DISTANCE_M)
+    time_s = np.arange(1, n + 1) * SAMPLE_PERIOD_S
+    fsr_n = np.empty(n)
+    true_force_n = np.empty(n)
+    slip_velocity = np.empty(n)
+    drop = np.empty(n)
+    crushed = dropped = False
+    for k in range(n):
+        t0 = k * SAMPLE_PERIOD_S
+        striker = impulse.force_n(t0 + SAMPLE_PERIOD_S / 2) if impulse is not None else 0.0
+        sim.step(float(command[k]), striker)
+        true_force_n[k] = sim.true_force_n
+        fsr_n[k] = sensor.read(sim.true_force_n)
+        slip_velocity[k] = sim.slide_velocity_m_s
+        drop[k] = sim.drop_m
+        onsets.update(sim.slid_m, t0)
+        crushed = crushed or sim.max_pad_normal_force_n > cup.crush_force_n
+        dropped = dropped or sim.dropped
+    params = {
+        "material": material,
+        "mass_kg": mass_kg,
+        "grasp_force_n": float(command[0]) if np.ndim(grasp_force_n) == 0 else "profile",
+        "impulse_n": impulse_n,
+        "impulse_duration_s": impulse_duration_s,
+        "duration_s": duration_s,
+        "seed": seed,
+        "noise": noise,
+        "cup": asdict(cup),
+        "fsr": asdict(sensor.params),
+        "holding_force_n": cup.holding_force_n(),
+    }
+    return TrialRecord(
+        time_s=time_s,
+        fsr_n=fsr_n,
+        true_force_n=true_force_n,
+        slip_velocity_m_s=slip_velocity,
+        object_drop_m=drop,
+        commanded_force_n=np.array(command),
+        impulse_time_s=impulse_time_s if impulse is not None else None,
+        slip_onset_s=onsets.first_onset_s,
+        slip_onsets_s=list(onsets.onsets_s),
+        dropped=dropped,
+        crushed=crushed,
+        params=params,
+    )

@@ -1,0 +1,1 @@
+"""Training CLI and sweeps.  Built under issues 5 and 6; empty until then."""
