@@ -133,11 +133,11 @@ SCENARIO_SETS: dict[str, ScenarioSet] = {
     "heldout": ScenarioSet(
         name="heldout",
         mass_kg={
-            "metal": ((0.12, 0.20), (0.85, 1.00)),
-            "plastic": ((0.10, 0.15), (0.65, 0.80)),
-            "paper": ((0.05, 0.08), (0.32, 0.40)),
+            "metal": ((0.12, 0.18), (0.90, 1.00)),
+            "plastic": ((0.10, 0.14), (0.70, 0.80)),
+            "paper": ((0.05, 0.07), (0.35, 0.40)),
         },
-        stiffness_scale=((0.70, 0.85), (1.15, 1.30)),
+        stiffness_scale=((0.70, 0.82), (1.18, 1.30)),
         friction_scale=(0.85, 1.15),
         taper_deg=(4.0, 8.0),
         noise_n=(0.003, 0.008),

@@ -1,0 +1,207 @@
+"""ProstheticGrasp-v0 against the Gymnasium and SB3 contracts, and its argument checks."""
+
+import numpy as np
+import pytest
+import gymnasium as gym
+from gymnasium.utils.env_checker import check_env as gym_check_env
+from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+import envs
+from envs import CupParameters
+
+ENV_ID = envs.ENV_ID
+
+
+@pytest.fixture
+def env():
+    e = gym.make(ENV_ID)
+    yield e
+    e.close()
+
+
+def test_gymnasium_check_env(env):
+    gym_check_env(env.unwrapped, skip_render_check=True)
+
+
+def test_sb3_check_env():
+    sb3_check_env(gym.make(ENV_ID, episode_duration_s=0.2), warn=False)
+
+
+def rollout(env, seed, actions):
+    obs, _ = env.reset(seed=seed)
+    observations, rewards = [obs], []
+    for a in actions:
+        obs, reward, terminated, truncated, _ = env.step(a)
+        observations.append(obs)
+        rewards.append(reward)
+        if terminated or truncated:
+            obs, _ = env.reset()
+            observations.append(obs)
+    return np.array(observations), np.array(rewards)
+
+
+def test_same_seed_gives_identical_long_rollouts():
+    actions = np.random.default_rng(0).uniform(-3, 3, size=(500, 1)).astype(np.float32)
+    a = rollout(gym.make(ENV_ID, episode_duration_s=1.0), 123, actions)
+    b = rollout(gym.make(ENV_ID, episode_duration_s=1.0), 123, actions)
+    np.testing.assert_array_equal(a[0], b[0])
+    np.testing.assert_array_equal(a[1], b[1])
+    c = rollout(gym.make(ENV_ID, episode_duration_s=1.0), 124, actions)
+    assert not np.array_equal(a[0][:50], c[0][:50])
+
+
+def test_reset_does_not_depend_on_earlier_steps():
+    actions = np.random.default_rng(1).uniform(-5, 5, size=(60, 1)).astype(np.float32)
+    used = gym.make(ENV_ID)
+    used.reset(seed=7)
+    for a in np.random.default_rng(2).uniform(-10, 10, size=(40, 1)).astype(np.float32):
+        used.step(a)  # includes pours, slips, maybe a drop
+    fresh = gym.make(ENV_ID)
+    obs_used, rew_used = rollout(used, 7, actions)
+    obs_fresh, rew_fresh = rollout(fresh, 7, actions)
+    np.testing.assert_array_equal(obs_used, obs_fresh)
+    np.testing.assert_array_equal(rew_used, rew_fresh)
+
+
+def test_reward_terms_sum_to_reward_and_info_has_ground_truth(env):
+    env.reset(seed=0)
+    for _ in range(20):
+        _, reward, _, _, info = env.step(np.array([1.0], dtype=np.float32))
+        terms = {k: v for k, v in info.items() if k.startswith("reward_")}
+        assert set(terms) == {"reward_hold", "reward_slip", "reward_excess", "reward_effort", "reward_drop", "reward_crush"}
+        assert reward == pytest.approx(sum(terms.values()))
+    for key in ("true_mass_kg", "material", "true_force_n", "slip_velocity_m_s", "slip_distance_m", "slip_onset_s", "disturbance_events", "holding_force_n"):
+        assert key in info
+
+
+def test_exposes_model_data_and_frame_skip(env):
+    unwrapped = env.unwrapped
+    assert unwrapped.model.opt.timestep == pytest.approx(2e-4)
+    assert unwrapped.frame_skip == 5 * 10  # 5 physics steps per 1 ms sample, 10 samples per step
+    assert unwrapped.dt == pytest.approx(unwrapped.frame_skip * unwrapped.model.opt.timestep)
+
+
+def test_one_millisecond_policy_period_and_time_limit():
+    e = gym.make(ENV_ID, policy_period_ms=1, fsr_history_ms=8, episode_duration_s=0.05)
+    obs, _ = e.reset(seed=0)
+    assert obs.shape == (8 + 5,)
+    steps = 0
+    truncated = terminated = False
+    while not (truncated or terminated):
+        _, _, terminated, truncated, info = e.step(np.zeros(1, dtype=np.float32))
+        steps += 1
+    assert steps == 50 and truncated and info["time_s"] == pytest.approx(0.05)
+
+
+def test_out_of_range_actions_are_clipped(env):
+    obs_big = env.reset(seed=3)[0]
+    obs_big, *_ = env.step(np.array([1e6], dtype=np.float32))
+    other = gym.make(ENV_ID)
+    other.reset(seed=3)
+    obs_max, *_ = other.step(np.array([10.0], dtype=np.float32))
+    np.testing.assert_array_equal(obs_big, obs_max)
+    assert obs_big[-1] == pytest.approx(10.0)
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_non_finite_action_is_a_clear_error(env, bad):
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="action must be a finite"):
+        env.step(np.array([bad], dtype=np.float32))
+
+
+def test_wrong_action_shape_is_a_clear_error(env):
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match=r"action must have shape \(1,\)"):
+        env.step(np.zeros(3, dtype=np.float32))
+
+
+@pytest.mark.parametrize(
+    "kwargs,name",
+    [
+        ({"scenario": "moon"}, "scenario"),
+        ({"policy_period_ms": 0}, "policy_period_ms"),
+        ({"policy_period_ms": 2.5}, "policy_period_ms"),
+        ({"fsr_history_ms": 4}, "fsr_history_ms"),
+        ({"episode_duration_s": -1.0}, "episode_duration_s"),
+        ({"max_added_force_n": 0.0}, "max_added_force_n"),
+        ({"impulse_force_range_n": (5.0, 1.0)}, "impulse_force_range_n"),
+        ({"impulse_force_range_n": (1.0, 50.0)}, "impulse_force_range_n"),
+        ({"pour_probability": 1.5}, "pour_probability"),
+        ({"drop_penalty": -1.0}, "drop_penalty"),
+        ({"render_mode": "human"}, "render_mode"),
+    ],
+)
+def test_bad_kwargs_raise_value_error_naming_the_parameter(kwargs, name):
+    with pytest.raises(ValueError, match=name):
+        gym.make(ENV_ID, **kwargs)
+
+
+@pytest.mark.parametrize(
+    "material,mass,overrides,name",
+    [
+        ("metal", -0.1, {}, "mass_kg"),
+        ("wood", 0.2, {}, "material"),
+        ("paper", 0.2, {"stiffness_n_per_m": 0.0}, "stiffness_n_per_m"),
+        ("plastic", 0.2, {"kinetic_friction": 2.0}, "kinetic_friction"),
+        ("plastic", 0.2, {"taper_deg": 45.0}, "taper_deg"),
+    ],
+)
+def test_bad_cup_parameters_raise_value_error_naming_the_parameter(material, mass, overrides, name):
+    with pytest.raises(ValueError, match=name):
+        CupParameters.from_material(material, mass, **overrides)
+
+
+def test_giving_up_the_grip_drops_the_cup_and_terminates():
+    e = gym.make(ENV_ID, scenario="paper", impulse_rate_hz=0.0, pour_probability=0.0)
+    e.reset(seed=0)
+    for _ in range(200):
+        _, reward, terminated, truncated, info = e.step(np.array([-10.0], dtype=np.float32))
+        if terminated or truncated:
+            break
+    assert terminated and info["dropped"] and info["reward_drop"] == -50.0
+    assert info["slip_onset_s"] is not None
+
+
+def test_squeezing_a_paper_cup_crushes_it_and_terminates():
+    e = gym.make(ENV_ID, scenario="paper", impulse_rate_hz=0.0, pour_probability=0.0)
+    for seed in range(50):
+        e.reset(seed=seed)
+        if e.unwrapped.scenario.cup.material == "paper":
+            break
+    for _ in range(200):
+        _, _, terminated, truncated, info = e.step(np.array([10.0], dtype=np.float32))
+        if terminated or truncated:
+            break
+    assert terminated and info["crushed"] and info["reward_crush"] == -50.0
+
+
+def test_pouring_raises_the_mass_in_info():
+    e = gym.make(ENV_ID, impulse_rate_hz=0.0, pour_probability=1.0, pour_rate_range_kg_s=(0.2, 0.2), pour_duration_range_s=(0.5, 0.5))
+    _, info = e.reset(seed=4)
+    mass0 = info["true_mass_kg"]
+    for _ in range(150):
+        _, _, terminated, truncated, info = e.step(np.array([3.0], dtype=np.float32))
+        if terminated or truncated:
+            break
+    assert info["true_mass_kg"] == pytest.approx(mass0 + 0.1, abs=1e-6)
+
+
+def test_rgb_array_renders_headless():
+    e = gym.make(ENV_ID, render_mode="rgb_array", width=160, height=120)
+    e.reset(seed=0)
+    frame = e.render()
+    assert frame.shape == (120, 160, 3) and frame.dtype == np.uint8 and frame.std() > 5
+    e.close()
+
+
+@pytest.mark.parametrize("scenario", ["paper", "train", "heldout"])
+def test_scenario_sets_hold_the_cup_without_help(scenario):
+    e = gym.make(ENV_ID, scenario=scenario, impulse_rate_hz=0.0, pour_probability=0.0, episode_duration_s=0.3)
+    for seed in range(5):
+        e.reset(seed=seed)
+        done = False
+        while not done:
+            _, _, terminated, truncated, info = e.step(np.zeros(1, dtype=np.float32))
+            done = terminated or truncated
+        assert not info["dropped"] and info["slip_onset_s"] is None

@@ -1,0 +1,77 @@
+"""The scripted-trial API's stable names, and the demo CLI run for real."""
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from envs import simulate_trial
+
+RECORD_ARRAYS = ("time_s", "fsr_n", "true_force_n", "slip_velocity_m_s", "object_drop_m")
+
+
+def test_trial_record_has_the_stable_fields():
+    record = simulate_trial("paper", 0.105, 1.0, 1.0, duration_s=0.3, seed=5)
+    for name in RECORD_ARRAYS:
+        assert getattr(record, name).shape == (300,)
+    assert record.time_s[0] == pytest.approx(0.001) and record.time_s[-1] == pytest.approx(0.3)
+    assert record.impulse_time_s == pytest.approx(0.2)
+    assert record.params["material"] == "paper" and record.params["seed"] == 5
+    # The FSR reads the true force to within noise before the knock.
+    before = slice(0, 200)
+    assert np.abs(record.fsr_n[before] - record.true_force_n[before]).mean() < 0.01
+
+
+def test_trial_is_reproducible_and_seed_changes_only_the_noise():
+    a = simulate_trial("metal", 0.42, 4.0, 2.0, duration_s=0.3, seed=1)
+    b = simulate_trial("metal", 0.42, 4.0, 2.0, duration_s=0.3, seed=1)
+    c = simulate_trial("metal", 0.42, 4.0, 2.0, duration_s=0.3, seed=2)
+    np.testing.assert_array_equal(a.fsr_n, b.fsr_n)
+    np.testing.assert_array_equal(a.true_force_n, c.true_force_n)
+    assert not np.array_equal(a.fsr_n, c.fsr_n)
+
+
+@pytest.mark.parametrize(
+    "kwargs,name",
+    [
+        ({"impulse_n": 30.0}, "impulse_n"),
+        ({"grasp_force_n": -2.0}, "grasp_force_n"),
+        ({"grasp_force_n": np.ones(10)}, "grasp_force_n"),
+        ({"duration_s": 0.0}, "duration_s"),
+        ({"mass_kg": 0.0}, "mass_kg"),
+        ({"material": "glass"}, "material"),
+    ],
+)
+def test_bad_trial_arguments_name_the_parameter(kwargs, name):
+    args = {"material": "plastic", "mass_kg": 0.2, "grasp_force_n": 2.0, "impulse_n": 1.0, **kwargs}
+    with pytest.raises(ValueError, match=name):
+        simulate_trial(args.pop("material"), args.pop("mass_kg"), args.pop("grasp_force_n"), args.pop("impulse_n"), duration_s=args.pop("duration_s", 0.3))
+
+
+def run_demo(*args):
+    return subprocess.run([sys.executable, "-m", "envs.demo", *args], capture_output=True, text=True, timeout=300)
+
+
+def test_demo_cli_writes_summary_trace_and_plot(tmp_path):
+    out = tmp_path / "demo"
+    result = run_demo("--duration-s", "0.5", "--out", str(out))
+    assert result.returncode == 0, result.stderr
+    assert "ringing_peak_hz" in result.stdout and "slip_onset_s" in result.stdout
+    for name in ("trace.csv", "trace.png", "summary.json"):
+        assert (out / name).stat().st_size > 0
+    header = (out / "trace.csv").read_text().splitlines()[0]
+    assert header.startswith("time_s,fsr_n,true_force_n")
+
+
+def test_demo_cli_bad_input_is_one_line_without_traceback(tmp_path):
+    result = run_demo("--mass-kg", "-1", "--out", str(tmp_path / "x"))
+    assert result.returncode == 2
+    assert result.stderr.strip().count("\n") == 0 and result.stderr.startswith("error: mass_kg")
+    assert "Traceback" not in result.stderr
+    assert not (tmp_path / "x").exists()
+
+
+def test_demo_cli_help():
+    result = run_demo("--help")
+    assert result.returncode == 0 and "--impulse-n" in result.stdout
