@@ -117,6 +117,8 @@ MATERIALS: dict[str, CupMaterial] = {
     "paper": CupMaterial("paper", 9738.0, 1.2, 0.9, 8.0),
 }
 
+CUP_RGBA = {"metal": (0.62, 0.63, 0.66, 1.0), "plastic": (0.25, 0.55, 0.85, 0.85), "paper": (0.93, 0.91, 0.84, 1.0)}
+
 MASS_RANGE_KG = (0.02, 2.0)  # masses the model accepts
 TAPER_RANGE_DEG = (0.0, 20.0)
 
@@ -197,6 +199,7 @@ class HandSimulator:
         m.opt.timestep = PHYSICS_TIMESTEP_S
         self.frame_skip = FRAME_SKIP
         self._cup_body = m.body("cup").id
+        self._cup_geom = m.geom("cup").id
         self._striker_mocap = m.body_mocapid[m.body("striker").id]
         cup_joint = m.joint("cup_free")
         thumb_joint = m.joint("thumb_flexion")
@@ -234,6 +237,7 @@ class HandSimulator:
         self.cup = cup
         self._cup_geometry[itf.CUP_TAN_TAPER] = math.tan(math.radians(cup.taper_deg))
         self._set_cup_mass(cup.mass_kg)
+        self.model.geom_rgba[self._cup_geom] = CUP_RGBA.get(cup.material, CUP_RGBA["plastic"])
         a = math.radians(cup.taper_deg)
         # Each side's vertical stiffness must be k_e: k_n sin^2 a + k_t cos^2 a = k_e.
         k_t_side = cup.stiffness_n_per_m / (math.cos(a) ** 2 + math.sin(a) ** 2 / SHEAR_TO_NORMAL)

@@ -117,18 +117,23 @@ def _uniform_union(rng: np.random.Generator, intervals: tuple[Interval, ...]) ->
     return _uniform(rng, intervals[k])
 
 
+# What train and heldout both randomise beyond mass and stiffness.
+_RANDOMISED_FRICTION_TAPER_SENSOR = dict(
+    friction_scale=(0.85, 1.15),
+    taper_deg=(4.0, 8.0),
+    noise_n=(0.003, 0.008),
+    gain_error=(-0.05, 0.05),
+    hysteresis_n=(0.0, 0.02),
+    drift_n_per_s=(-0.01, 0.01),
+)
+
 SCENARIO_SETS: dict[str, ScenarioSet] = {
     "paper": ScenarioSet(name="paper", mass_kg={}, paper_objects=True),
     "train": ScenarioSet(
         name="train",
         mass_kg={"metal": ((0.20, 0.85),), "plastic": ((0.15, 0.65),), "paper": ((0.08, 0.32),)},
         stiffness_scale=((0.85, 1.15),),
-        friction_scale=(0.85, 1.15),
-        taper_deg=(4.0, 8.0),
-        noise_n=(0.003, 0.008),
-        gain_error=(-0.05, 0.05),
-        hysteresis_n=(0.0, 0.02),
-        drift_n_per_s=(-0.01, 0.01),
+        **_RANDOMISED_FRICTION_TAPER_SENSOR,
     ),
     "heldout": ScenarioSet(
         name="heldout",
@@ -138,12 +143,7 @@ SCENARIO_SETS: dict[str, ScenarioSet] = {
             "paper": ((0.05, 0.07), (0.35, 0.40)),
         },
         stiffness_scale=((0.70, 0.82), (1.18, 1.30)),
-        friction_scale=(0.85, 1.15),
-        taper_deg=(4.0, 8.0),
-        noise_n=(0.003, 0.008),
-        gain_error=(-0.05, 0.05),
-        hysteresis_n=(0.0, 0.02),
-        drift_n_per_s=(-0.01, 0.01),
+        **_RANDOMISED_FRICTION_TAPER_SENSOR,
     ),
 }
 
