@@ -20,8 +20,14 @@ from envs.trial import TrialRecord, simulate_trial  # noqa: E402
 ENV_ID = "ProstheticGrasp-v0"
 
 
-def make_prosthetic_grasp(**kwargs) -> gym.Env:
+def make_prosthetic_grasp(feature_groups=None, feature_options: dict | None = None, **kwargs) -> gym.Env:
     """Entry point of ``ProstheticGrasp-v0``: the env inside a ``TimeLimit`` of its own length.
+
+    feature_groups: list of ``features.FEATURE_GROUPS`` (or a comma-separated string) to
+        observe instead of the raw observation; None keeps the raw one.
+    feature_options: keyword arguments of ``features.FeatureObservation``
+        (``stiffness_n_per_m``, ``mass_method``, ``slip_threshold``).
+    kwargs: those of ``ProstheticGraspEnv``.
 
     The episode's step count depends on two kwargs (``episode_duration_s`` and
     ``policy_period_ms``), so the limit is set here rather than fixed at registration.
@@ -30,6 +36,12 @@ def make_prosthetic_grasp(**kwargs) -> gym.Env:
 
     env = ProstheticGraspEnv(**kwargs)
     steps = int(round(env.episode_duration_s / env.dt))
+    if feature_groups is not None:
+        from features.observations import FeatureObservation
+
+        env = FeatureObservation(env, feature_groups, **(feature_options or {}))
+    elif feature_options:
+        raise ValueError("feature_options needs feature_groups")
     return TimeLimit(env, max_episode_steps=steps)
 
 

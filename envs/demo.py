@@ -15,9 +15,8 @@ import sys
 from pathlib import Path
 
 import numpy as np
-import pywt
 
-SLIP_THRESHOLD_D1SQ = 0.01  # the slip paper's threshold on the level-1 Haar energy
+from features import SLIP_THRESHOLD_D1SQ, haar_d1_energy
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -42,7 +41,7 @@ def summarize(record) -> dict:
     """Numbers a person checks first: the ringing, the slip, the Haar energy, the drop."""
     params = record.params
     cup = params["cup"]
-    d1sq = pywt.dwt(record.fsr_n, "haar")[1] ** 2
+    d1sq = haar_d1_energy(record.fsr_n)
     summary = {
         "material": params["material"],
         "mass_kg": params["mass_kg"],
@@ -76,7 +75,7 @@ def plot(record, path: Path) -> None:
     import matplotlib.pyplot as plt
 
     t_ms = record.time_s * 1e3
-    d1sq = pywt.dwt(record.fsr_n, "haar")[1] ** 2
+    d1sq = haar_d1_energy(record.fsr_n)
     fig, axes = plt.subplots(3, 1, figsize=(9, 7), sharex=True, constrained_layout=True)
     axes[0].plot(t_ms, record.fsr_n, lw=0.8, label="FSR reading")
     axes[0].plot(t_ms, record.true_force_n, lw=0.8, alpha=0.7, label="true force on FSR")

@@ -174,6 +174,20 @@ class CupParameters:
         return load * GRAVITY_M_S2 / per_newton
 
 
+def equivalent_stiffness_from_axial(axial_stiffness_n_per_m: float, taper_deg: float = CUP_TAPER_DEG) -> float:
+    """Equivalent vertical stiffness per side, k_e, from a squeeze's axial stiffness.
+
+    Squeezing moves the thumb along its axis against both sides in series; each side's
+    axial stiffness is ``k_n cos^2 a + k_t sin^2 a`` and its vertical one
+    ``k_n sin^2 a + k_t cos^2 a`` with ``k_t = SHEAR_TO_NORMAL * k_n``.
+    """
+    a = math.radians(taper_deg)
+    c2, s2 = math.cos(a) ** 2, math.sin(a) ** 2
+    r = SHEAR_TO_NORMAL
+    per_side_axial = 2.0 * axial_stiffness_n_per_m
+    return per_side_axial * (s2 + r * c2) / (c2 + r * s2)
+
+
 def _check_range(name: str, value: float, low: float, high: float, unit: str) -> None:
     if not (isinstance(value, (int, float)) and math.isfinite(value) and low <= value <= high):
         raise ValueError(f"{name} must be in [{low}, {high}] {unit}, got {value!r}")

@@ -37,6 +37,7 @@ class TrialRecord:
     slip_velocity_m_s: np.ndarray  # cup's vertical sliding velocity past the thumb pad (m/s), < 0 down
     object_drop_m: np.ndarray  # how far the cup has moved down since the grasp settled (m)
     commanded_force_n: np.ndarray  # grasp force asked of the motor (N)
+    thumb_position_m: np.ndarray  # thumb travel at the pad, the hand's angle sensor (m)
     impulse_time_s: float | None  # start of the striker's contact, None without an impulse
     slip_onset_s: float | None  # first ground-truth slip onset, None if the cup never slipped
     slip_onsets_s: list[float]  # every slip onset
@@ -56,7 +57,7 @@ class TrialRecord:
     def to_csv(self, path: str | Path) -> Path:
         """Write the streams as CSV (``time_s, fsr_n, true_force_n, ...``), readable by ``features``."""
         path = Path(path)
-        columns = ("time_s", "fsr_n", "true_force_n", "slip_velocity_m_s", "object_drop_m", "commanded_force_n")
+        columns = ("time_s", "fsr_n", "true_force_n", "slip_velocity_m_s", "object_drop_m", "commanded_force_n", "thumb_position_m")
         with path.open("w", newline="") as fh:
             writer = csv.writer(fh)
             writer.writerow(columns)
@@ -127,6 +128,7 @@ def simulate_trial(
     true_force_n = np.empty(n)
     slip_velocity = np.empty(n)
     drop = np.empty(n)
+    thumb = np.empty(n)
     crushed = dropped = False
     for k in range(n):
         t0 = k * SAMPLE_PERIOD_S
@@ -136,6 +138,7 @@ def simulate_trial(
         fsr_n[k] = sensor.read(sim.true_force_n)
         slip_velocity[k] = sim.slide_velocity_m_s
         drop[k] = sim.drop_m
+        thumb[k] = sim.thumb_position_m
         onsets.update(sim.slid_m, t0)
         crushed = crushed or sim.max_pad_normal_force_n > cup.crush_force_n
         dropped = dropped or sim.dropped
@@ -159,6 +162,7 @@ def simulate_trial(
         slip_velocity_m_s=slip_velocity,
         object_drop_m=drop,
         commanded_force_n=np.array(command),
+        thumb_position_m=thumb,
         impulse_time_s=impulse_time_s if impulse is not None else None,
         slip_onset_s=onsets.first_onset_s,
         slip_onsets_s=list(onsets.onsets_s),
@@ -166,3 +170,44 @@ def simulate_trial(
         crushed=crushed,
         params=params,
     )
+
+
+@dataclass(frozen=True)
+class SqueezeCalibration:
+    """A squeeze test and the equivalent stiffness it implies."""
+
+    axial_stiffness_n_per_m: float  # slope of the FSR force over the thumb's travel
+    stiffness_n_per_m: float  # the equivalent (vertical, per side) stiffness k_e it implies
+    r_squared: float
+    record: TrialRecord
+
+
+def squeeze_calibration(
+    material: str,
+    mass_kg: float,
+    *,
+    force_range_n: tuple[float, float] = (1.0, 5.0),
+    duration_s: float = 1.0,
+    seed: int = 0,
+    noise: bool = True,
+    cup_overrides: dict | None = None,
+) -> SqueezeCalibration:
+    """Calibrate k_e of an object by squeezing it, as the weight paper does with the FSR and
+    the finger's angle sensor: ramp the grasp force over ``force_range_n``, fit force against
+    thumb travel (``features.estimate_stiffness``), and convert the axial stiffness of the
+    two sides in series to the equivalent vertical stiffness per side with the hand's pad
+    geometry (``hand_model.equivalent_stiffness_from_axial``).
+    """
+    from features.stiffness import estimate_stiffness
+
+    from envs.hand_model import equivalent_stiffness_from_axial
+
+    low, high = force_range_n
+    if not GRASP_FORCE_RANGE_N[0] <= low < high <= GRASP_FORCE_RANGE_N[1]:
+        raise ValueError(f"force_range_n must be (low, high) within {GRASP_FORCE_RANGE_N} N with low < high, got {force_range_n!r}")
+    n = int(round(duration_s / SAMPLE_PERIOD_S))
+    record = simulate_trial(material, mass_kg, np.linspace(low, high, n), 0.0, duration_s=duration_s, seed=seed, noise=noise, cup_overrides=cup_overrides)
+    # The first tenth lags the ramp while the thumb gets moving; fit the rest.
+    fit = estimate_stiffness(record.fsr_n[n // 10 :], record.thumb_position_m[n // 10 :])
+    taper = record.params["cup"]["taper_deg"]
+    return SqueezeCalibration(fit.stiffness_n_per_m, equivalent_stiffness_from_axial(fit.stiffness_n_per_m, taper), fit.r_squared, record)

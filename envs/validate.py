@@ -26,42 +26,23 @@ from pathlib import Path
 
 import mujoco
 import numpy as np
-import pywt
 
 from envs.hand_model import GRAVITY_M_S2, CupParameters
 from envs.scenarios import PAPER_OBJECTS
 from envs.trial import simulate_trial
+from features import estimate_mass, haar_d1_energy
 
 FS_HZ = 1000.0
 
 
 def damped_sine_frequency_hz(signal: np.ndarray) -> tuple[float, float]:
-    """(frequency, damping ratio) of a damped-sinusoid fit started from a zero-padded FFT peak."""
-    from scipy.optimize import curve_fit
-
-    x = signal - signal.mean()
-    t = np.arange(len(x)) / FS_HZ
-    pad = 16 * len(x)
-    spectrum = np.abs(np.fft.rfft(x * np.hanning(len(x)), n=pad))
-    f0 = float(np.fft.rfftfreq(pad, 1 / FS_HZ)[spectrum.argmax()])
-
-    def model(t, amp, zeta, f, phase, offset):
-        return amp * np.exp(-zeta * 2 * np.pi * f * t) * np.cos(2 * np.pi * f * t + phase) + offset
-
-    best = None
-    for phase in np.linspace(0, 2 * np.pi, 8, endpoint=False):
-        try:
-            p, _ = curve_fit(model, t, x, p0=[np.abs(x).max(), 0.02, f0, phase, 0.0], maxfev=5000)
-        except RuntimeError:
-            continue
-        residual = float(np.sum((model(t, *p) - x) ** 2))
-        if best is None or residual < best[0]:
-            best = (residual, p)
-    return (float(best[1][2]), float(best[1][1])) if best else (f0, float("nan"))
+    """(damped frequency Hz, damping ratio) of the whole signal, by ``features``' damped-sine fit."""
+    est = estimate_mass(signal, FS_HZ, 1.0, method="fit", skip_samples=0, window_samples=len(signal))
+    return est.damped_frequency_hz, est.damping_ratio
 
 
 def max_d1sq(x: np.ndarray) -> float:
-    return float((pywt.dwt(x, "haar")[1] ** 2).max())
+    return float(haar_d1_energy(x).max())
 
 
 def frequencies() -> list[dict]:

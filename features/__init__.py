@@ -1,5 +1,43 @@
-"""Engineered features from the FSR stream (FFT weight estimate, Haar-DWT slip energy).
+"""Engineered features from the FSR stream: FFT weight estimate, Haar-DWT slip energy, the
+grip-force-decline model, and feature groups as observations.
 
-Pure numpy/pywavelets, no MuJoCo, so it runs on recorded traces too.  Built under issue 3;
-empty until then.
+Plain numpy and pywavelets (the observation wrapper also needs gymnasium), no MuJoCo, so
+the same code runs on simulated traces and on recorded ones (``python -m features analyze``).
 """
+
+from features.slip import (
+    PAPER_A1,
+    PAPER_A2,
+    SLIP_THRESHOLD_D1SQ,
+    GripDeclineFit,
+    SlipDetector,
+    fit_grip_decline,
+    haar_d1_energy,
+    predict_grip_decline,
+)
+from features.stiffness import StiffnessEstimate, estimate_stiffness
+from features.streaming import ImpulseOnsetDetector, StreamingMassEstimator
+from features.weight import MASS_METHODS, MassEstimate, estimate_mass, mass_from_frequency
+from features.observations import FEATURE_GROUPS, FeatureObservation, validate_feature_groups
+
+__all__ = [
+    "FEATURE_GROUPS",
+    "MASS_METHODS",
+    "PAPER_A1",
+    "PAPER_A2",
+    "SLIP_THRESHOLD_D1SQ",
+    "FeatureObservation",
+    "GripDeclineFit",
+    "ImpulseOnsetDetector",
+    "MassEstimate",
+    "SlipDetector",
+    "StiffnessEstimate",
+    "StreamingMassEstimator",
+    "estimate_mass",
+    "estimate_stiffness",
+    "fit_grip_decline",
+    "haar_d1_energy",
+    "mass_from_frequency",
+    "predict_grip_decline",
+    "validate_feature_groups",
+]

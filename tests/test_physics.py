@@ -26,15 +26,8 @@ def predicted_frequency_hz(material: str, mass_kg: float) -> float:
 
 
 def fitted_frequency_hz(signal: np.ndarray) -> float:
+    """Damped-sine fit of the ring (``features.estimate_mass``'s fit, tested on hand-made sines)."""
     return damped_sine_frequency_hz(signal)[0]
-
-
-def test_the_frequency_fit_recovers_a_known_damped_sinusoid():
-    t = np.arange(300) / FS_HZ
-    for f, zeta in ((39.6, 0.012), (113.7, 0.04)):
-        x = 0.3 * np.exp(-zeta * 2 * np.pi * f * t) * np.cos(2 * np.pi * f * t + 1.0) + 2.0
-        fitted_f, fitted_zeta = damped_sine_frequency_hz(x)
-        assert fitted_f == pytest.approx(f, rel=1e-6) and fitted_zeta == pytest.approx(zeta, rel=1e-4)
 
 
 def ring_frequency_hz(material: str, mass_kg: float, grasp_force_n: float) -> float:

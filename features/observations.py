@@ -1,0 +1,130 @@
+"""Feature groups as observations: one list argument picks what the policy sees.
+
+``FeatureObservation`` wraps ``ProstheticGrasp-v0`` (``gym.make(..., feature_groups=[...])``
+does it for you).  Each policy step it feeds every new FSR sample of the period, taken from
+the environment's own observation, through the streaming estimators, so features come
+from the sensor stream alone; only ``true_mass`` reads the simulator (an oracle).
+
+Layout, in this order (groups not chosen are left out; the motor block is always there):
+
+| group | entries | units |
+|---|---|---|
+| ``fsr_window`` | the FSR history, oldest first (``fsr_history_ms`` values) | N |
+| (motor block) | desired force, motor force, thumb position, thumb velocity, previous action | N, N, mm, mm/s, N |
+| ``weight_fft`` | has-estimate flag, mass estimate, its natural frequency, its quality; held between impulses | 1, kg, Hz, 1 |
+| ``slip_dwt`` | latest d1^2, largest d1^2 of the current or last slip event, slip declared this step, in a slip event | N^2, N^2, 1, 1 |
+| ``grip_decline`` | grip-force decline predicted by eq. 7 from that event's largest d1^2 (0 before any slip) | N |
+| ``true_mass`` | the cup's true mass (oracle, for upper-bound ablations) | kg |
+
+With ``["fsr_window"]`` alone the observation equals the unwrapped environment's.  The
+mass estimate needs the object's equivalent stiffness; the wrapper does not know it and
+uses ``stiffness_n_per_m`` (default: the plastic cup's 38343 N/m), so ``weight_fft`` is
+exact only for objects of that stiffness and otherwise scales with ``k_e``: the frequency
+entry carries what the sensor measured.
+"""
+
+from __future__ import annotations
+
+import math
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from features.slip import SLIP_THRESHOLD_D1SQ, SlipDetector, predict_grip_decline
+from features.streaming import StreamingMassEstimator
+from features.weight import MASS_METHODS
+
+FEATURE_GROUPS = ("fsr_window", "weight_fft", "slip_dwt", "grip_decline", "true_mass")
+GROUP_SIZES = {"weight_fft": 4, "slip_dwt": 4, "grip_decline": 1, "true_mass": 1}
+N_MOTOR = 5
+DEFAULT_STIFFNESS_N_PER_M = 38343.0  # plastic cup, weight paper Table I
+
+
+def validate_feature_groups(groups) -> tuple[str, ...]:
+    if isinstance(groups, str):
+        groups = [g for g in groups.split(",") if g]
+    groups = tuple(groups)
+    unknown = [g for g in groups if g not in FEATURE_GROUPS]
+    if unknown or not groups:
+        raise ValueError(f"feature_groups must be a non-empty list of {list(FEATURE_GROUPS)}, got {list(groups)}")
+    if len(set(groups)) != len(groups):
+        raise ValueError(f"feature_groups lists a group twice: {list(groups)}")
+    return tuple(g for g in FEATURE_GROUPS if g in groups)  # canonical order
+
+
+class FeatureObservation(gym.ObservationWrapper):
+    """Replace the observation by the chosen feature groups (see the module docstring)."""
+
+    def __init__(
+        self,
+        env: gym.Env,
+        feature_groups=("fsr_window",),
+        *,
+        stiffness_n_per_m: float = DEFAULT_STIFFNESS_N_PER_M,
+        mass_method: str = "interpolated",
+        slip_threshold: float = SLIP_THRESHOLD_D1SQ,
+    ) -> None:
+        super().__init__(env)
+        self.feature_groups = validate_feature_groups(feature_groups)
+        if mass_method not in MASS_METHODS:
+            raise ValueError(f"mass_method must be one of {MASS_METHODS}, got {mass_method!r}")
+        if not (isinstance(stiffness_n_per_m, (int, float)) and math.isfinite(stiffness_n_per_m) and stiffness_n_per_m > 0):
+            raise ValueError(f"stiffness_n_per_m must be > 0 N/m, got {stiffness_n_per_m!r}")
+        base = env.unwrapped
+        self.history = int(base.fsr_history_ms)
+        self.period = int(base.policy_period_ms)
+        fs_hz = 1000.0
+        self.slip = SlipDetector(threshold=slip_threshold, fs_hz=fs_hz)
+        self.mass = StreamingMassEstimator(fs_hz, float(stiffness_n_per_m), method=mass_method)
+        size = N_MOTOR + sum(GROUP_SIZES.get(g, self.history) for g in self.feature_groups)
+        self.observation_space = spaces.Box(-np.inf, np.inf, (size,), np.float32)
+        self._obs = np.zeros(size, dtype=np.float32)
+        self._slip_this_step = False
+
+    def reset(self, **kwargs):
+        self.slip.reset()
+        self.mass.reset()
+        obs, info = self.env.reset(**kwargs)
+        # The settled grasp the environment has been logging: warm the estimators up on it.
+        self._consume(obs[: self.history])
+        return self.observation(obs), info
+
+    def step(self, action):
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        self._consume(obs[self.history - self.period : self.history])
+        return self.observation(obs), reward, terminated, truncated, info
+
+    def _consume(self, samples: np.ndarray) -> None:
+        declared = False
+        for value in samples:
+            declared |= self.slip.update(float(value))
+            self.mass.update(float(value))
+        self._slip_this_step = declared
+
+    def observation(self, obs: np.ndarray) -> np.ndarray:
+        out = self._obs
+        i = 0
+        if "fsr_window" in self.feature_groups:
+            out[: self.history] = obs[: self.history]
+            i = self.history
+        out[i : i + N_MOTOR] = obs[self.history : self.history + N_MOTOR]
+        i += N_MOTOR
+        if "weight_fft" in self.feature_groups:
+            est = self.mass.latest
+            if est is None or not math.isfinite(est.mass_kg):
+                out[i : i + 4] = 0.0
+            else:
+                out[i : i + 4] = (1.0, est.mass_kg, est.frequency_hz, est.quality)
+            i += 4
+        if "slip_dwt" in self.feature_groups:
+            out[i : i + 4] = (self.slip.d1sq, self.slip.event_d1sq_max, float(self._slip_this_step), float(self.slip.in_event))
+            i += 4
+        if "grip_decline" in self.feature_groups:
+            d1max = self.slip.event_d1sq_max
+            out[i] = max(0.0, predict_grip_decline(d1max)) if d1max > 0 else 0.0
+            i += 1
+        if "true_mass" in self.feature_groups:
+            out[i] = self.env.unwrapped.sim.cup_mass_kg
+            i += 1
+        return out.copy()

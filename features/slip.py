@@ -1,0 +1,173 @@
+"""Slip from wavelets (the slip paper): level-1 Haar DWT energy of the FSR signal.
+
+``d1**2`` for the pair of samples ``(x[2k], x[2k+1])`` is the squared level-1 Haar detail
+coefficient, ``((x[2k+1] - x[2k])/sqrt(2))**2``: the vibration energy.  A slip is declared
+when it exceeds a threshold (0.01 in the paper, chosen because loading and unloading the
+grip gave at most 0.002).  The grip-force decline then follows
+``dF = a1*ln(d1sq_max) + a2`` (eq. 7: a1 = 0.3739, a2 = 1.9181).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pywt
+
+SLIP_THRESHOLD_D1SQ = 0.01  # the slip paper's threshold
+PAPER_A1 = 0.3739  # eq. 7
+PAPER_A2 = 1.9181
+_HAAR_HIGH = pywt.Wavelet("haar").dec_hi  # (-1/sqrt 2, 1/sqrt 2), in pywt's own rounding
+DEFAULT_RELEASE_MS = 50.0  # an event ends after d1^2 has stayed below threshold this long
+
+
+def haar_d1_energy(x) -> np.ndarray:
+    """Level-1 Haar detail energy of each complete pair of samples: ``pywt.dwt(x, "haar")[1]**2``.
+
+    An odd trailing sample has no partner and is left out (pywt would pad it).
+    """
+    values = np.asarray(x, dtype=float).ravel()
+    even = values[: len(values) // 2 * 2]
+    if len(even) == 0:
+        return np.zeros(0)
+    return pywt.dwt(even, "haar")[1] ** 2
+
+
+class SlipDetector:
+    """Streaming Haar-energy slip detector, O(1) per sample.
+
+    ``update(sample_n)`` returns True on the sample at which a slip is declared: the
+    second sample of the first pair whose ``d1**2`` exceeds ``threshold`` since the last
+    event ended.  An event ends once ``d1**2`` has stayed at or below the threshold for
+    ``release_ms``; its largest ``d1**2`` is ``event_d1sq_max``.  ``d1sq`` is the latest
+    pair's energy (held between pairs), identical to :func:`haar_d1_energy` on the same
+    samples; ``new_pair`` says whether this sample completed a pair.
+
+    threshold: d1^2 above which a slip is declared (N^2).
+    fs_hz: sample rate (Hz).
+    release_ms: quiet time that ends an event (ms).
+    start_time_s: time stamp of the first sample (s).
+    """
+
+    def __init__(
+        self,
+        threshold: float = SLIP_THRESHOLD_D1SQ,
+        fs_hz: float = 1000.0,
+        release_ms: float = DEFAULT_RELEASE_MS,
+        start_time_s: float = 0.0,
+    ) -> None:
+        if not (math.isfinite(threshold) and threshold > 0):
+            raise ValueError(f"threshold must be > 0 (a d1^2 in N^2), got {threshold!r}")
+        if not (math.isfinite(fs_hz) and fs_hz > 0):
+            raise ValueError(f"fs_hz must be > 0, got {fs_hz!r}")
+        if not (math.isfinite(release_ms) and release_ms >= 0):
+            raise ValueError(f"release_ms must be >= 0 ms, got {release_ms!r}")
+        self.threshold = float(threshold)
+        self.fs_hz = float(fs_hz)
+        self.release_samples = int(round(release_ms * 1e-3 * fs_hz))
+        self.start_time_s = float(start_time_s)
+        self.reset()
+
+    def reset(self) -> None:
+        self.sample_index = -1
+        self.d1sq = 0.0
+        self.new_pair = False
+        self.in_event = False
+        self.event_d1sq_max = 0.0
+        self.slip_count = 0
+        self.onset_time_s: float | None = None  # time stamp of the latest declaration
+        self._first_of_pair: float | None = None
+        self._quiet_samples = 0
+
+    def update(self, sample_n: float) -> bool:
+        self.sample_index += 1
+        if self._first_of_pair is None:
+            self._first_of_pair = float(sample_n)
+            self.new_pair = False
+            return False
+        d = _HAAR_HIGH[0] * self._first_of_pair + _HAAR_HIGH[1] * float(sample_n)
+        self._first_of_pair = None
+        self.d1sq = d * d
+        self.new_pair = True
+        if self.d1sq > self.threshold:
+            self._quiet_samples = 0
+            if not self.in_event:
+                self.in_event = True
+                self.event_d1sq_max = self.d1sq
+                self.slip_count += 1
+                self.onset_time_s = self.time_s
+                return True
+            self.event_d1sq_max = max(self.event_d1sq_max, self.d1sq)
+            return False
+        if self.in_event:
+            self._quiet_samples += 2
+            if self._quiet_samples >= self.release_samples:
+                self.in_event = False
+        return False
+
+    @property
+    def time_s(self) -> float:
+        """Time stamp of the latest sample."""
+        return self.start_time_s + self.sample_index / self.fs_hz
+
+    def latency_ms(self, true_onset_s: float) -> float | None:
+        """Detection latency of the latest declared slip against a known onset (ms)."""
+        if self.onset_time_s is None:
+            return None
+        return (self.onset_time_s - true_onset_s) * 1e3
+
+
+@dataclass(frozen=True)
+class GripDeclineFit:
+    """Least-squares fit of ``dF = a1*ln(d1sq_max) + a2`` with the slip paper's statistics."""
+
+    a1: float
+    a2: float
+    n: int
+    total_ss: float  # S, eq. 8
+    regression_ss: float  # U
+    residual_ss: float  # Q
+    residual_std: float  # sigma = sqrt(Q/(n - 2)), eq. 10
+    f_statistic: float  # F = U/(Q/(n - 2)), eq. 11
+
+    def predict(self, d1sq_max) -> np.ndarray:
+        return predict_grip_decline(d1sq_max, self.a1, self.a2)
+
+
+def fit_grip_decline(d1sq_max, delta_f) -> GripDeclineFit:
+    """Fit ``dF = a1*ln(d1sq_max) + a2`` by least squares (eq. 6) with S, U, Q, sigma and F."""
+    x = np.asarray(d1sq_max, dtype=float).ravel()
+    y = np.asarray(delta_f, dtype=float).ravel()
+    if x.shape != y.shape:
+        raise ValueError(f"d1sq_max and delta_f must have the same length, got {len(x)} and {len(y)}")
+    if len(x) < 3:
+        raise ValueError(f"fit_grip_decline needs at least 3 points, got {len(x)}")
+    if not (np.all(np.isfinite(x)) and np.all(x > 0) and np.all(np.isfinite(y))):
+        raise ValueError("d1sq_max must be finite and > 0, delta_f finite")
+    u = np.log(x)
+    a1, a2 = np.polyfit(u, y, 1)
+    fitted = a1 * u + a2
+    total = float(np.sum((y - y.mean()) ** 2))
+    regression = float(np.sum((fitted - y.mean()) ** 2))
+    residual = float(np.sum((y - fitted) ** 2))
+    dof = len(x) - 2
+    return GripDeclineFit(
+        a1=float(a1),
+        a2=float(a2),
+        n=len(x),
+        total_ss=total,
+        regression_ss=regression,
+        residual_ss=residual,
+        residual_std=math.sqrt(residual / dof),
+        f_statistic=regression / (residual / dof) if residual > 0 else math.inf,
+    )
+
+
+def predict_grip_decline(d1sq_max, a1: float = PAPER_A1, a2: float = PAPER_A2):
+    """Grip-force decline (N) predicted from the event's largest d1^2 (eq. 7 by default)."""
+    x = np.asarray(d1sq_max, dtype=float)
+    if np.any(~(x > 0)):
+        raise ValueError("d1sq_max must be > 0")
+    result = a1 * np.log(x) + a2
+    return float(result) if result.ndim == 0 else result
