@@ -15,6 +15,8 @@ from dataclasses import dataclass
 import numpy as np
 import pywt
 
+from features.linefit import fit_line
+
 SLIP_THRESHOLD_D1SQ = 0.01  # the slip paper's threshold
 PAPER_A1 = 0.3739  # eq. 7
 PAPER_A2 = 1.9181
@@ -138,29 +140,19 @@ class GripDeclineFit:
 def fit_grip_decline(d1sq_max, delta_f) -> GripDeclineFit:
     """Fit ``dF = a1*ln(d1sq_max) + a2`` by least squares (eq. 6) with S, U, Q, sigma and F."""
     x = np.asarray(d1sq_max, dtype=float).ravel()
-    y = np.asarray(delta_f, dtype=float).ravel()
-    if x.shape != y.shape:
-        raise ValueError(f"d1sq_max and delta_f must have the same length, got {len(x)} and {len(y)}")
-    if len(x) < 3:
-        raise ValueError(f"fit_grip_decline needs at least 3 points, got {len(x)}")
-    if not (np.all(np.isfinite(x)) and np.all(x > 0) and np.all(np.isfinite(y))):
-        raise ValueError("d1sq_max must be finite and > 0, delta_f finite")
-    u = np.log(x)
-    a1, a2 = np.polyfit(u, y, 1)
-    fitted = a1 * u + a2
-    total = float(np.sum((y - y.mean()) ** 2))
-    regression = float(np.sum((fitted - y.mean()) ** 2))
-    residual = float(np.sum((y - fitted) ** 2))
-    dof = len(x) - 2
+    if not np.all(x > 0):
+        raise ValueError("d1sq_max must be > 0 (its logarithm is fitted)")
+    line = fit_line(np.log(x), delta_f, "d1sq_max", "delta_f", "fit_grip_decline")
+    dof = line.n - 2
     return GripDeclineFit(
-        a1=float(a1),
-        a2=float(a2),
-        n=len(x),
-        total_ss=total,
-        regression_ss=regression,
-        residual_ss=residual,
-        residual_std=math.sqrt(residual / dof),
-        f_statistic=regression / (residual / dof) if residual > 0 else math.inf,
+        a1=line.slope,
+        a2=line.intercept,
+        n=line.n,
+        total_ss=line.total_ss,
+        regression_ss=line.regression_ss,
+        residual_ss=line.residual_ss,
+        residual_std=math.sqrt(line.residual_ss / dof),
+        f_statistic=line.regression_ss / (line.residual_ss / dof) if line.residual_ss > 0 else math.inf,
     )
 
 

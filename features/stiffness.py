@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
+from features.linefit import fit_line
 
 
 @dataclass(frozen=True)
@@ -18,18 +18,10 @@ class StiffnessEstimate:
 
 def estimate_stiffness(force_n, displacement_m) -> StiffnessEstimate:
     """Least-squares line ``force = k*displacement + offset`` through a squeeze's samples."""
-    f = np.asarray(force_n, dtype=float).ravel()
-    x = np.asarray(displacement_m, dtype=float).ravel()
-    if f.shape != x.shape:
-        raise ValueError(f"force_n and displacement_m must have the same length, got {len(f)} and {len(x)}")
-    if len(f) < 3:
-        raise ValueError(f"estimate_stiffness needs at least 3 samples, got {len(f)}")
-    if not (np.all(np.isfinite(f)) and np.all(np.isfinite(x))):
-        raise ValueError("force_n and displacement_m must be finite")
-    if np.ptp(x) <= 0:
-        raise ValueError("displacement_m does not change: nothing was squeezed")
-    k, offset = np.polyfit(x, f, 1)
-    fitted = k * x + offset
-    total = float(np.sum((f - f.mean()) ** 2))
-    r_squared = 1.0 - float(np.sum((f - fitted) ** 2)) / total if total > 0 else 0.0
-    return StiffnessEstimate(float(k), float(offset), r_squared, len(f))
+    try:
+        line = fit_line(displacement_m, force_n, "displacement_m", "force_n", "estimate_stiffness")
+    except ValueError as exc:
+        if "does not change" in str(exc):
+            raise ValueError("displacement_m does not change: nothing was squeezed") from None
+        raise
+    return StiffnessEstimate(line.slope, line.intercept, line.r_squared, line.n)
