@@ -68,7 +68,8 @@ class FSR402:
         self.params.validate()
         self.noise = noise
         self._lsb_n = self.params.full_scale_n / (2**self.params.adc_bits - 1)
-        self._noise_block = np.zeros(_NOISE_BLOCK)
+        self._max_code = 2**self.params.adc_bits - 1
+        self._noise_block: list[float] = []
         self._noise_index = _NOISE_BLOCK
         self._rng: np.random.Generator | None = None
         self._play_output_n = 0.0
@@ -79,6 +80,7 @@ class FSR402:
             params.validate()
             self.params = params
             self._lsb_n = params.full_scale_n / (2**params.adc_bits - 1)
+            self._max_code = 2**params.adc_bits - 1
         self._rng = rng
         self._noise_index = _NOISE_BLOCK
         self._play_output_n = 0.0
@@ -98,7 +100,11 @@ class FSR402:
 
     def read(self, force_n: float, dt_s: float = 1e-3) -> float:
         p = self.params
-        y = self.response_n(force_n)
+        # response_n, inlined for the common case: the sensor runs once per sample.
+        if p.actuation_force_n <= force_n <= p.knee_fraction * p.saturation_n:
+            y = force_n * (1.0 + p.gain_error)
+        else:
+            y = self.response_n(force_n)
         if p.hysteresis_n > 0.0:
             if y > self._play_output_n + p.hysteresis_n:
                 self._play_output_n = y - p.hysteresis_n
@@ -112,9 +118,13 @@ class FSR402:
             if self._noise_index >= _NOISE_BLOCK:
                 if self._rng is None:
                     raise RuntimeError("FSR402.reset(rng) must be called before read() with noise on")
-                self._noise_block = self._rng.normal(0.0, p.noise_n, _NOISE_BLOCK)
+                self._noise_block = self._rng.normal(0.0, p.noise_n, _NOISE_BLOCK).tolist()
                 self._noise_index = 0
             y += self._noise_block[self._noise_index]
             self._noise_index += 1
-        code = min(2**p.adc_bits - 1, max(0, round(y / self._lsb_n)))
+        code = math.floor(y / self._lsb_n + 0.5)  # round half up, as an ADC does
+        if code < 0:
+            code = 0
+        elif code > self._max_code:
+            code = self._max_code
         return code * self._lsb_n

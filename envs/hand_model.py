@@ -237,7 +237,23 @@ class HandSimulator:
         self.pads[0, itf.PAD_ON_THUMB] = 1.0
         self._cup_geometry = np.array([CUP_RADIUS_M, math.tan(math.radians(CUP_TAPER_DEG)), CUP_HEIGHT_M / 2])
         self._xfrc_cup = self.data.xfrc_applied[self._cup_body]
-        self._qfrc = self.data.qfrc_applied
+        self._acc = np.zeros(itf.N_ACC)
+        self._external = np.zeros(2)  # [upward external force on the cup (N), clear-acc flag]
+        self._kernel_args = (
+            self.data.qpos,
+            self.data.qvel,
+            self._addr,
+            self.pads,
+            self._cup_geometry,
+            self.pad_state,
+            self.pad_out,
+            self._xfrc_cup,
+            self.data.qfrc_applied,
+            self._external,
+            self._acc,
+            PHYSICS_TIMESTEP_S,
+        )
+        self._striker_down = False
         self.cup: CupParameters | None = None
         self.time_s = 0.0
         self.added_mass_kg = 0.0
@@ -335,6 +351,7 @@ class HandSimulator:
         self.slid_total_m = 0.0
         self.drop_m = 0.0
         self.in_contact = True
+        self.max_pad_normal_force_n = 0.0  # largest pad normal force during the last sample
         self._z_reference = 0.0
 
     # -- stepping -----------------------------------------------------------------------
@@ -364,43 +381,32 @@ class HandSimulator:
         voltage = grasp_command_n / self.motor.force_per_volt_n
         vmax = self.motor.max_voltage_v
         d.ctrl[self._motor_actuator] = min(vmax, max(-vmax, voltage))
-        external_z = support_n - striker_force_n - pour_rate_kg_s * pour_speed_m_s
-        xfrc = self._xfrc_cup
-        qfrc = self._qfrc
-        pads, state, out, geom, addr = self.pads, self.pad_state, self.pad_out, self._cup_geometry, self._addr
-        qpos, qvel = d.qpos, d.qvel
-        dt = PHYSICS_TIMESTEP_S
-        thumb_dof = self._thumb_dof
-        force_sum = 0.0
-        normal_sum = 0.0
-        slid = 0.0
-        slide_vz = 0.0
+        external = self._external
+        external[0] = support_n - striker_force_n - pour_rate_kg_s * pour_speed_m_s
+        external[1] = 1.0  # first physics step of the sample: the kernel clears acc
+        acc = self._acc
+        step, kernel, args = mujoco.mj_step, itf.interface_forces, self._kernel_args
         for _ in range(self.frame_skip):
-            xfrc[:] = 0.0
-            xfrc[2] = external_z
-            qfrc[thumb_dof] = itf.interface_forces(qpos, qvel, addr, pads, geom, state, out, xfrc, dt)
-            mujoco.mj_step(m, d)
-            force_sum += out[0, itf.OUT_AXIS_FORCE]
-            normal_sum += out[0, itf.OUT_NORMAL_FORCE]
-            slid = max(slid, out[0, itf.OUT_SLIDE_STEP], out[1, itf.OUT_SLIDE_STEP], out[2, itf.OUT_SLIDE_STEP])
-            slide_vz += out[0, itf.OUT_SLIDE_VZ]
+            kernel(*args)
+            step(m, d)
         # The sensor integrates over its sample period (the FSR's polymer and the ADC's
         # anti-alias filter are slower than the physics step).
-        self.true_force_n = max(0.0, force_sum / self.frame_skip)
-        self.normal_force_n = normal_sum / self.frame_skip
-        self.slide_velocity_m_s = slide_vz / self.frame_skip
-        self.slid_m = slid * self.frame_skip
+        n = self.frame_skip
+        self.true_force_n = max(0.0, acc[itf.ACC_THUMB_AXIS_FORCE] / n)
+        self.normal_force_n = acc[itf.ACC_THUMB_NORMAL_FORCE] / n
+        self.slide_velocity_m_s = acc[itf.ACC_THUMB_SLIDE_VZ] / n
+        self.slid_m = acc[itf.ACC_MAX_SLIDE_STEP] * n
         self.slid_total_m += self.slid_m
-        self.in_contact = bool(out[:, itf.OUT_IN_CONTACT].any())
-        self.drop_m = self._z_reference - float(qpos[self._cup_qpos + 2])
+        self.max_pad_normal_force_n = acc[itf.ACC_MAX_NORMAL_FORCE]
+        self.in_contact = acc[itf.ACC_PADS_IN_CONTACT] > 0
+        self.drop_m = self._z_reference - d.qpos[self._cup_qpos + 2]
         self.time_s += SAMPLE_PERIOD_S
-        d.mocap_pos[self._striker_mocap, 2] = float(qpos[self._cup_qpos + 2]) + CUP_HEIGHT_M / 2 + 0.03 + (
-            0.0 if striker_force_n > 0 else 0.01
-        )
+        self._striker_down = striker_force_n > 0
 
-    @property
-    def max_pad_normal_force_n(self) -> float:
-        return float(self.pad_out[:, itf.OUT_NORMAL_FORCE].max())
+    def sync_visuals(self) -> None:
+        """Put the striker where a picture should show it (rendering only)."""
+        top = float(self.data.qpos[self._cup_qpos + 2]) + CUP_HEIGHT_M / 2
+        self.data.mocap_pos[self._striker_mocap, 2] = top + 0.03 + (0.0 if self._striker_down else 0.01)
 
     @property
     def motor_force_n(self) -> float:

@@ -66,17 +66,30 @@ OUT_IN_CONTACT = 5  # 1.0 if the pad touches the wall
 OUT_SLIDE_VZ = 6  # vertical sliding velocity of the cup past the pad (m/s), <0 downwards
 N_PAD_OUT = 7
 
+# Per-sample accumulator (summed over a sample's physics steps; reset by the caller).
+ACC_THUMB_AXIS_FORCE = 0  # sum of the thumb pad's axial force (N)
+ACC_THUMB_NORMAL_FORCE = 1  # sum of the thumb pad's normal force (N)
+ACC_MAX_SLIDE_STEP = 2  # largest distance any pad slid in one physics step (m)
+ACC_THUMB_SLIDE_VZ = 3  # sum of the thumb pad's vertical sliding velocity (m/s)
+ACC_MAX_NORMAL_FORCE = 4  # largest normal force on any pad (N)
+ACC_PADS_IN_CONTACT = 5  # pads touching the wall at the last physics step
+N_ACC = 6
+
 # Cup geometry vector.
 CUP_RADIUS_M, CUP_TAN_TAPER, CUP_HALF_HEIGHT_M = 0, 1, 2
 
 
 @numba.njit(cache=True, fastmath=False, nogil=True)
-def interface_forces(qpos, qvel, addr, pads, cup, state, out, xfrc_cup, dt):  # pragma: no cover - jitted
-    """Compute every pad's force on the cup; write the cup's wrench, return the thumb's force.
+def interface_forces(qpos, qvel, addr, pads, cup, state, out, xfrc_cup, qfrc, external, acc, dt):  # pragma: no cover - jitted
+    """Compute every pad's force for one physics step and apply it.
 
     ``addr`` = [cup qpos adr, cup dof adr, thumb qpos adr, thumb dof adr].  ``xfrc_cup`` (6,)
-    receives force and torque (world frame, at the cup's centre of mass) and is *added to*.
-    Returns the generalised force on the thumb slide (N).
+    is overwritten with the pads' force and torque on the cup (world frame, at its centre
+    of mass) plus ``external[0]`` (N, upwards); ``qfrc[thumb dof]`` with the pads' force on
+    the thumb slide.  ``acc`` (``N_ACC``,) accumulates the sample's sensor quantities; it is
+    zeroed first when ``external[1]`` is 1 (the sample's first physics step), which the
+    kernel then clears.  Doing all of it here keeps the per-step Python work to one call
+    with arguments that never change.
     """
     cq = addr[0]
     cd = addr[1]
@@ -110,6 +123,14 @@ def interface_forces(qpos, qvel, addr, pads, cup, state, out, xfrc_cup, dt):  # 
     sin_a = tan_a * cos_a
 
     thumb_force = 0.0
+    touching = 0
+    for k in range(6):
+        xfrc_cup[k] = 0.0
+    xfrc_cup[2] = external[0]
+    if external[1] != 0.0:
+        for k in range(acc.shape[0]):
+            acc[k] = 0.0
+        external[1] = 0.0
     for i in range(pads.shape[0]):
         on_thumb = pads[i, PAD_ON_THUMB]
         ax = pads[i, PAD_ANCHOR_X] + on_thumb * q_thumb
@@ -166,6 +187,8 @@ def interface_forces(qpos, qvel, addr, pads, cup, state, out, xfrc_cup, dt):  # 
             out[i, OUT_SLIDING] = 1.0
             out[i, OUT_SLIDE_STEP] = t_speed * dt
             out[i, OUT_SLIDE_VZ] = tz
+            if t_speed * dt > acc[ACC_MAX_SLIDE_STEP]:
+                acc[ACC_MAX_SLIDE_STEP] = t_speed * dt
         else:
             c_t = pads[i, PAD_C_TANGENT]
             ft_x, ft_y, ft_z = k_t * b_x + c_t * tx, k_t * b_y + c_t * ty, k_t * b_z + c_t * tz
@@ -190,9 +213,17 @@ def interface_forces(qpos, qvel, addr, pads, cup, state, out, xfrc_cup, dt):  # 
         hx, hy = -dx, -dy
         h_len = math.sqrt(hx * hx + hy * hy)
         out[i, OUT_NORMAL_FORCE] = f_n
+        if f_n > acc[ACC_MAX_NORMAL_FORCE]:
+            acc[ACC_MAX_NORMAL_FORCE] = f_n
         out[i, OUT_TANGENT_FORCE] = math.sqrt(ft_x * ft_x + ft_y * ft_y + ft_z * ft_z)
         out[i, OUT_AXIS_FORCE] = (fx * hx + fy * hy) / h_len
         out[i, OUT_IN_CONTACT] = 1.0
+        touching += 1
+    acc[ACC_PADS_IN_CONTACT] = touching
+    qfrc[addr[3]] = thumb_force
+    acc[ACC_THUMB_AXIS_FORCE] += out[0, OUT_AXIS_FORCE]
+    acc[ACC_THUMB_NORMAL_FORCE] += out[0, OUT_NORMAL_FORCE]
+    acc[ACC_THUMB_SLIDE_VZ] += out[0, OUT_SLIDE_VZ]
     return thumb_force
 
 

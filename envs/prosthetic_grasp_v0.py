@@ -265,24 +265,21 @@ class ProstheticGraspEnv(gym.Env):
         grip_sum = 0.0
         samples = 0
         events: list[dict] = []
+        striker, pour, pour_speed = self._striker_n, self._pour_rate_kg_s, self._pour_speed_m_s
+        read, push, onsets = self.fsr.read, self._push_sample, self._onsets
         for _ in range(self.policy_period_ms):
+            k = self._sample_index
             t0 = sim.time_s
-            mid = t0 + SAMPLE_PERIOD_S / 2
-            striker_n = 0.0
-            for imp in self._impulses:
-                f = imp.force_n(mid)
-                if f > 0.0:
-                    striker_n += f
-                    if t0 <= imp.time_s < t0 + SAMPLE_PERIOD_S:
-                        events.append(imp.as_event())
-            pour_rate = 0.0
-            if self._pour is not None:
-                pour_rate = self._pour.rate_at(mid)
-                if t0 <= self._pour.start_s < t0 + SAMPLE_PERIOD_S:
-                    events.append(self._pour.as_event())
-            sim.step(command_n, striker_n, pour_rate_kg_s=pour_rate, pour_speed_m_s=self._pour.speed_m_s if self._pour else 0.0)
-            self._push_sample(self.fsr.read(sim.true_force_n))
-            self._onsets.update(sim.slid_m, t0)
+            if k < len(striker):
+                striker_n, pour_rate = striker[k], pour[k]
+                if k in self._events_at:
+                    events.extend(self._events_at[k])
+            else:
+                striker_n = pour_rate = 0.0
+            sim.step(command_n, striker_n, pour_rate_kg_s=pour_rate, pour_speed_m_s=pour_speed)
+            self._sample_index = k + 1
+            push(read(sim.true_force_n))
+            onsets.update(sim.slid_m, t0)
             slid_m += sim.slid_m
             grip_sum += sim.true_force_n
             samples += 1
@@ -319,6 +316,7 @@ class ProstheticGraspEnv(gym.Env):
             return None
         if self._renderer is None:
             self._renderer = mujoco.Renderer(self.model, self.height, self.width)
+        self.sim.sync_visuals()
         mujoco.mj_forward(self.model, self.data)
         self._renderer.update_scene(self.data, camera="side")
         return self._renderer.render()
@@ -384,6 +382,18 @@ class ProstheticGraspEnv(gym.Env):
                 duration_s=float(rng.uniform(*self.pour_duration_range_s)),
                 rate_kg_s=float(rng.uniform(*self.pour_rate_range_kg_s)),
             )
+        # The schedule as per-sample inputs, so a step only indexes them.  A sample covers
+        # [k, k+1) ms and sees each input at its middle.
+        n = int(round(duration / SAMPLE_PERIOD_S))
+        mids = [(k + 0.5) * SAMPLE_PERIOD_S for k in range(n)]
+        self._striker_n = [sum(imp.force_n(t) for imp in self._impulses) for t in mids]
+        self._pour_rate_kg_s = [self._pour.rate_at(t) for t in mids] if self._pour else [0.0] * n
+        self._pour_speed_m_s = self._pour.speed_m_s if self._pour else 0.0
+        self._events_at: dict[int, list[dict]] = {}
+        for event in [imp.as_event() for imp in self._impulses] + ([self._pour.as_event()] if self._pour else []):
+            start = event["time_s"] if event["kind"] == "impulse" else event["start_s"]
+            self._events_at.setdefault(int(math.floor(start / SAMPLE_PERIOD_S)), []).append(event)
+        self._sample_index = 0
 
     def _scenario_info(self) -> dict:
         cup = self.scenario.cup
