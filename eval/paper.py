@@ -1,0 +1,573 @@
+"""Re-run both papers' experiments on the simulator and write them beside the printed tables.
+
+    python -m eval.paper [--out results/paper] [--quick] [--seed 0]
+
+Weight paper (Tables I and II, Figs. 5-7): nine groups a-i, each at its four Table I grasp
+forces under disturbing forces of 1, 2 and 4 N, 12 trials per group, sensor noise on, a
+different seed per trial; every method of ``features.estimate_mass`` on each trial.
+
+Slip paper (Tables I-IV, Figs. 8-11 and the no-slip table): nine objects x disturbing
+forces 1-4 N with d1^2 max, grip-force decline and detection time; the refit of eq. 6 with
+the paper's statistics and F-test; the fitted model on fresh 2 N trials (Table IV); and
+no-slip trials (small knocks on a firm grasp, and pure load/unload of the grip).
+
+Everything is read from ``envs.simulate_trial``'s FSR stream with ``features``; nothing is
+post-processed.  The protocol's open choices are module constants below.  Same seed, same
+report.  Writes ``report.md``, ``weight_table.csv``, ``weight_trials.csv``,
+``slip_table.csv``, ``slip_trials.csv``, ``slip_fit.json``, ``run.json`` and figures.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import platform
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from importlib import metadata
+from pathlib import Path
+
+import numpy as np
+
+from envs.hand_model import GRAVITY_M_S2, SAMPLE_PERIOD_S, CupParameters
+from envs.trial import simulate_trial
+from eval import PAPER_TABLES
+from features import MASS_METHODS, SLIP_THRESHOLD_D1SQ, SlipDetector, estimate_mass, fit_grip_decline, haar_d1_energy, predict_grip_decline
+
+FS_HZ = 1.0 / SAMPLE_PERIOD_S
+IMPULSE_TIME_S = 0.2  # the striker hits 200 ms into each recording
+WEIGHT_TRIAL_S = 0.6  # long enough for the 8 + 256-sample window after the knock
+WEIGHT_DISTURBANCES_N = (1.0, 2.0, 4.0)  # weight paper: each grasp force under 1, 2 and 4 N
+
+SLIP_OBJECTS = (  # slip paper, Table I
+    ("metal", 0.220),
+    ("metal", 0.420),
+    ("metal", 0.620),
+    ("plastic", 0.235),
+    ("plastic", 0.435),
+    ("plastic", 0.635),
+    ("paper", 0.105),
+    ("paper", 0.265),
+    ("paper", 0.315),
+)
+SLIP_DISTURBANCES_N = (1.0, 2.0, 3.0, 4.0)  # slip paper, Table II
+# The slip paper grasps with "the grasping force of human hand, pre-measured": a light,
+# human grasp.  Here: this factor over the least force that holds the cup statically.
+SLIP_GRASP_FACTOR = 1.2
+SLIP_TRIAL_S = 0.5
+DECLINE_WINDOW_S = 0.1  # dF = pre-knock level minus the lowest reading this long after the slip onset
+PRE_KNOCK_S = 0.05  # the pre-knock level is the mean over this long before the knock
+VALIDATION_DISTURBANCE_N = 2.0  # Table IV: extra 2 N tests
+# No-slip trials: knocks that a firm grasp holds, and pure loading/unloading of the grip.
+NO_SLIP_GRASP_FACTOR = 2.5
+NO_SLIP_DISTURBANCES_N = (0.5, 1.0)
+LOAD_UNLOAD_FACTORS = (1.5, 2.5)  # ramp the grasp between these multiples of the holding force ...
+LOAD_UNLOAD_S = 0.5  # ... over this long, up then down
+F_TEST_ALPHA = 0.01
+
+
+@dataclass(frozen=True)
+class WeightGroup:
+    material: str
+    group: str
+    stiffness_n_per_m: float
+    mass_kg: float
+    grasp_forces_n: tuple[float, ...]
+
+
+def read_weight_groups() -> list[WeightGroup]:
+    with (PAPER_TABLES / "weight_experiments.csv").open(newline="") as fh:
+        return [
+            WeightGroup(
+                r["material"],
+                r["group"],
+                float(r["stiffness_ke_N_per_m"]),
+                float(r["mass_kg"]),
+                tuple(float(v) for v in r["grasp_forces_N"].split(";")),
+            )
+            for r in csv.DictReader(fh)
+        ]
+
+
+def read_csv(name: str) -> list[dict]:
+    with (PAPER_TABLES / name).open(newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+# -- the weight paper -------------------------------------------------------------------
+
+
+def run_weight_protocol(seed: int, quick: bool, progress) -> tuple[list[dict], list[dict]]:
+    groups = read_weight_groups()
+    printed = {r["group"]: r for r in read_csv("weight_results.csv")}
+    trials = []
+    plan = [(g, f, d) for g in groups for f in (g.grasp_forces_n[-1:] if quick else g.grasp_forces_n) for d in ((2.0,) if quick else WEIGHT_DISTURBANCES_N)]
+    for index, (group, force, disturbance) in enumerate(plan):
+        trial_seed = seed * 100_000 + index
+        record = simulate_trial(group.material, group.mass_kg, force, disturbance, duration_s=WEIGHT_TRIAL_S, seed=trial_seed, impulse_time_s=IMPULSE_TIME_S)
+        start = int(round(IMPULSE_TIME_S * FS_HZ))
+        row = {
+            "material": group.material,
+            "group": group.group,
+            "true_mass_kg": group.mass_kg,
+            "grasp_force_n": force,
+            "disturbing_force_n": disturbance,
+            "seed": trial_seed,
+            "slipped": record.slip_onset_s is not None,
+        }
+        for method in MASS_METHODS:
+            est = estimate_mass(record.fsr_n[start:], FS_HZ, group.stiffness_n_per_m, method=method)
+            row[f"{method}_mass_kg"] = est.mass_kg
+            row[f"{method}_quality"] = est.quality
+        trials.append(row)
+        progress(index + 1, len(plan), "weight")
+    table = []
+    for method in MASS_METHODS:
+        for group in groups:
+            estimates = np.array([t[f"{method}_mass_kg"] for t in trials if t["group"] == group.group])
+            mean = float(np.mean(estimates))
+            p = printed[group.group]
+            paper_abs = float(p["abs_error_kg"])
+            table.append(
+                {
+                    "method": method,
+                    "material": group.material,
+                    "group": group.group,
+                    "true_mass_kg": group.mass_kg,
+                    "mean_estimate_kg": mean,
+                    "variance": float(np.mean((estimates - mean) ** 2)),  # over the trials, as the paper's eq. 7
+                    "abs_error_kg": abs(group.mass_kg - mean),
+                    "rel_error_pct": 100 * abs(group.mass_kg - mean) / group.mass_kg,
+                    "paper_mean_estimate_kg": float(p["mean_estimate_kg"]),
+                    "paper_rel_error_pct": 100 * paper_abs / group.mass_kg,  # recomputed from its delta and m
+                    "n_trials": len(estimates),
+                }
+            )
+    return trials, table
+
+
+# -- the slip paper ---------------------------------------------------------------------
+
+
+def slip_trial(material: str, mass_kg: float, grasp_force_n, disturbance_n: float, seed: int, duration_s: float = SLIP_TRIAL_S) -> dict:
+    """One trial read as the slip paper reads it: d1^2 max, grip decline, detection time."""
+    record = simulate_trial(material, mass_kg, grasp_force_n, disturbance_n, duration_s=duration_s, seed=seed, impulse_time_s=IMPULSE_TIME_S)
+    fsr = record.fsr_n
+    detector = SlipDetector(threshold=SLIP_THRESHOLD_D1SQ, fs_hz=FS_HZ, start_time_s=record.time_s[0])
+    declared_at = None
+    for x in fsr:
+        if detector.update(x) and declared_at is None:
+            declared_at = detector.onset_time_s
+    d1sq = haar_d1_energy(fsr)
+    knock = int(round(IMPULSE_TIME_S * FS_HZ))
+    pre = float(fsr[max(0, knock - int(PRE_KNOCK_S * FS_HZ)) : knock].mean()) if disturbance_n > 0 else float(fsr[:50].mean())
+    onset = record.slip_onset_s
+    decline = None
+    if onset is not None:
+        first = int(round(onset * FS_HZ))
+        decline = pre - float(fsr[first : first + int(DECLINE_WINDOW_S * FS_HZ)].min())
+    return {
+        "material": material,
+        "mass_kg": mass_kg,
+        "disturbing_force_n": disturbance_n,
+        "seed": seed,
+        "slipped": onset is not None,
+        "slip_onset_s": onset,
+        "d1sq_max": float(d1sq.max()),
+        "detected": declared_at is not None,
+        "detection_ms": (declared_at - onset) * 1e3 if (declared_at is not None and onset is not None) else None,
+        "delta_f_n": decline,
+        "record": record,
+    }
+
+
+def run_slip_protocol(seed: int, quick: bool, progress) -> dict:
+    printed = {(r["material"], float(r["mass_kg"]), float(r["disturbing_force_N"])): r for r in read_csv("slip_experiments.csv")}
+    printed_validation = {(r["material"], float(r["mass_kg"])): r for r in read_csv("slip_model_validation.csv")}
+    objects = SLIP_OBJECTS[::4] if quick else SLIP_OBJECTS
+    disturbances = SLIP_DISTURBANCES_N[::3] if quick else SLIP_DISTURBANCES_N
+    plan = [(m, mass, d) for m, mass in objects for d in disturbances]
+    n_steps = len(plan) + len(objects) * (1 + len(NO_SLIP_DISTURBANCES_N) + 1)
+    step = 0
+    trials = []
+    for index, (material, mass, disturbance) in enumerate(plan):
+        grasp = SLIP_GRASP_FACTOR * CupParameters.from_material(material, mass).holding_force_n()
+        row = slip_trial(material, mass, grasp, disturbance, seed * 100_000 + 10_000 + index)
+        row["grasp_force_n"] = grasp
+        p = printed[(material, mass, disturbance)]
+        row.update(paper_d1sq_max=float(p["d1sq_max"]), paper_delta_f_n=float(p["grip_force_decline_N"]), paper_detection_ms=float(p["detection_time_ms"]))
+        trials.append(row)
+        step += 1
+        progress(step, n_steps, "slip")
+    fit_rows = [t for t in trials if t["slipped"] and t["delta_f_n"] is not None]
+    fit = fit_grip_decline([t["d1sq_max"] for t in fit_rows], [t["delta_f_n"] for t in fit_rows]) if len(fit_rows) >= 3 else None
+    validation = []
+    for index, (material, mass) in enumerate(objects):
+        grasp = SLIP_GRASP_FACTOR * CupParameters.from_material(material, mass).holding_force_n()
+        row = slip_trial(material, mass, grasp, VALIDATION_DISTURBANCE_N, seed * 100_000 + 20_000 + index)
+        row["grasp_force_n"] = grasp
+        if row["slipped"] and fit is not None:
+            row["predicted_delta_f_n"] = float(fit.predict(row["d1sq_max"]))
+            row["paper_model_delta_f_n"] = float(predict_grip_decline(row["d1sq_max"]))
+        p = printed_validation.get((material, mass))
+        if p:
+            row["paper_d1sq"] = float(p["d1sq_max"])
+            row["paper_measured_delta_f_n"] = float(p["grip_force_decline_col_calculated_N"])  # headings swapped in print
+        validation.append(row)
+        step += 1
+        progress(step, n_steps, "slip")
+    no_slip = []
+    for index, (material, mass) in enumerate(objects):
+        holding = CupParameters.from_material(material, mass).holding_force_n()
+        for k, disturbance in enumerate(NO_SLIP_DISTURBANCES_N):
+            row = slip_trial(material, mass, NO_SLIP_GRASP_FACTOR * holding, disturbance, seed * 100_000 + 30_000 + 10 * index + k)
+            row["kind"] = f"knock {disturbance:g} N"
+            no_slip.append(row)
+            step += 1
+            progress(step, n_steps, "slip")
+        n = int(round(2 * LOAD_UNLOAD_S * FS_HZ))
+        low, high = (f * holding for f in LOAD_UNLOAD_FACTORS)
+        ramp = np.concatenate([np.linspace(low, high, n // 2), np.linspace(high, low, n - n // 2)])
+        row = slip_trial(material, mass, ramp, 0.0, seed * 100_000 + 30_000 + 10 * index + 9, duration_s=n / FS_HZ)
+        row["kind"] = "load/unload"
+        no_slip.append(row)
+        step += 1
+        progress(step, n_steps, "slip")
+    return {"trials": trials, "fit": fit, "validation": validation, "no_slip": no_slip}
+
+
+# -- figures ----------------------------------------------------------------------------
+
+
+def plot_weight(trials: list[dict], out: Path) -> list[str]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = []
+    for material in ("metal", "plastic", "paper"):
+        rows = [t for t in trials if t["material"] == material]
+        fig, ax = plt.subplots(figsize=(7, 4), constrained_layout=True)
+        for group in sorted({t["group"] for t in rows}):
+            g = [t for t in rows if t["group"] == group]
+            x = np.arange(1, len(g) + 1)
+            line = ax.axhline(g[0]["true_mass_kg"], lw=0.8, ls="--", color="grey")
+            for marker, method in zip("os^", MASS_METHODS):
+                ax.plot(x, [t[f"{method}_mass_kg"] for t in g], marker=marker, ls="", ms=4, label=f"{group}: {method}")
+        line.set_label("true mass")
+        ax.set_xlabel("experiment number (grasp force x disturbing force)")
+        ax.set_ylabel("estimated mass (kg)")
+        ax.set_title(f"Estimated weight of the {material} cup (cf. weight paper Figs. 5-7)")
+        ax.legend(fontsize=6, ncol=3)
+        name = f"weight_{material}.png"
+        fig.savefig(out / name, dpi=120)
+        plt.close(fig)
+        names.append(name)
+    return names
+
+
+def plot_slips(slip: dict, out: Path) -> list[str]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = []
+    for material, figure in (("metal", 8), ("plastic", 9), ("paper", 10)):
+        rows = [t for t in slip["trials"] if t["material"] == material and t["slipped"]]
+        if not rows:
+            continue
+        t = max(rows, key=lambda r: r["disturbing_force_n"])
+        record = t["record"]
+        ms = record.time_s * 1e3
+        fig, (ax_f, ax_d) = plt.subplots(2, 1, figsize=(7, 4.5), sharex=True, constrained_layout=True)
+        ax_f.plot(ms, record.fsr_n, lw=0.8)
+        ax_f.axvline(t["slip_onset_s"] * 1e3, color="r", ls="-.", lw=0.8, label="true slip onset")
+        ax_f.set_ylabel("FSR force (N)")
+        d1 = haar_d1_energy(record.fsr_n)
+        ax_d.semilogy(ms[1 : 2 * len(d1) : 2], np.maximum(d1, 1e-9), lw=0.8, color="C2")
+        ax_d.axhline(SLIP_THRESHOLD_D1SQ, color="k", ls="--", lw=0.8, label="threshold 0.01")
+        ax_d.set_ylabel("$d_1^2$")
+        ax_d.set_xlabel("time (ms)")
+        ax_f.set_xlim(IMPULSE_TIME_S * 1e3 - 50, IMPULSE_TIME_S * 1e3 + 250)
+        ax_f.set_title(f"{material} cup {t['mass_kg']} kg, {t['disturbing_force_n']:g} N knock (cf. slip paper Fig. {figure})")
+        ax_f.legend(fontsize=7)
+        ax_d.legend(fontsize=7)
+        name = f"slip_{material}.png"
+        fig.savefig(out / name, dpi=120)
+        plt.close(fig)
+        names.append(name)
+    fig, ax = plt.subplots(figsize=(6, 4), constrained_layout=True)
+    paper = read_csv("slip_experiments.csv")
+    px = np.array([float(r["d1sq_max"]) for r in paper])
+    ax.plot(px, [float(r["grip_force_decline_N"]) for r in paper], "k^", ms=4, label="paper, Table III")
+    sim = [t for t in slip["trials"] if t["slipped"] and t["delta_f_n"] is not None]
+    ax.plot([t["d1sq_max"] for t in sim], [t["delta_f_n"] for t in sim], "o", ms=4, label="simulation")
+    xs = np.geomspace(min([*px, *(t["d1sq_max"] for t in sim)]), max([*px, *(t["d1sq_max"] for t in sim)]), 100)
+    ax.plot(xs, predict_grip_decline(xs), "k-", lw=0.8, label="eq. 7 (paper)")
+    if slip["fit"] is not None:
+        ax.plot(xs, slip["fit"].predict(xs), "C0-", lw=0.8, label=f"fit: {slip['fit'].a1:.4f} ln(d1^2) + {slip['fit'].a2:.4f}")
+    ax.set_xscale("log")
+    ax.set_xlabel("$d_1^2$ max")
+    ax.set_ylabel("grip-force decline (N)")
+    ax.set_title("Decline against vibration energy (cf. slip paper Fig. 11)")
+    ax.legend(fontsize=7)
+    fig.savefig(out / "fig11_decline.png", dpi=120)
+    plt.close(fig)
+    names.append("fig11_decline.png")
+    return names
+
+
+# -- report -----------------------------------------------------------------------------
+
+
+def f_critical(alpha: float, dof: int) -> float:
+    from scipy.stats import f
+
+    return float(f.ppf(1.0 - alpha, 1, dof))
+
+
+def run_info(seed: int, quick: bool, argv: list[str]) -> dict:
+    try:
+        commit = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True, cwd=Path(__file__).parent, timeout=10).stdout.strip() or None
+    except (OSError, subprocess.SubprocessError):
+        commit = None
+    packages = {}
+    for name in ("prosgrasp", "mujoco", "numpy", "pywavelets", "numba", "gymnasium", "scipy", "matplotlib"):
+        try:
+            packages[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            packages[name] = None
+    # The report names what determines its content; the output folder does not.
+    reproduce = "python -m eval.paper" + (" --quick" if quick else "") + f" --seed {seed}"
+    return {"command": "python -m eval.paper " + " ".join(argv), "reproduce": reproduce, "seed": seed, "quick": quick, "git_commit": commit, "python": platform.python_version(), "packages": packages}
+
+
+def _fmt(value, digits=4):
+    if value is None:
+        return "-"
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if isinstance(value, float):
+        return f"{value:.{digits}f}"
+    return str(value)
+
+
+def write_report(out: Path, weight_trials, weight_table, slip, info, figures, elapsed_s: float) -> dict:
+    with (out / "weight_table.csv").open("w", newline="") as fh:
+        columns = ["method", "material", "group", "true_mass_kg", "mean_estimate_kg", "variance", "abs_error_kg", "rel_error_pct", "paper_mean_estimate_kg", "paper_rel_error_pct"]
+        writer = csv.DictWriter(fh, columns, extrasaction="ignore")
+        writer.writeheader()
+        writer.writerows(weight_table)
+    with (out / "weight_trials.csv").open("w", newline="") as fh:
+        writer = csv.DictWriter(fh, list(weight_trials[0]))
+        writer.writeheader()
+        writer.writerows(weight_trials)
+    with (out / "slip_table.csv").open("w", newline="") as fh:
+        columns = ["material", "mass_kg", "disturbing_force_n", "d1sq_max", "delta_f_n", "detection_ms", "paper_d1sq_max", "paper_delta_f_n", "paper_detection_ms"]
+        writer = csv.DictWriter(fh, columns, extrasaction="ignore")
+        writer.writeheader()
+        writer.writerows(slip["trials"])
+    with (out / "slip_trials.csv").open("w", newline="") as fh:
+        columns = ["set", "kind", "material", "mass_kg", "grasp_force_n", "disturbing_force_n", "seed", "slipped", "slip_onset_s", "d1sq_max", "detected", "detection_ms", "delta_f_n"]
+        writer = csv.DictWriter(fh, columns, extrasaction="ignore")
+        writer.writeheader()
+        for name, rows in (("table_iii", slip["trials"]), ("table_iv", slip["validation"]), ("no_slip", slip["no_slip"])):
+            for row in rows:
+                writer.writerow({"set": name, "kind": row.get("kind", "knock"), **row})
+    fit = slip["fit"]
+    fit_json = None
+    if fit is not None:
+        dof = fit.n - 2
+        critical = f_critical(F_TEST_ALPHA, dof)
+        fit_json = {
+            "a1": fit.a1,
+            "a2": fit.a2,
+            "n": fit.n,
+            "S": fit.total_ss,
+            "U": fit.regression_ss,
+            "Q": fit.residual_ss,
+            "residual_std": fit.residual_std,
+            "F": fit.f_statistic,
+            "alpha": F_TEST_ALPHA,
+            "F_critical": critical,
+            "significant": fit.f_statistic > critical,
+            "paper": {"a1": 0.3739, "a2": 1.9181, "S": 4.9523, "U": 4.7648, "Q": 0.1864, "residual_std": 0.07632, "F": 903.32, "F_critical_1_30": 7.56},
+        }
+    (out / "slip_fit.json").write_text(json.dumps(fit_json, indent=2))
+    summary = summarize(weight_table, slip)
+    (out / "run.json").write_text(json.dumps({**info, "elapsed_s": round(elapsed_s, 1), "summary": summary}, indent=2))
+
+    lines = [
+        "# The papers' experiments in simulation",
+        "",
+        f"`{info['reproduce']}` — seed {info['seed']}{' (quick subset)' if info['quick'] else ''}, commit `{info['git_commit']}`, "
+        f"Python {info['python']}, " + ", ".join(f"{k} {v}" for k, v in info["packages"].items() if v) + ".",
+        "",
+        "Every number below is read from the simulated FSR stream (`envs.simulate_trial`, noise on, one seed per trial) "
+        "with `features`; the papers' printed numbers are beside them.",
+        "",
+        "## Weight estimation (weight paper, Table II)",
+        "",
+        f"Each group: its four Table I grasp forces x disturbing forces {', '.join(f'{d:g}' for d in WEIGHT_DISTURBANCES_N)} N. "
+        "m̄ is the mean estimate, σ² its variance over the trials (the paper's eq. 7), δ = |m − m̄|/m. The paper's δ is recomputed from its Δ and m.",
+        "",
+        "| method | group | material | m (kg) | m̄ (kg) | σ² | δ (%) | paper m̄ | paper δ (%) |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in weight_table:
+        lines.append(
+            f"| {r['method']} | {r['group']} | {r['material']} | {r['true_mass_kg']:.3f} | {r['mean_estimate_kg']:.4f} | {r['variance']:.2e} | "
+            f"{r['rel_error_pct']:.2f} | {r['paper_mean_estimate_kg']:.3f} | {r['paper_rel_error_pct']:.2f} |"
+        )
+    lines += ["", f"Worst group per method: " + ", ".join(f"{m} {summary['weight_worst_rel_error_pct'][m]:.2f} %" for m in MASS_METHODS) + ".", ""]
+    lines += [f"![](weight_{m}.png)" for m in ("metal", "plastic", "paper")]
+    lines += [
+        "",
+        "## Slip detection (slip paper, Table III)",
+        "",
+        f"Grasp force: {SLIP_GRASP_FACTOR} x the least force that holds the cup (the paper used a pre-measured human grasp). "
+        f"ΔF = FSR mean over {PRE_KNOCK_S * 1e3:.0f} ms before the knock minus its lowest value within {DECLINE_WINDOW_S * 1e3:.0f} ms after the true slip onset. "
+        "Detection time = when `SlipDetector` declares the slip minus the true onset.",
+        "",
+        "| material | mass (kg) | F_d (N) | slipped | d1² max | paper | ΔF (N) | paper | detection (ms) | paper |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in slip["trials"]:
+        lines.append(
+            f"| {r['material']} | {r['mass_kg']:.3f} | {r['disturbing_force_n']:g} | {_fmt(r['slipped'])} | {r['d1sq_max']:.4f} | {r['paper_d1sq_max']:.4f} | "
+            f"{_fmt(r['delta_f_n'])} | {r['paper_delta_f_n']:.4f} | {_fmt(r['detection_ms'], 0)} | {r['paper_detection_ms']:.0f} |"
+        )
+    lines += ["", "## The decline model refitted (eq. 6, F-test)", ""]
+    if fit_json:
+        lines.append(
+            f"Simulation: ΔF = {fit_json['a1']:.4f} ln(d1²max) + {fit_json['a2']:.4f} on {fit_json['n']} slips; S = {fit_json['S']:.4f}, U = {fit_json['U']:.4f}, "
+            f"Q = {fit_json['Q']:.4f}, σ = {fit_json['residual_std']:.4f}, F = {fit_json['F']:.1f} against F_{F_TEST_ALPHA}(1, {fit_json['n'] - 2}) = {fit_json['F_critical']:.2f} "
+            f"({'significant' if fit_json['significant'] else 'not significant'} at α = {F_TEST_ALPHA}). Paper: a1 = 0.3739, a2 = 1.9181, S = 4.9523, U = 4.7648, Q = 0.1864, σ = 0.07632, F = 903.32."
+        )
+    else:
+        lines.append("Too few slips with a decline to fit.")
+    lines += ["", "![](fig11_decline.png)", "", "## The model on fresh 2 N trials (Table IV)", "", "| material | mass (kg) | slipped | d1² | ΔF measured | ΔF from the simulation's fit | ΔF from eq. 7 | paper d1² | paper ΔF |", "|---|---|---|---|---|---|---|---|---|"]
+    for r in slip["validation"]:
+        lines.append(
+            f"| {r['material']} | {r['mass_kg']:.3f} | {_fmt(r['slipped'])} | {r['d1sq_max']:.4f} | {_fmt(r['delta_f_n'])} | {_fmt(r.get('predicted_delta_f_n'))} | "
+            f"{_fmt(r.get('paper_model_delta_f_n'))} | {_fmt(r.get('paper_d1sq'))} | {_fmt(r.get('paper_measured_delta_f_n'))} |"
+        )
+    lines += [
+        "",
+        "## No-slip trials",
+        "",
+        f"Knocks of {', '.join(f'{d:g}' for d in NO_SLIP_DISTURBANCES_N)} N on a grasp of {NO_SLIP_GRASP_FACTOR} x the holding force, and the grasp ramped "
+        f"between {LOAD_UNLOAD_FACTORS[0]} and {LOAD_UNLOAD_FACTORS[1]} x the holding force and back over {2 * LOAD_UNLOAD_S:g} s.",
+        "",
+        "| material | mass (kg) | trial | slipped | d1² max | crosses 0.01 |",
+        "|---|---|---|---|---|---|",
+    ]
+    for r in slip["no_slip"]:
+        lines.append(f"| {r['material']} | {r['mass_kg']:.3f} | {r['kind']} | {_fmt(r['slipped'])} | {r['d1sq_max']:.5f} | {_fmt(r['d1sq_max'] > SLIP_THRESHOLD_D1SQ)} |")
+    lines += ["", "## Summary", ""]
+    lines += [f"- {k}: {v}" for k, v in summary.items()]
+    lines += ["", "## Figures", ""] + [f"![]({name})" for name in figures if name.startswith("slip_")]
+    lines += ["", DEPARTURES, ""]
+    (out / "report.md").write_text("\n".join(lines))
+    return summary
+
+
+DEPARTURES = """## Where the simulation departs from the rig
+
+- **The FSR rises when the cup slips.** In the model the thumb pad wedges onto the wider part of the
+  tapered cup as it slides, so the reading goes up; the paper reports a decline. The "decline" here is
+  therefore the trough of the ringing that follows the knock, measured from the pre-knock level, and it
+  is present without a slip too, so the paper's criterion ΔF > 0 ⇔ slip does not hold in simulation.
+- **d1² measures the knock as much as the slip.** The knock makes the cup ring on the pads whether or not
+  it slips; a knock that slips and one that does not produce similar d1² when they are of similar size.
+  The slip paper's separation (≤ 0.002 without slip, ≥ 0.01 with) holds here for pure loading/unloading
+  and for small knocks on a firm grasp, not for every knock.
+- **Soft cups ring weakly on the FSR.** The ringing reaches the sensor through the pads' compliance, which
+  scales with k_e; the paper cup's FSR signal is about ten times weaker than the metal cup's, where the
+  rig measured similar d1² for all three materials.
+- **Detection time** is counted from the true onset of sliding (20 µm past the pads); the knock's own
+  ringing often crosses the threshold within a sample or two of it, hence 0-2 ms rather than the rig's 1-6 ms.
+"""
+
+
+def summarize(weight_table, slip) -> dict:
+    worst = {m: max(r["rel_error_pct"] for r in weight_table if r["method"] == m) for m in MASS_METHODS}
+    slipped = [t for t in slip["trials"] if t["slipped"]]
+    detection = [t["detection_ms"] for t in slipped if t["detection_ms"] is not None]
+    no_slip_cross = sum(1 for r in slip["no_slip"] if r["d1sq_max"] > SLIP_THRESHOLD_D1SQ)
+    shape = {}
+    for material, mass in sorted({(t["material"], t["mass_kg"]) for t in slip["trials"]}):
+        rows = sorted((t for t in slip["trials"] if t["material"] == material and t["mass_kg"] == mass), key=lambda t: t["disturbing_force_n"])
+        d1 = [t["d1sq_max"] for t in rows]
+        df = [t["delta_f_n"] for t in rows]
+        shape[f"{material} {mass}"] = {
+            "d1sq_grows": all(b >= a for a, b in zip(d1, d1[1:])),
+            "decline_grows": None not in df and all(b >= a for a, b in zip(df, df[1:])),
+        }
+    return {
+        "weight_worst_rel_error_pct": {m: round(v, 3) for m, v in worst.items()},
+        "slip_trials": len(slip["trials"]),
+        "slip_trials_that_slipped": len(slipped),
+        "slips_detected": sum(1 for t in slipped if t["detected"]),
+        "median_detection_ms": float(np.median(detection)) if detection else None,
+        "no_slip_trials": len(slip["no_slip"]),
+        "no_slip_trials_that_slipped": sum(1 for r in slip["no_slip"] if r["slipped"]),
+        "no_slip_trials_crossing_threshold": no_slip_cross,
+        "table_iii_shape": shape,
+    }
+
+
+def _progress_printer(stream=sys.stderr):
+    state = {"last": 0.0}
+
+    def progress(done: int, total: int, label: str) -> None:
+        now = time.monotonic()
+        if done == total or now - state["last"] > 0.5:
+            state["last"] = now
+            width = 30
+            filled = int(width * done / total)
+            stream.write(f"\r{label:<6} [{'#' * filled}{'.' * (width - filled)}] {done}/{total}")
+            if done == total:
+                stream.write("\n")
+            stream.flush()
+
+    return progress
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    parser = argparse.ArgumentParser(prog="python -m eval.paper", description=__doc__.split("\n\n")[0], formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    parser.add_argument("--out", type=Path, default=Path("results/paper"), help="report folder")
+    parser.add_argument("--quick", action="store_true", help="a small subset of every protocol (for tests)")
+    parser.add_argument("--seed", type=int, default=0, help="base seed; each trial gets its own seed from it")
+    args = parser.parse_args(argv)
+    if args.seed < 0:
+        print("error: --seed must be >= 0", file=sys.stderr)
+        return 2
+    try:
+        args.out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        print(f"error: cannot create --out {args.out}: {exc.strerror}", file=sys.stderr)
+        return 2
+    started = time.monotonic()
+    progress = _progress_printer()
+    weight_trials, weight_table = run_weight_protocol(args.seed, args.quick, progress)
+    slip = run_slip_protocol(args.seed, args.quick, progress)
+    figures = plot_weight(weight_trials, args.out) + plot_slips(slip, args.out)
+    info = run_info(args.seed, args.quick, argv)
+    summary = write_report(args.out, weight_trials, weight_table, slip, info, figures, time.monotonic() - started)
+    for key, value in summary.items():
+        if key != "table_iii_shape":
+            print(f"{key}: {value}")
+    print(f"wrote {args.out / 'report.md'} ({time.monotonic() - started:.1f} s)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
