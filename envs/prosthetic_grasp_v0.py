@@ -385,9 +385,18 @@ class ProstheticGraspEnv(gym.Env):
         # The schedule as per-sample inputs, so a step only indexes them.  A sample covers
         # [k, k+1) ms and sees each input at its middle.
         n = int(round(duration / SAMPLE_PERIOD_S))
-        mids = [(k + 0.5) * SAMPLE_PERIOD_S for k in range(n)]
-        self._striker_n = [sum(imp.force_n(t) for imp in self._impulses) for t in mids]
-        self._pour_rate_kg_s = [self._pour.rate_at(t) for t in mids] if self._pour else [0.0] * n
+        self._striker_n = [0.0] * n
+        for imp in self._impulses:  # each covers a few samples: touch only those
+            first = int(math.floor(imp.time_s / SAMPLE_PERIOD_S))
+            last = min(n, int(math.ceil((imp.time_s + imp.duration_s) / SAMPLE_PERIOD_S)) + 1)
+            for k in range(max(0, first), last):
+                self._striker_n[k] += imp.force_n((k + 0.5) * SAMPLE_PERIOD_S)
+        self._pour_rate_kg_s = [0.0] * n
+        if self._pour is not None:
+            first = max(0, int(math.floor(self._pour.start_s / SAMPLE_PERIOD_S)))
+            last = min(n, int(math.ceil((self._pour.start_s + self._pour.duration_s) / SAMPLE_PERIOD_S)) + 1)
+            for k in range(first, last):
+                self._pour_rate_kg_s[k] = self._pour.rate_at((k + 0.5) * SAMPLE_PERIOD_S)
         self._pour_speed_m_s = self._pour.speed_m_s if self._pour else 0.0
         self._events_at: dict[int, list[dict]] = {}
         for event in [imp.as_event() for imp in self._impulses] + ([self._pour.as_event()] if self._pour else []):

@@ -1,0 +1,221 @@
+"""Speed of the simulation against bare MuJoCo, measured in one process and one run.
+
+    python -m eval.bench [--quick] [--out results/bench]
+
+Prints a table and writes ``bench.json``.  Every environment figure is paired with the
+bare physics of the same model, stepped from the same held state in the same run, so the
+ratios hold on a noisy machine:
+
+* bare physics: a Python loop of ``mujoco.mj_step`` over the env's substeps per control
+  step, and ``mujoco.rollout`` over the same steps;
+* ``env.step`` with the default observation and with every feature group on;
+* the feature layer alone: the streaming Haar detector per sample, and the FFT/fit
+  estimators per event;
+* gymnasium's ``InvertedPendulum-v5`` against its own bare ``mj_step`` loop;
+* vector envs (SB3 ``DummyVecEnv`` and ``SubprocVecEnv``), env steps per second per core;
+* SB3 PPO and SAC training throughput, and the peak resident memory of a PPO run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+DEFAULT_STEPS = 2000
+
+
+def _timeit(fn, repeats: int) -> float:
+    """Best of three runs of ``repeats`` calls, seconds per call (the best is the least disturbed)."""
+    best = float("inf")
+    for _ in range(3):
+        start = time.perf_counter()
+        for _ in range(repeats):
+            fn()
+        best = min(best, (time.perf_counter() - start) / repeats)
+    return best
+
+
+def bare_loops(model, data, substeps: int, steps: int) -> dict:
+    """Control-step cost of the bare physics from a copy of ``data``'s state."""
+    import mujoco
+    from mujoco import rollout
+
+    scratch = mujoco.MjData(model)
+    mujoco.mj_copyData(scratch, model, data)
+
+    def python_loop():
+        for _ in range(substeps):
+            mujoco.mj_step(model, scratch)
+
+    loop_s = _timeit(python_loop, steps)
+    mujoco.mj_copyData(scratch, model, data)
+    state = np.empty(mujoco.mj_stateSize(model, mujoco.mjtState.mjSTATE_FULLPHYSICS))
+    mujoco.mj_getState(model, scratch, state, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+    n = substeps * steps
+    start = time.perf_counter()
+    rollout.rollout(model, scratch, state[None, :], nstep=n)
+    rollout_s = (time.perf_counter() - start) / steps
+    return {"mj_step_loop_s": loop_s, "rollout_s": rollout_s}
+
+
+def env_vs_bare(env, steps: int) -> dict:
+    """``env.step`` time and the bare loop's on the same model, substeps and held state."""
+    action = np.zeros(env.action_space.shape, dtype=np.float32)
+    env.reset(seed=0)
+    for _ in range(10):  # warm up (numba, caches)
+        env.step(action)
+    state = {"count": 0}
+
+    def one_step():
+        _, _, terminated, truncated, _ = env.step(action)
+        state["count"] += 1
+        if terminated or truncated:
+            env.reset()
+
+    step_s = _timeit(one_step, steps)
+    base = env.unwrapped
+    bare = bare_loops(base.model, base.data, base.frame_skip, steps)
+    return {
+        "frame_skip": base.frame_skip,
+        "timestep_s": base.model.opt.timestep,
+        "env_step_s": step_s,
+        **bare,
+        "ratio_env_to_bare_loop": bare["mj_step_loop_s"] / step_s,
+    }
+
+
+def feature_layer(steps: int) -> dict:
+    from envs import simulate_trial
+    from features import SlipDetector, estimate_mass
+
+    record = simulate_trial("plastic", 0.235, 2.0, 4.0, duration_s=1.0, seed=0)
+    detector = SlipDetector()
+    samples = record.fsr_n
+
+    def stream():
+        for x in samples:
+            detector.update(x)
+
+    per_sample = _timeit(stream, max(1, steps // 500)) / len(samples)
+    window = samples[200:]
+    out = {"slip_detector_per_sample_s": per_sample}
+    for method in ("paper", "interpolated", "fit"):
+        out[f"estimate_mass_{method}_s"] = _timeit(lambda: estimate_mass(window, 1000.0, 38343.0, method=method), 20)
+    return out
+
+
+def vector_envs(steps: int, n_envs: int) -> dict:
+    import gymnasium as gym
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
+
+    import envs
+
+    out = {}
+    for name, cls in (("dummy", DummyVecEnv), ("subproc", SubprocVecEnv)):
+        vec = cls([lambda i=i: gym.make(envs.ENV_ID) for i in range(n_envs)])
+        vec.seed(0)
+        vec.reset()
+        actions = np.zeros((n_envs, 1), dtype=np.float32)
+        for _ in range(5):
+            vec.step(actions)
+        start = time.perf_counter()
+        for _ in range(steps // n_envs):
+            vec.step(actions)
+        elapsed = time.perf_counter() - start
+        vec.close()
+        total = (steps // n_envs) * n_envs
+        out[f"{name}_{n_envs}_env_steps_per_s"] = total / elapsed
+        out[f"{name}_{n_envs}_env_steps_per_s_per_core"] = total / elapsed / min(n_envs, os.cpu_count() or 1)
+    return out
+
+
+TRAIN_SNIPPET = """
+import json, resource, sys, time
+import torch
+torch.set_num_threads(1)
+import gymnasium as gym
+import envs
+from stable_baselines3 import PPO, SAC
+algo, steps = sys.argv[1], int(sys.argv[2])
+env = gym.make(envs.ENV_ID)
+model = (PPO(\"MlpPolicy\", env, n_steps=512, batch_size=64, seed=0, device=\"cpu\") if algo == \"ppo\"
+         else SAC(\"MlpPolicy\", env, learning_starts=100, seed=0, device=\"cpu\"))
+start = time.perf_counter()
+model.learn(total_timesteps=steps)
+elapsed = time.perf_counter() - start
+print(json.dumps({\"steps_per_s\": steps / elapsed, \"peak_rss_mb\": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))
+"""
+
+
+def training(ppo_steps: int, sac_steps: int) -> dict:
+    out = {}
+    for algo, steps in (("ppo", ppo_steps), ("sac", sac_steps)):
+        result = subprocess.run([sys.executable, "-c", TRAIN_SNIPPET, algo, str(steps)], capture_output=True, text=True, timeout=1800)
+        if result.returncode != 0:
+            out[f"{algo}_error"] = result.stderr.strip().splitlines()[-1] if result.stderr.strip() else f"exit {result.returncode}"
+            continue
+        data = json.loads(result.stdout.strip().splitlines()[-1])
+        out[f"{algo}_train_steps_per_s"] = data["steps_per_s"]
+        out[f"{algo}_peak_rss_mb"] = data["peak_rss_mb"]
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m eval.bench", description=__doc__.split("\n\n")[0], formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    parser.add_argument("--quick", action="store_true", help="small budgets (for tests); ratios are noisier")
+    parser.add_argument("--out", type=Path, default=Path("results/bench"), help="folder for bench.json")
+    args = parser.parse_args(argv)
+    steps = 100 if args.quick else DEFAULT_STEPS
+    import gymnasium as gym
+
+    import envs
+
+    report: dict = {"quick": args.quick, "cpu_count": os.cpu_count()}
+    sections = [
+        ("prosthetic_grasp_default", lambda: env_vs_bare(gym.make(envs.ENV_ID, episode_duration_s=600.0), steps)),
+        ("prosthetic_grasp_all_features", lambda: env_vs_bare(gym.make(envs.ENV_ID, episode_duration_s=600.0, feature_groups=list(__import__("features").FEATURE_GROUPS)), steps)),
+        ("inverted_pendulum_v5", lambda: env_vs_bare(gym.make("InvertedPendulum-v5"), steps * 5)),
+        ("feature_layer", lambda: feature_layer(steps)),
+        ("vector_envs", lambda: vector_envs(steps, 2)),
+        ("training", lambda: training(256 if args.quick else 4096, 50 if args.quick else 400)),
+    ]
+    for name, run in sections:
+        started = time.perf_counter()
+        print(f"measuring {name} ...", file=sys.stderr, flush=True, end="")
+        report[name] = run()
+        print(f" {time.perf_counter() - started:.1f} s", file=sys.stderr, flush=True)
+    default, all_features, pendulum = report["prosthetic_grasp_default"], report["prosthetic_grasp_all_features"], report["inverted_pendulum_v5"]
+    report["ratios"] = {
+        "env_default_to_bare": default["ratio_env_to_bare_loop"],
+        "env_all_features_to_bare": all_features["ratio_env_to_bare_loop"],
+        "inverted_pendulum_v5_to_bare": pendulum["ratio_env_to_bare_loop"],
+        "feature_layer_share_of_step": 1.0 - default["env_step_s"] / all_features["env_step_s"],
+    }
+    args.out.mkdir(parents=True, exist_ok=True)
+    (args.out / "bench.json").write_text(json.dumps(report, indent=2))
+    print(f"{'measurement':<52} {'value':>12}")
+    for section in ("prosthetic_grasp_default", "prosthetic_grasp_all_features", "inverted_pendulum_v5"):
+        r = report[section]
+        print(f"{section + ': env.step (ms)':<52} {r['env_step_s'] * 1e3:>12.4f}")
+        label = f"{section}: bare mj_step x{r['frame_skip']} (ms)"
+        print(f"{label:<52} {r['mj_step_loop_s'] * 1e3:>12.4f}")
+        print(f"{section + ': rollout (ms)':<52} {r['rollout_s'] * 1e3:>12.4f}")
+    for key, value in report["feature_layer"].items():
+        print(f"{key + ' (us)':<52} {value * 1e6:>12.2f}")
+    for key, value in {**report["vector_envs"], **report["training"]}.items():
+        print(f"{key:<52} {value:>12.1f}" if isinstance(value, float) else f"{key:<52} {value!s:>12}")
+    for key, value in report["ratios"].items():
+        print(f"{'ratio ' + key:<52} {value:>12.3f}")
+    print(f"wrote {args.out / 'bench.json'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
