@@ -205,8 +205,12 @@ class HandSimulator:
     ground truth.
     """
 
-    def __init__(self, motor: MotorParameters | None = None) -> None:
+    def __init__(self, motor: MotorParameters | None = None, *, compiled_sample: bool = True) -> None:
+        """compiled_sample: run each sample's physics steps in one compiled call (MuJoCo's
+        C ``mj_step`` called from numba); False steps through the Python bindings, with
+        identical results."""
         self.motor = motor or MotorParameters()
+        self.compiled_sample = compiled_sample and itf.HAVE_COMPILED_SAMPLE
         self.model = mujoco.MjModel.from_xml_path(str(ASSET_PATH))
         self.data = mujoco.MjData(self.model)
         m = self.model
@@ -385,10 +389,13 @@ class HandSimulator:
         external[0] = support_n - striker_force_n - pour_rate_kg_s * pour_speed_m_s
         external[1] = 1.0  # first physics step of the sample: the kernel clears acc
         acc = self._acc
-        step, kernel, args = mujoco.mj_step, itf.interface_forces, self._kernel_args
-        for _ in range(self.frame_skip):
-            kernel(*args)
-            step(m, d)
+        if self.compiled_sample:
+            itf.advance_sample(m._address, d._address, self.frame_skip, *self._kernel_args)
+        else:
+            step, kernel, args = mujoco.mj_step, itf.interface_forces, self._kernel_args
+            for _ in range(self.frame_skip):
+                kernel(*args)
+                step(m, d)
         # The sensor integrates over its sample period (the FSR's polymer and the ADC's
         # anti-alias filter are slower than the physics step).
         n = self.frame_skip

@@ -234,3 +234,44 @@ def new_pad_arrays(n_pads: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         np.zeros((n_pads, N_PAD_STATE)),
         np.zeros((n_pads, N_PAD_OUT)),
     )
+
+
+def _load_mj_step():
+    """MuJoCo's own ``mj_step`` as a ctypes function, from the library the bindings loaded.
+
+    Calling it from compiled code lets a whole 1 kHz sample (five physics steps, each
+    with the pad forces) run in one call instead of ten Python round trips.
+    """
+    import ctypes
+    import glob
+    import os
+
+    import mujoco
+
+    folder = os.path.dirname(mujoco.__file__)
+    candidates = sorted(glob.glob(os.path.join(folder, "libmujoco.so*")) + glob.glob(os.path.join(folder, "libmujoco*.dylib")) + glob.glob(os.path.join(folder, "mujoco.dll")))
+    if not candidates:
+        return None
+    try:
+        lib = ctypes.CDLL(candidates[0])
+    except OSError:
+        return None
+    step = lib.mj_step
+    step.argtypes = [ctypes.c_void_p, ctypes.c_void_p]
+    step.restype = None
+    return step
+
+
+_MJ_STEP = _load_mj_step()
+HAVE_COMPILED_SAMPLE = _MJ_STEP is not None
+
+if HAVE_COMPILED_SAMPLE:
+
+    # Not cached: numba cannot cache code that holds a ctypes pointer; it compiles in
+    # about half a second per process.
+    @numba.njit(cache=False, nogil=True)
+    def advance_sample(model_ptr, data_ptr, substeps, qpos, qvel, addr, pads, cup, state, out, xfrc_cup, qfrc, external, acc, dt):  # pragma: no cover - jitted
+        """``substeps`` physics steps, each with the pad forces, entirely in compiled code."""
+        for _ in range(substeps):
+            interface_forces(qpos, qvel, addr, pads, cup, state, out, xfrc_cup, qfrc, external, acc, dt)
+            _MJ_STEP(model_ptr, data_ptr)

@@ -29,6 +29,9 @@ from pathlib import Path
 import numpy as np
 
 DEFAULT_STEPS = 2000
+# The env-versus-bare sections hold one cup without knocks or pours, so the env and the
+# bare loop step the same, steady state.
+HELD = {"episode_duration_s": 600.0, "impulse_rate_hz": 0.0, "pour_probability": 0.0}
 
 
 def _timeit(fn, repeats: int) -> float:
@@ -50,11 +53,11 @@ def bare_loops(model, data, substeps: int, steps: int) -> dict:
     scratch = mujoco.MjData(model)
     mujoco.mj_copyData(scratch, model, data)
 
-    def python_loop():
+    start = time.perf_counter()
+    for _ in range(steps):
         for _ in range(substeps):
             mujoco.mj_step(model, scratch)
-
-    loop_s = _timeit(python_loop, steps)
+    loop_s = (time.perf_counter() - start) / steps
     mujoco.mj_copyData(scratch, model, data)
     state = np.empty(mujoco.mj_stateSize(model, mujoco.mjtState.mjSTATE_FULLPHYSICS))
     mujoco.mj_getState(model, scratch, state, mujoco.mjtState.mjSTATE_FULLPHYSICS)
@@ -65,29 +68,39 @@ def bare_loops(model, data, substeps: int, steps: int) -> dict:
     return {"mj_step_loop_s": loop_s, "rollout_s": rollout_s}
 
 
-def env_vs_bare(env, steps: int) -> dict:
-    """``env.step`` time and the bare loop's on the same model, substeps and held state."""
+def env_vs_bare(env, steps: int, rounds: int = 5) -> dict:
+    """``env.step`` time and the bare loop's on the same model, substeps and held state.
+
+    The two are measured in alternation, ``rounds`` times each, and the fastest round of
+    each is kept, so a busy moment of the machine hits both or neither.
+    """
     action = np.zeros(env.action_space.shape, dtype=np.float32)
     env.reset(seed=0)
     for _ in range(10):  # warm up (numba, caches)
         env.step(action)
-    state = {"count": 0}
 
     def one_step():
         _, _, terminated, truncated, _ = env.step(action)
-        state["count"] += 1
         if terminated or truncated:
             env.reset()
 
-    step_s = _timeit(one_step, steps)
     base = env.unwrapped
-    bare = bare_loops(base.model, base.data, base.frame_skip, steps)
+    step_s, loop_s, rollout_s = [], [], []
+    for _ in range(rounds):
+        start = time.perf_counter()
+        for _ in range(steps):
+            one_step()
+        step_s.append((time.perf_counter() - start) / steps)
+        bare = bare_loops(base.model, base.data, base.frame_skip, steps)
+        loop_s.append(bare["mj_step_loop_s"])
+        rollout_s.append(bare["rollout_s"])
     return {
         "frame_skip": base.frame_skip,
         "timestep_s": base.model.opt.timestep,
-        "env_step_s": step_s,
-        **bare,
-        "ratio_env_to_bare_loop": bare["mj_step_loop_s"] / step_s,
+        "env_step_s": min(step_s),
+        "mj_step_loop_s": min(loop_s),
+        "rollout_s": min(rollout_s),
+        "ratio_env_to_bare_loop": min(loop_s) / min(step_s),
     }
 
 
@@ -176,11 +189,12 @@ def main(argv: list[str] | None = None) -> int:
     import gymnasium as gym
 
     import envs
+    from features import FEATURE_GROUPS
 
     report: dict = {"quick": args.quick, "cpu_count": os.cpu_count()}
     sections = [
-        ("prosthetic_grasp_default", lambda: env_vs_bare(gym.make(envs.ENV_ID, episode_duration_s=600.0), steps)),
-        ("prosthetic_grasp_all_features", lambda: env_vs_bare(gym.make(envs.ENV_ID, episode_duration_s=600.0, feature_groups=list(__import__("features").FEATURE_GROUPS)), steps)),
+        ("prosthetic_grasp_default", lambda: env_vs_bare(gym.make(envs.ENV_ID, **HELD), steps)),
+        ("prosthetic_grasp_all_features", lambda: env_vs_bare(gym.make(envs.ENV_ID, feature_groups=list(FEATURE_GROUPS), **HELD), steps)),
         ("inverted_pendulum_v5", lambda: env_vs_bare(gym.make("InvertedPendulum-v5"), steps * 5)),
         ("feature_layer", lambda: feature_layer(steps)),
         ("vector_envs", lambda: vector_envs(steps, 2)),
