@@ -100,6 +100,7 @@ def plot(record, path: Path) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    from envs.cli import USAGE_ERROR, error, make_out_dir
     from envs.trial import simulate_trial
 
     try:
@@ -114,13 +115,9 @@ def main(argv: list[str] | None = None) -> int:
             impulse_time_s=args.impulse_time_s,
         )
     except ValueError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    try:
-        args.out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        print(f"error: cannot create --out {args.out}: {exc.strerror}", file=sys.stderr)
-        return 2
+        return error(str(exc))
+    if not make_out_dir(args.out):
+        return USAGE_ERROR
     summary = summarize(record)
     record.to_csv(args.out / "trace.csv")
     plot(record, args.out / "trace.png")

@@ -189,8 +189,11 @@ def main(argv: list[str] | None = None) -> int:
     import gymnasium as gym
 
     import envs
+    from envs.cli import USAGE_ERROR, make_out_dir
     from features import FEATURE_GROUPS
 
+    if not make_out_dir(args.out):
+        return USAGE_ERROR
     report: dict = {"quick": args.quick, "cpu_count": os.cpu_count()}
     sections = [
         ("prosthetic_grasp_default", lambda: env_vs_bare(gym.make(envs.ENV_ID, **HELD), steps)),
@@ -212,7 +215,6 @@ def main(argv: list[str] | None = None) -> int:
         "inverted_pendulum_v5_to_bare": pendulum["ratio_env_to_bare_loop"],
         "feature_layer_share_of_step": 1.0 - default["env_step_s"] / all_features["env_step_s"],
     }
-    args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "bench.json").write_text(json.dumps(report, indent=2))
     print(f"{'measurement':<52} {'value':>12}")
     for section in ("prosthetic_grasp_default", "prosthetic_grasp_all_features", "inverted_pendulum_v5"):

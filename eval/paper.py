@@ -33,7 +33,8 @@ from pathlib import Path
 
 import numpy as np
 
-from envs.hand_model import GRAVITY_M_S2, SAMPLE_PERIOD_S, CupParameters
+from envs.cli import USAGE_ERROR, error, make_out_dir
+from envs.hand_model import SAMPLE_PERIOD_S, CupParameters
 from envs.trial import simulate_trial
 from eval import PAPER_TABLES
 from features import MASS_METHODS, SLIP_THRESHOLD_D1SQ, SlipDetector, estimate_mass, fit_grip_decline, haar_d1_energy, predict_grip_decline
@@ -548,13 +549,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seed", type=int, default=0, help="base seed; each trial gets its own seed from it")
     args = parser.parse_args(argv)
     if args.seed < 0:
-        print("error: --seed must be >= 0", file=sys.stderr)
-        return 2
-    try:
-        args.out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        print(f"error: cannot create --out {args.out}: {exc.strerror}", file=sys.stderr)
-        return 2
+        return error(f"--seed must be >= 0, got {args.seed}")
+    if not make_out_dir(args.out):
+        return USAGE_ERROR
     started = time.monotonic()
     progress = _progress_printer()
     weight_trials, weight_table = run_weight_protocol(args.seed, args.quick, progress)
