@@ -15,10 +15,11 @@ Three ways to read the frequency, listed in ``MASS_METHODS``:
     largest peak above ``MIN_FREQUENCY_HZ`` = 15 Hz, and a parabola through the
     log-magnitudes of the three bins around it.  Still the damped frequency.
 ``fit``
-    A least-squares fit of ``exp(-s*t)*(a*cos(w*t) + b*sin(w*t)) + c0 + c1*t``; the linear
-    coefficients are solved exactly for each ``(s, w)`` (variable projection) and
-    ``(s, w)`` by damped Gauss-Newton from the best of the three largest interpolated
-    peaks, with ``w`` kept between 15 Hz and Nyquist.  It returns the damping
+    A least-squares fit of ``exp(-s*t)*(a*cos(w*t) + b*sin(w*t)) + c0 + c1*t + c2*exp(-r*t)``
+    (the last term: the grasp relaxing after a slip); the linear coefficients are solved
+    exactly for each ``(s, w, r)`` (variable projection) and ``(s, w, r)`` by damped
+    Gauss-Newton from the best of a grid over the three largest interpolated peaks, with
+    ``w`` kept between 15 Hz and Nyquist and ``r`` between 1 and 500 1/s.  It returns the damping
     ratio and applies ``omega_n = omega_d/sqrt(1 - zeta**2)``, which the paper neglects.
 
 Every result says which window it used and how much to trust it (``quality`` in [0, 1]:
@@ -179,36 +180,53 @@ def _interpolated_peak(segment: np.ndarray, fs_hz: float) -> tuple[float, float]
     return freqs[0], quality
 
 
-def _projection(segment: np.ndarray, t: np.ndarray, decay: float, omega: float) -> tuple[np.ndarray, np.ndarray]:
-    """Residual and coefficients of the best linear combination for fixed (decay, omega)."""
+RELAXATION_RATES_PER_S = (5.0, 20.0, 60.0)  # starting rates of the grasp's relaxation after a slip
+RELAXATION_RATE_BOUNDS_PER_S = (1.0, 500.0)
+
+
+def _projection(segment: np.ndarray, t: np.ndarray, params: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Residual and coefficients of the best linear combination for fixed nonlinear parameters.
+
+    ``params`` = (ring decay rate, ring angular frequency, baseline relaxation rate); the
+    basis is the decaying cosine and sine, an offset, a drift and a decaying exponential
+    (the grasp relaxing after a slip).
+    """
+    decay, omega, relax = params
     envelope = np.exp(-decay * t)
-    basis = np.column_stack([envelope * np.cos(omega * t), envelope * np.sin(omega * t), np.ones_like(t), t])
+    basis = np.column_stack([envelope * np.cos(omega * t), envelope * np.sin(omega * t), np.ones_like(t), t, np.exp(-relax * t)])
     coef, *_ = np.linalg.lstsq(basis, segment, rcond=None)
     return segment - basis @ coef, coef
+
+
+def _cost(segment: np.ndarray, t: np.ndarray, params: np.ndarray) -> float:
+    return float(np.sum(_projection(segment, t, params)[0] ** 2))
 
 
 def _damped_sine_fit(segment: np.ndarray, fs_hz: float, iterations: int = 40) -> tuple[float, float, float]:
     """(damped frequency Hz, damping ratio, R^2) by variable projection and damped Gauss-Newton."""
     t = np.arange(len(segment)) / fs_hz
     starts, _ = _interpolated_peaks(segment, fs_hz, count=3)
-    # Start from the spectral peak and damping that fit best among a few plausible ones.
+    # Start from the spectral peak, damping and relaxation that fit best among a few plausible ones.
     candidates = [
-        (float(np.sum(_projection(segment, t, z * 2 * math.pi * f, 2 * math.pi * f)[0] ** 2)), z * 2 * math.pi * f, 2 * math.pi * f)
+        np.array([z * 2 * math.pi * f, 2 * math.pi * f, rate])
         for f in starts
         for z in (0.005, 0.02, 0.05, 0.1, 0.2, 0.3)
+        for rate in RELAXATION_RATES_PER_S
     ]
-    cost, decay, omega = min(candidates)
-    omega_low, omega_high = 2 * math.pi * MIN_FREQUENCY_HZ, math.pi * fs_hz  # above Nyquist is an alias
-    params = np.array([decay, omega])
+    costs = [_cost(segment, t, c) for c in candidates]
+    params = candidates[int(np.argmin(costs))]
+    cost = min(costs)
+    low = np.array([0.0, 2 * math.pi * MIN_FREQUENCY_HZ, RELAXATION_RATE_BOUNDS_PER_S[0]])
+    high = np.array([np.inf, math.pi * fs_hz, RELAXATION_RATE_BOUNDS_PER_S[1]])  # above Nyquist is an alias
     lam = 1e-3
     for _ in range(iterations):
-        r, _ = _projection(segment, t, *params)
-        steps = np.array([max(1e-6, 1e-6 * abs(p)) for p in params]) + np.array([1e-3, 1e-3])
-        jac = np.empty((len(r), 2))
-        for j in range(2):
+        r, _ = _projection(segment, t, params)
+        steps = np.maximum(1e-6, 1e-6 * np.abs(params)) + 1e-3
+        jac = np.empty((len(r), len(params)))
+        for j in range(len(params)):
             shifted = params.copy()
             shifted[j] += steps[j]
-            jac[:, j] = (_projection(segment, t, *shifted)[0] - r) / steps[j]
+            jac[:, j] = (_projection(segment, t, shifted)[0] - r) / steps[j]
         jtj = jac.T @ jac
         grad = jac.T @ r
         improved = False
@@ -217,10 +235,8 @@ def _damped_sine_fit(segment: np.ndarray, fs_hz: float, iterations: int = 40) ->
                 delta = -np.linalg.solve(jtj + lam * np.diag(np.diag(jtj) + 1e-12), grad)
             except np.linalg.LinAlgError:
                 break
-            trial = params + delta
-            trial[0] = max(trial[0], 0.0)
-            trial[1] = min(max(trial[1], omega_low), omega_high)
-            trial_cost = float(np.sum(_projection(segment, t, *trial)[0] ** 2))
+            trial = np.clip(params + delta, low, high)
+            trial_cost = _cost(segment, t, trial)
             if trial_cost < cost:
                 params, cost, lam, improved = trial, trial_cost, lam * 0.3, True
                 break
