@@ -1,1 +1,5 @@
-"""Grip-force policies: the papers' rule-based controller and SB3 agents.  Built under issue 5; empty until then."""
+"""Grip-force policies: the papers' rule-based controller (SB3 agents follow in issue 5)."""
+
+from agents.rule_based import RuleBasedController
+
+__all__ = ["RuleBasedController"]
