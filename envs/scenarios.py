@@ -4,6 +4,7 @@
   nominal materials and sensor.
 * ``train`` - domain randomisation over material, mass, stiffness, friction, taper and
   sensor, for training.
+* ``val`` - ``train``'s ranges, for the periodic evaluation during training.
 * ``heldout`` - masses and stiffness scales outside ``train``'s ranges, for evaluation
   on objects the policy has not seen.
 
@@ -146,6 +147,10 @@ SCENARIO_SETS: dict[str, ScenarioSet] = {
         **_RANDOMISED_FRICTION_TAPER_SENSOR,
     ),
 }
+
+
+# Validation draws from train's ranges; evaluations use their own seeds.
+SCENARIO_SETS["val"] = SCENARIO_SETS["train"].replace(name="val")
 
 
 def get_scenario_set(name: str) -> ScenarioSet:

@@ -1,0 +1,16 @@
+# PPO for ProstheticGrasp-v0 (rl-baselines3-zoo layout; plain values only).
+ProstheticGrasp-v0:
+  n_envs: 2
+  normalize: true
+  policy: MlpPolicy
+  n_steps: 512
+  batch_size: 128
+  n_epochs: 5
+  gamma: 0.98
+  gae_lambda: 0.95
+  learning_rate: 0.0003
+  clip_range: 0.2
+  ent_coef: 0.0
+  policy_kwargs:
+    net_arch: [64, 64]
+    activation_fn: Tanh

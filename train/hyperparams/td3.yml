@@ -1,0 +1,18 @@
+# TD3 for ProstheticGrasp-v0 (rl-baselines3-zoo layout; plain values only).
+ProstheticGrasp-v0:
+  n_envs: 1
+  normalize: true
+  policy: MlpPolicy
+  learning_starts: 1000
+  buffer_size: 200000
+  batch_size: 256
+  gamma: 0.98
+  tau: 0.005
+  train_freq: 1
+  gradient_steps: 1
+  learning_rate: 0.001
+  action_noise:
+    type: normal
+    sigma: 0.1
+  policy_kwargs:
+    net_arch: [128, 128]

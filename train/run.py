@@ -1,0 +1,358 @@
+"""Turn a ``TrainConfig`` into a trained, reproducible run folder; resume a killed one.
+
+Run folder::
+
+    config.yml        the resolved configuration (options over the YAML hyperparameters)
+    run.json          command line, git commit, package versions, seeds, status, steps
+    checkpoints/      step_<N>/ (model.zip, vecnormalize.pkl, replay_buffer.pkl, rng.pkl)
+                      and LATEST, the name of the newest complete one
+    best_model.zip    the best model of the periodic evaluation (with best_vecnormalize.pkl)
+    final_model.zip   the model at the end (with vecnormalize.pkl)
+    tb/               TensorBoard logs
+
+A checkpoint is written into a temporary folder and renamed into place, and LATEST is
+replaced atomically after it, so a crash or Ctrl-C never leaves a half-written "latest".
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import pickle
+import platform
+import random
+import shutil
+import subprocess
+import sys
+import time
+from importlib import metadata
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from train.config import ENV_ID, RUN_KEYS, ConfigError, TrainConfig, build_policy_kwargs, check_finite_numbers
+
+KEEP_CHECKPOINTS = 2  # the newest checkpoints kept on disk
+STATUS_RUNNING, STATUS_DONE, STATUS_INTERRUPTED, STATUS_FAILED = "running", "done", "interrupted", "failed"
+
+
+def _algo_class(algo: str):
+    from stable_baselines3 import PPO, SAC, TD3
+
+    return {"ppo": PPO, "sac": SAC, "td3": TD3}[algo]
+
+
+def seed_everything(seed: int, torch_threads: int) -> None:
+    import torch
+
+    random.seed(seed)
+    np.random.seed(seed)
+    torch.manual_seed(seed)
+    torch.set_num_threads(torch_threads)
+
+
+def make_vec_env(config: TrainConfig, scenario: str, n_envs: int, seed: int):
+    import gymnasium as gym
+    from stable_baselines3.common.monitor import Monitor
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    import envs  # noqa: F401  (registers the env)
+
+    def make(rank: int):
+        def thunk():
+            env = gym.make(ENV_ID, scenario=scenario, feature_groups=list(config.features), **config.env_kwargs)
+            return Monitor(env, info_keywords=("dropped", "crushed", "slip_distance_m"))
+
+        return thunk
+
+    vec = DummyVecEnv([make(i) for i in range(n_envs)])
+    vec.seed(seed)
+    return vec
+
+
+def _sb3_kwargs(config: TrainConfig, n_actions: int) -> dict:
+    kwargs = {k: v for k, v in config.hyperparams.items() if k not in RUN_KEYS}
+    check_finite_numbers(kwargs, "hyperparams")
+    kwargs["policy_kwargs"] = build_policy_kwargs(kwargs.get("policy_kwargs"))
+    noise = kwargs.pop("action_noise", None)
+    if noise is not None:
+        from stable_baselines3.common.noise import NormalActionNoise
+
+        if not (isinstance(noise, dict) and noise.get("type") == "normal" and isinstance(noise.get("sigma"), (int, float))):
+            raise ConfigError("hyperparams action_noise must be {type: normal, sigma: <number>}")
+        kwargs["action_noise"] = NormalActionNoise(np.zeros(n_actions), np.full(n_actions, float(noise["sigma"])))
+    return kwargs
+
+
+def _package_versions() -> dict:
+    versions = {}
+    for name in ("prosgrasp", "stable-baselines3", "torch", "gymnasium", "mujoco", "numpy", "numba", "pywavelets"):
+        try:
+            versions[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            versions[name] = None
+    return versions
+
+
+def _git_commit() -> str | None:
+    try:
+        out = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True, cwd=Path(__file__).parent, timeout=10)
+        return out.stdout.strip() or None
+    except (OSError, subprocess.SubprocessError):
+        return None
+
+
+def _write_json_atomic(path: Path, data: dict) -> None:
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    tmp.write_text(json.dumps(data, indent=2))
+    os.replace(tmp, path)
+
+
+def _rng_state() -> dict:
+    import torch
+
+    return {"python": random.getstate(), "numpy": np.random.get_state(), "torch": torch.get_rng_state()}
+
+
+def _set_rng_state(state: dict) -> None:
+    import torch
+
+    random.setstate(state["python"])
+    np.random.set_state(state["numpy"])
+    torch.set_rng_state(state["torch"])
+
+
+def save_checkpoint(run_dir: Path, model, vec_env) -> Path:
+    """Write checkpoints/step_<N>/ through a temporary folder, then point LATEST at it."""
+    root = run_dir / "checkpoints"
+    root.mkdir(exist_ok=True)
+    name = f"step_{model.num_timesteps:09d}"
+    tmp = root / f".{name}.tmp"
+    shutil.rmtree(tmp, ignore_errors=True)
+    tmp.mkdir()
+    model.save(tmp / "model.zip")
+    if hasattr(vec_env, "save"):
+        vec_env.save(str(tmp / "vecnormalize.pkl"))
+    if hasattr(model, "replay_buffer") and model.replay_buffer is not None:
+        model.save_replay_buffer(tmp / "replay_buffer.pkl")
+    with (tmp / "rng.pkl").open("wb") as fh:
+        pickle.dump({"rng": _rng_state(), "env_rng": [e.unwrapped.np_random.bit_generator.state for e in _base_envs(vec_env)]}, fh)
+    final = root / name
+    shutil.rmtree(final, ignore_errors=True)
+    os.replace(tmp, final)
+    latest_tmp = root / "LATEST.tmp"
+    latest_tmp.write_text(name)
+    os.replace(latest_tmp, root / "LATEST")
+    for old in sorted(p for p in root.glob("step_*") if p.name != name)[:-KEEP_CHECKPOINTS + 1 or None]:
+        shutil.rmtree(old, ignore_errors=True)  # only after LATEST points at the new one
+    return final
+
+
+def _base_envs(vec_env):
+    while hasattr(vec_env, "venv"):
+        vec_env = vec_env.venv
+    return vec_env.envs
+
+
+def latest_checkpoint(run_dir: Path) -> Path | None:
+    pointer = run_dir / "checkpoints" / "LATEST"
+    if not pointer.exists():
+        return None
+    path = run_dir / "checkpoints" / pointer.read_text().strip()
+    return path if (path / "model.zip").exists() else None
+
+
+class _Callbacks:
+    """Builds the SB3 callbacks: progress bar, info logging, evaluation, checkpoints."""
+
+    @staticmethod
+    def build(config: TrainConfig, run_dir: Path, train_env, eval_env, total_timesteps: int, start_timesteps: int, progress: bool):
+        from stable_baselines3.common.callbacks import BaseCallback, CallbackList, EvalCallback
+
+        class ProgressBar(BaseCallback):
+            """Steps, fps and the latest mean episode return."""
+
+            def _on_training_start(self) -> None:
+                from tqdm import tqdm
+
+                self._start = time.perf_counter()
+                self._start_steps = self.model.num_timesteps
+                self.bar = tqdm(total=total_timesteps, initial=start_timesteps, unit="step", disable=not progress, dynamic_ncols=True, file=sys.stderr)
+
+            def _on_step(self) -> bool:
+                self.bar.update(self.training_env.num_envs)
+                if self.n_calls % 50 == 0:
+                    elapsed = max(1e-9, time.perf_counter() - self._start)
+                    fps = (self.model.num_timesteps - self._start_steps) / elapsed
+                    returns = [ep["r"] for ep in self.model.ep_info_buffer]
+                    self.bar.set_postfix(fps=f"{fps:.0f}", mean_return=f"{np.mean(returns):.2f}" if returns else "-")
+                return True
+
+            def _on_training_end(self) -> None:
+                self.bar.close()
+
+        class InfoLogger(BaseCallback):
+            """Reward terms, grip force, and slip/drop/crush rates to TensorBoard."""
+
+            def _on_training_start(self) -> None:
+                self._sums: dict[str, float] = {}
+                self._count = 0
+                self._episodes = {"dropped": 0, "crushed": 0, "slipped": 0, "n": 0}
+
+            def _on_step(self) -> bool:
+                for info, done in zip(self.locals["infos"], self.locals["dones"]):
+                    self._count += 1
+                    for key, value in info.items():
+                        if key.startswith("reward_") or key == "true_force_n":
+                            self._sums[key] = self._sums.get(key, 0.0) + float(value)
+                    if done:
+                        self._episodes["n"] += 1
+                        self._episodes["dropped"] += bool(info.get("dropped"))
+                        self._episodes["crushed"] += bool(info.get("crushed"))
+                        self._episodes["slipped"] += info.get("slip_onset_s") is not None
+                if self._count >= 1000:
+                    for key, total in self._sums.items():
+                        self.logger.record(f"grasp/{'grip_force_n' if key == 'true_force_n' else key}", total / self._count)
+                    if self._episodes["n"]:
+                        for key in ("dropped", "crushed", "slipped"):
+                            self.logger.record(f"grasp/{key}_rate", self._episodes[key] / self._episodes["n"])
+                    self._sums, self._count = {}, 0
+                    self._episodes = {"dropped": 0, "crushed": 0, "slipped": 0, "n": 0}
+                return True
+
+        class Checkpoint(BaseCallback):
+            def __init__(self) -> None:
+                super().__init__()
+                self._next = (start_timesteps // config.checkpoint_freq + 1) * config.checkpoint_freq
+
+            def _on_step(self) -> bool:
+                if self.model.num_timesteps >= self._next:
+                    save_checkpoint(run_dir, self.model, self.training_env)
+                    _update_run_json(run_dir, steps=self.model.num_timesteps)
+                    self._next += config.checkpoint_freq
+                return True
+
+        class SaveNormalizationOnBest(BaseCallback):
+            """The best model's observation statistics, saved beside it."""
+
+            def _on_step(self) -> bool:
+                vec = self.model.get_vec_normalize_env()
+                if vec is not None:
+                    vec.save(str(run_dir / "best" / "best_vecnormalize.pkl"))
+                return True
+
+        callbacks = [ProgressBar(), InfoLogger(), Checkpoint()]
+        if config.eval_freq > 0:
+            callbacks.append(
+                EvalCallback(
+                    eval_env,
+                    callback_on_new_best=SaveNormalizationOnBest(),
+                    n_eval_episodes=config.eval_episodes,
+                    eval_freq=max(1, config.eval_freq // train_env.num_envs),
+                    best_model_save_path=str(run_dir / "best"),
+                    log_path=str(run_dir / "eval"),
+                    deterministic=True,
+                    verbose=0,
+                )
+            )
+        return CallbackList(callbacks)
+
+
+def _update_run_json(run_dir: Path, **changes) -> None:
+    path = run_dir / "run.json"
+    data = json.loads(path.read_text()) if path.exists() else {}
+    data.update(changes)
+    _write_json_atomic(path, data)
+
+
+def prepare_run_dir(run_dir: Path, config: TrainConfig, argv: list[str]) -> None:
+    if (run_dir / "config.yml").exists():
+        raise ConfigError(f"--out {run_dir} already holds a run; pass --resume {run_dir} to continue it, or choose another --out")
+    try:
+        run_dir.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ConfigError(f"cannot create --out {run_dir}: {exc.strerror}") from None
+    (run_dir / "config.yml").write_text(yaml.safe_dump(config.to_dict(), sort_keys=False))
+    _write_json_atomic(
+        run_dir / "run.json",
+        {
+            "command": " ".join(["python -m train", *argv]),
+            "git_commit": _git_commit(),
+            "python": platform.python_version(),
+            "packages": _package_versions(),
+            "seed": config.seed,
+            "status": STATUS_RUNNING,
+            "steps": 0,
+        },
+    )
+
+
+def load_run_config(run_dir: Path) -> TrainConfig:
+    path = run_dir / "config.yml"
+    try:
+        data = yaml.safe_load(path.read_text())
+    except OSError:
+        raise ConfigError(f"--resume {run_dir} holds no run (no config.yml)") from None
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"{path} is not valid YAML: {str(exc).splitlines()[0]}") from None
+    return TrainConfig.from_dict(data).validate()
+
+
+def train(config: TrainConfig, run_dir: Path, *, resume: bool = False, progress: bool = True) -> dict:
+    """Train (or continue) the run in ``run_dir``; returns run.json's content."""
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    seed_everything(config.seed, config.torch_threads)
+    algo_cls = _algo_class(config.algo)
+    train_env = make_vec_env(config, config.scenarios, config.n_envs, config.seed)
+    eval_env = make_vec_env(config, config.eval_scenarios, 1, config.seed + 10_000)
+    checkpoint = latest_checkpoint(run_dir) if resume else None
+    if config.normalize:
+        if checkpoint is not None and (checkpoint / "vecnormalize.pkl").exists():
+            train_env = VecNormalize.load(str(checkpoint / "vecnormalize.pkl"), train_env)
+        else:
+            train_env = VecNormalize(train_env, norm_obs=True, norm_reward=False)
+        eval_env = VecNormalize(eval_env, norm_obs=True, norm_reward=False, training=False)
+    start_steps = 0
+    if checkpoint is not None:
+        model = algo_cls.load(checkpoint / "model.zip", env=train_env, device="cpu", tensorboard_log=str(run_dir / "tb"))
+        if (checkpoint / "replay_buffer.pkl").exists():
+            model.load_replay_buffer(checkpoint / "replay_buffer.pkl")
+        with (checkpoint / "rng.pkl").open("rb") as fh:
+            saved = pickle.load(fh)
+        _set_rng_state(saved["rng"])
+        for env, state in zip(_base_envs(train_env), saved["env_rng"]):
+            env.unwrapped.np_random.bit_generator.state = state
+        start_steps = model.num_timesteps
+    else:
+        kwargs = _sb3_kwargs(config, train_env.action_space.shape[0])
+        policy = kwargs.pop("policy", "MlpPolicy")
+        model = algo_cls(policy, train_env, seed=config.seed, device="cpu", tensorboard_log=str(run_dir / "tb"), verbose=0, **kwargs)
+    remaining = config.timesteps - start_steps
+    _update_run_json(run_dir, status=STATUS_RUNNING, resumed_from=start_steps if resume else None)
+    callbacks = _Callbacks.build(config, run_dir, train_env, eval_env, config.timesteps, start_steps, progress)
+    started = time.perf_counter()
+    status = STATUS_DONE
+    try:
+        if remaining > 0:
+            model.learn(total_timesteps=remaining, callback=callbacks, reset_num_timesteps=checkpoint is None, tb_log_name=config.algo, progress_bar=False)
+    except KeyboardInterrupt:
+        status = STATUS_INTERRUPTED
+    except Exception:
+        _update_run_json(run_dir, status=STATUS_FAILED, steps=model.num_timesteps)
+        raise
+    elapsed = time.perf_counter() - started
+    fps = (model.num_timesteps - start_steps) / elapsed if elapsed > 0 else None
+    if status == STATUS_DONE:
+        model.save(run_dir / "final_model.zip")
+        if config.normalize:
+            train_env.save(str(run_dir / "vecnormalize.pkl"))
+        save_checkpoint(run_dir, model, train_env)
+        for name in ("best_model.zip", "best_vecnormalize.pkl"):
+            if (run_dir / "best" / name).exists():
+                shutil.copyfile(run_dir / "best" / name, run_dir / name)
+    _update_run_json(run_dir, status=status, steps=model.num_timesteps, train_steps_per_s=fps)
+    train_env.close()
+    eval_env.close()
+    return json.loads((run_dir / "run.json").read_text())
