@@ -1,0 +1,116 @@
+"""The training CLI run for real with tiny budgets: each algorithm, bad input, resume, determinism."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+import zipfile
+
+import pytest
+
+FAST_PPO = ["--hyperparams", "n_steps=64", "batch_size=32", "n_epochs=2"]
+
+
+def train(*args, timeout=600):
+    return subprocess.run([sys.executable, "-m", "train", "--no-progress", *map(str, args)], capture_output=True, text=True, timeout=timeout)
+
+
+@pytest.mark.parametrize("algo,extra", [("ppo", FAST_PPO), ("sac", ["--hyperparams", "learning_starts=50", "batch_size=32"]), ("td3", ["--hyperparams", "learning_starts=50", "batch_size=32"])])
+def test_each_algorithm_trains_a_few_hundred_steps(tmp_path, algo, extra):
+    out = tmp_path / algo
+    result = train("--algo", algo, "--timesteps", 256, "--eval-freq", 128, "--eval-episodes", 1, "--checkpoint-freq", 128, "--features", "fsr_window,slip_dwt", "--out", out, *extra)
+    assert result.returncode == 0, result.stderr
+    record = json.loads((out / "run.json").read_text())
+    assert record["status"] == "done" and record["steps"] == 256 and record["seed"] == 0
+    assert record["packages"]["stable-baselines3"] and "python -m train" in record["command"]
+    for name in ("config.yml", "final_model.zip", "vecnormalize.pkl", "best_model.zip", "best_vecnormalize.pkl"):
+        assert (out / name).exists(), name
+    latest = out / "checkpoints" / (out / "checkpoints" / "LATEST").read_text()
+    assert (latest / "model.zip").exists() and (latest / "rng.pkl").exists()
+    assert (latest / "replay_buffer.pkl").exists() == (algo != "ppo")
+    assert any((out / "tb").rglob("events.out.tfevents*"))
+
+
+@pytest.mark.parametrize(
+    "args,message",
+    [
+        (["--algo", "dqn"], "--algo must be one of"),
+        (["--features", "fsr_window,gps"], "--features must be"),
+        (["--timesteps", "-1"], "--timesteps must be an integer >= 1"),
+        (["--scenarios", "moon"], "--scenarios must be one of"),
+        (["--hyperparams", "oops"], "--hyperparams takes KEY=VALUE"),
+    ],
+)
+def test_bad_input_is_one_line_before_training(tmp_path, args, message):
+    result = train(*args, "--out", tmp_path / "run")
+    assert result.returncode == 2 and message in result.stderr
+    assert result.stderr.count("\n") == 1 and "Traceback" not in result.stderr
+    assert not (tmp_path / "run").exists()
+
+
+def test_unreadable_config_and_occupied_run_folder(tmp_path):
+    bad = tmp_path / "bad.yml"
+    bad.write_text("ProstheticGrasp-v0: [unclosed\n")
+    result = train("--config", bad, "--out", tmp_path / "run")
+    assert result.returncode == 2 and "is not valid YAML" in result.stderr
+    ok = train("--timesteps", 64, "--eval-freq", 0, "--out", tmp_path / "done", *FAST_PPO)
+    assert ok.returncode == 0, ok.stderr
+    again = train("--timesteps", 64, "--out", tmp_path / "done", *FAST_PPO)
+    assert again.returncode == 2 and "already holds a run" in again.stderr
+
+
+def wait_for_checkpoint(run, proc, limit_s=240):
+    deadline = time.monotonic() + limit_s
+    while time.monotonic() < deadline:
+        if (run / "checkpoints" / "LATEST").exists():
+            return True
+        if proc.poll() is not None:
+            return False
+        time.sleep(0.2)
+    return False
+
+
+def test_a_killed_run_resumes_to_the_same_final_step_count(tmp_path):
+    run = tmp_path / "run"
+    cmd = [sys.executable, "-m", "train", "--no-progress", "--timesteps", 3840, "--eval-freq", 0, "--checkpoint-freq", 256, "--out", run, *FAST_PPO]
+    proc = subprocess.Popen(list(map(str, cmd)), stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    assert wait_for_checkpoint(run, proc), proc.communicate()[1].decode()[-2000:]
+    proc.kill()
+    proc.wait()
+    killed_at = json.loads((run / "run.json").read_text())["steps"]
+    assert 0 < killed_at < 3840
+    result = train("--resume", run)
+    assert result.returncode == 0, result.stderr
+    record = json.loads((run / "run.json").read_text())
+    assert record["status"] == "done" and record["steps"] == 3840 and record["resumed_from"] >= killed_at
+
+
+def test_ctrl_c_keeps_the_last_checkpoint(tmp_path):
+    run = tmp_path / "run"
+    cmd = [sys.executable, "-m", "train", "--no-progress", "--timesteps", 100000, "--eval-freq", 0, "--checkpoint-freq", 256, "--out", run, *FAST_PPO]
+    proc = subprocess.Popen(list(map(str, cmd)), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert wait_for_checkpoint(run, proc)
+    proc.send_signal(signal.SIGINT)
+    stdout, _ = proc.communicate(timeout=120)
+    assert proc.returncode == 130 and "resume with" in stdout
+    latest = run / "checkpoints" / (run / "checkpoints" / "LATEST").read_text()
+    with zipfile.ZipFile(latest / "model.zip") as archive:
+        assert archive.testzip() is None
+    assert json.loads((run / "run.json").read_text())["status"] == "interrupted"
+
+
+def test_same_seed_trains_the_same_model(tmp_path):
+    import torch
+
+    models = []
+    for name in ("a", "b"):
+        result = train("--timesteps", 256, "--eval-freq", 0, "--out", tmp_path / name, *FAST_PPO)
+        assert result.returncode == 0, result.stderr
+        from stable_baselines3 import PPO
+
+        models.append(PPO.load(tmp_path / name / "final_model.zip", device="cpu").policy.state_dict())
+    assert models[0].keys() == models[1].keys()
+    for key in models[0]:
+        assert torch.equal(models[0][key], models[1][key]), key
