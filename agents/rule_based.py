@@ -11,14 +11,19 @@ What it does, per policy step, from the FSR samples in the observation only:
    add up, up to ``max_added_force_n``.  A negative dF (eq. 7 below d1^2 = 0.006) adds
    nothing.
 2. **Reference force (weight paper).** After each knock, a streaming FFT weight estimate
-   (``features.StreamingMassEstimator``) gives m.  The weight paper proposes the grip that
+   (``features.StreamingMassEstimator``) gives m; an estimate outside ``mass_range_kg``
+   is ignored and the previous one kept.  The weight paper proposes the grip that
    holds ``m*g`` by friction at two contacts, ``F_hold = m*g/(2*mu)``; the controller asks
    for ``safety_margin * F_hold`` and adds whatever that exceeds the user's desired force.
    The paper gives no friction coefficient or margin: ``friction_coefficient = 1.0`` and
    ``safety_margin = 1.35`` (people keep 30-40 % above the least holding force) are the
-   defaults.  The estimate needs the object's k_e: ``stiffness_n_per_m`` (default the
-   plastic cup's 38343 N/m), which the weight paper measures beforehand by a squeeze.
-   Before the first knock there is no estimate and no reference term.
+   defaults.  The estimate needs the object's k_e, which the weight paper measures with
+   the FSR and the finger's angle sensor by a squeeze.  The controller does the same from
+   the observation: the grasp's force over the thumb's travel (travel is measured from
+   where the pads meet the cup) is the axial stiffness of the two pads in series, turned
+   into k_e with the hand's pad geometry (``envs.hand_model.equivalent_stiffness_from_axial``,
+   nominal taper).  ``stiffness_n_per_m`` fixes k_e instead.  Before the first knock there
+   is no estimate and no reference term.
 
 The action is ``reference term + slip term``, in newtons, clipped to
 ``[0, max_added_force_n]``: the controller never grips less than the user asks.
@@ -36,12 +41,13 @@ import math
 
 import numpy as np
 
+from envs.hand_model import equivalent_stiffness_from_axial
 from features import SLIP_THRESHOLD_D1SQ, SlipDetector, StreamingMassEstimator, predict_grip_decline
 from features.slip import PAPER_A1, PAPER_A2
 
 FS_HZ = 1000.0
 GRAVITY_M_S2 = 9.81
-DEFAULT_STIFFNESS_N_PER_M = 38343.0  # plastic cup, weight paper Table I
+DEFAULT_STIFFNESS_N_PER_M = 38343.0  # plastic cup, weight paper Table I: when the grasp gives nothing to calibrate on
 DEFAULT_FRICTION = 1.0
 DEFAULT_SAFETY_MARGIN = 1.35
 
@@ -50,13 +56,14 @@ class _Channel:
     """One environment's detectors and latched slip compensation."""
 
     def __init__(self, controller: "RuleBasedController") -> None:
+        self.controller = controller
         self.slip = SlipDetector(threshold=controller.slip_threshold, fs_hz=FS_HZ)
-        self.mass = StreamingMassEstimator(FS_HZ, controller.stiffness_n_per_m, method=controller.mass_method)
+        self.mass: StreamingMassEstimator | None = None
         self.reset()
 
     def reset(self) -> None:
         self.slip.reset()
-        self.mass.reset()
+        self.mass = None  # built at the episode's first step, once k_e is known
         self.fresh = True
         self.settled_n = 0.0  # slip compensation of finished events
         self.event_n = 0.0  # of the event in progress
@@ -68,10 +75,13 @@ class RuleBasedController:
     fsr_history_ms, policy_period_ms: the environment's observation layout and period.
     slip_threshold: d1^2 that declares a slip (N^2).
     a1, a2: eq. 7's coefficients.
-    stiffness_n_per_m: k_e assumed for the weight estimate (N/m).
+    stiffness_n_per_m: k_e for the weight estimate (N/m); None calibrates it per episode
+        from the grasp (force over thumb travel), as the weight paper's squeeze test.
     mass_method: ``features.MASS_METHODS`` entry; ``paper`` is the published FFT peak.
     friction_coefficient, safety_margin: of the reference force ``margin*m*g/(2*mu)``.
     max_added_force_n: the environment's action bound (N).
+    mass_range_kg: estimates outside it are ignored (the hand's rated load; an FFT peak at
+        the first bin, a few hertz, would otherwise read as kilograms).
     """
 
     def __init__(
@@ -82,15 +92,19 @@ class RuleBasedController:
         slip_threshold: float = SLIP_THRESHOLD_D1SQ,
         a1: float = PAPER_A1,
         a2: float = PAPER_A2,
-        stiffness_n_per_m: float = DEFAULT_STIFFNESS_N_PER_M,
+        stiffness_n_per_m: float | None = None,
         mass_method: str = "paper",
         friction_coefficient: float = DEFAULT_FRICTION,
         safety_margin: float = DEFAULT_SAFETY_MARGIN,
         max_added_force_n: float = 10.0,
+        mass_range_kg: tuple[float, float] = (0.02, 2.0),
     ) -> None:
         if not (isinstance(policy_period_ms, int) and isinstance(fsr_history_ms, int) and 1 <= policy_period_ms <= fsr_history_ms):
             raise ValueError(f"need integers 1 <= policy_period_ms <= fsr_history_ms, got {policy_period_ms} and {fsr_history_ms}")
-        for name, value in (("friction_coefficient", friction_coefficient), ("safety_margin", safety_margin), ("max_added_force_n", max_added_force_n), ("stiffness_n_per_m", stiffness_n_per_m)):
+        checked = [("friction_coefficient", friction_coefficient), ("safety_margin", safety_margin), ("max_added_force_n", max_added_force_n)]
+        if stiffness_n_per_m is not None:
+            checked.append(("stiffness_n_per_m", stiffness_n_per_m))
+        for name, value in checked:
             if not (math.isfinite(value) and value > 0):
                 raise ValueError(f"{name} must be > 0, got {value!r}")
         self.fsr_history_ms = fsr_history_ms
@@ -102,6 +116,9 @@ class RuleBasedController:
         self.friction_coefficient = friction_coefficient
         self.safety_margin = safety_margin
         self.max_added_force_n = max_added_force_n
+        if not (len(mass_range_kg) == 2 and 0 < mass_range_kg[0] < mass_range_kg[1]):
+            raise ValueError(f"mass_range_kg must be (low, high) with 0 < low < high, got {mass_range_kg!r}")
+        self.mass_range_kg = tuple(mass_range_kg)
         self._channels: list[_Channel] = []
 
     @classmethod
@@ -135,6 +152,8 @@ class RuleBasedController:
 
     def _act(self, channel: _Channel, row: np.ndarray) -> float:
         h, p = self.fsr_history_ms, self.policy_period_ms
+        if channel.fresh:
+            channel.mass = StreamingMassEstimator(FS_HZ, self._stiffness(row), method=self.mass_method)
         samples = row[:h] if channel.fresh else row[h - p : h]
         channel.fresh = False
         for value in samples:
@@ -148,7 +167,19 @@ class RuleBasedController:
         slip_n = channel.settled_n + channel.event_n
         reference_n = 0.0
         estimate = channel.mass.latest
-        if estimate is not None and math.isfinite(estimate.mass_kg):
+        low, high = self.mass_range_kg
+        if estimate is not None and low <= estimate.mass_kg <= high:
             hold_n = estimate.mass_kg * GRAVITY_M_S2 / (2.0 * self.friction_coefficient)
             reference_n = max(0.0, self.safety_margin * hold_n - float(row[h]))
         return min(self.max_added_force_n, reference_n + slip_n)
+
+    def _stiffness(self, row: np.ndarray) -> float:
+        """k_e: fixed, or from the settled grasp's force over the thumb's travel."""
+        if self.stiffness_n_per_m is not None:
+            return self.stiffness_n_per_m
+        h = self.fsr_history_ms
+        force_n = float(np.mean(row[:h]))
+        travel_m = float(row[h + 2]) * 1e-3  # the observation gives it in mm
+        if not (force_n > 0.05 and travel_m > 1e-7):
+            return DEFAULT_STIFFNESS_N_PER_M
+        return equivalent_stiffness_from_axial(force_n / travel_m)

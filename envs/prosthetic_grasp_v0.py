@@ -113,10 +113,10 @@ class ProstheticGraspEnv(gym.Env):
     | ``max_added_force_n`` | 10.0 | N | action bound |
     | ``sensor_noise`` | True | | FSR noise on |
     | ``impulse_rate_hz`` | 1.5 | 1/s | mean rate of striker hits |
-    | ``impulse_force_range_n`` | (0.5, 6.0) | N | range of the hits' peak forces (within 0-20) |
+    | ``impulse_force_range_n`` | (0.5, 12.0) | N | range of the hits' peak forces (within 0-20) |
     | ``impulse_duration_s`` | 0.005 | s | the striker's contact time |
-    | ``pour_probability`` | 0.3 | | chance that liquid is poured in during an episode |
-    | ``pour_rate_range_kg_s`` | (0.05, 0.25) | kg/s | range of pour rates |
+    | ``pour_probability`` | 0.5 | | chance that liquid is poured in during an episode |
+    | ``pour_rate_range_kg_s`` | (0.1, 0.5) | kg/s | range of pour rates |
     | ``pour_duration_range_s`` | (0.2, 0.8) | s | range of pour durations |
     | ``hold_reward`` | 1.0 | | per-step reward while held |
     | ``slip_weight`` | 1.0 | | weight of the slip cost |
@@ -128,6 +128,9 @@ class ProstheticGraspEnv(gym.Env):
     | ``render_mode`` | None | | ``"rgb_array"`` renders headless (``MUJOCO_GL=egl``) |
     | ``width``, ``height`` | 480, 360 | px | render size |
 
+    The default disturbances are strong enough that a grasp at the user's force slides and
+    sometimes drops (knocks to 12 N, pours to 0.5 kg/s), so policies can be told apart.
+
     Why 10 ms by default: the motor's mechanical time constant is about 6 ms, so faster
     decisions barely change the force; the human slip reflex takes 60-90 ms, so 10 ms
     leaves 6-9 decisions to beat it; and SB3 trains at 1-2 k steps/s on two cores, so an
@@ -135,7 +138,7 @@ class ProstheticGraspEnv(gym.Env):
 
     ## Version History
 
-    * v0: initial release.
+    * v0: initial release (knocks 0.5-12 N, pours 0.1-0.5 kg/s with probability 0.5).
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 100}
@@ -149,10 +152,10 @@ class ProstheticGraspEnv(gym.Env):
         max_added_force_n: float = 10.0,
         sensor_noise: bool = True,
         impulse_rate_hz: float = 1.5,
-        impulse_force_range_n: tuple[float, float] = (0.5, 6.0),
+        impulse_force_range_n: tuple[float, float] = (0.5, 12.0),
         impulse_duration_s: float = DEFAULT_IMPULSE_DURATION_S,
-        pour_probability: float = 0.3,
-        pour_rate_range_kg_s: tuple[float, float] = (0.05, 0.25),
+        pour_probability: float = 0.5,
+        pour_rate_range_kg_s: tuple[float, float] = (0.1, 0.5),
         pour_duration_range_s: tuple[float, float] = (0.2, 0.8),
         hold_reward: float = 1.0,
         slip_weight: float = 1.0,
