@@ -1,0 +1,52 @@
+"""The default job's benchmark, run for real on a tiny trained run: same seeds, both policies, a table."""
+
+import csv
+import json
+import subprocess
+import sys
+
+import pytest
+
+
+def run(*args, timeout=600):
+    return subprocess.run([sys.executable, "-m", *map(str, args)], capture_output=True, text=True, timeout=timeout)
+
+
+@pytest.fixture(scope="module")
+def tiny_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("runs") / "tiny"
+    result = run("train", "--no-progress", "--timesteps", 128, "--eval-freq", 0, "--out", out, "--hyperparams", "n_steps=64", "batch_size=32")
+    assert result.returncode == 0, result.stderr
+    return out
+
+
+def test_benchmark_runs_both_policies_on_the_same_scenarios(tiny_run, tmp_path):
+    result = run("train.default_job", "--policy", tiny_run, "--episodes", 3, "--out", tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert "rule-based" in result.stdout and "drop rate" in result.stdout
+    with (tmp_path / "benchmark_heldout" / "episodes.csv").open() as fh:
+        rows = list(csv.DictReader(fh))
+    assert len(rows) == 6
+    by_policy = {}
+    for r in rows:
+        by_policy.setdefault(r["policy"], []).append((r["scenario_seed"], r["material"], r["mass_kg"]))
+    seeds = list(by_policy.values())
+    assert len(seeds) == 2 and [s[:2] for s in seeds[0]] == [s[:2] for s in seeds[1]]  # paired
+    summary = json.loads((tmp_path / "benchmark_heldout" / "summary.json").read_text())
+    assert summary["episodes"] == 3 and set(summary["policies"]) == set(by_policy)
+
+
+@pytest.mark.parametrize("breakage,message", [("missing", "no such model file"), ("corrupt", "is not a loadable"), ("no_stats", "observation statistics")])
+def test_broken_policies_are_one_line_errors(tiny_run, tmp_path, breakage, message):
+    import shutil
+
+    broken = tmp_path / "broken"
+    shutil.copytree(tiny_run, broken)
+    if breakage == "missing":
+        (broken / "final_model.zip").unlink()
+    elif breakage == "corrupt":
+        (broken / "final_model.zip").write_bytes(b"not a zip")
+    else:
+        (broken / "vecnormalize.pkl").unlink()
+    result = run("train.default_job", "--policy", broken, "--episodes", 1, "--out", tmp_path / "out")
+    assert result.returncode == 2 and message in result.stderr and "Traceback" not in result.stderr
