@@ -4,7 +4,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.prosgrasp-installed
 
-.PHONY: setup demo test clean
+.PHONY: setup demo grasp-demo benchmark test clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -16,7 +16,17 @@ $(STAMP): pyproject.toml
 
 setup: $(STAMP)
 
+# The main job: train the default PPO policy (about 6 minutes here), then benchmark it
+# against the papers' rule-based controller on 200 held-out scenarios.
 demo: $(STAMP)
+	MUJOCO_GL=egl $(PY) -m train.default_job --out runs/default
+
+# The shipped policy against the rule-based controller, without training.
+benchmark: $(STAMP)
+	MUJOCO_GL=egl $(PY) -m train.default_job --policy agents/pretrained/ppo_default --out runs/benchmark_pretrained
+
+# One knocked grasp: summary and force-trace plot in runs/demo/.
+grasp-demo: $(STAMP)
 	MUJOCO_GL=egl $(PY) -m envs.demo --out runs/demo
 
 test: $(STAMP)

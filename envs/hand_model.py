@@ -433,4 +433,7 @@ class HandSimulator:
 
     @property
     def dropped(self) -> bool:
-        return self.drop_m > DROP_DISTANCE_M or not self.in_contact
+        """The cup has fallen 20 mm through the grasp.  A cup that rattles off the pads for
+        a moment (a hard knock on a light grasp) is not dropped; one that loses them for
+        good falls that far within about 65 ms."""
+        return self.drop_m > DROP_DISTANCE_M

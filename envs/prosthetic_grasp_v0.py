@@ -89,7 +89,7 @@ class ProstheticGraspEnv(gym.Env):
 
     ## Episode End
 
-    Terminates when the cup is dropped (slid 20 mm through the grasp, or off the pads) or
+    Terminates when the cup is dropped (fallen 20 mm through the grasp) or
     crushed (a pad's normal force beyond the material's crush force).  Truncates through
     ``TimeLimit`` after ``episode_duration_s``.
 
