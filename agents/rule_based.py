@@ -41,13 +41,12 @@ import math
 
 import numpy as np
 
-from envs.hand_model import equivalent_stiffness_from_axial
+from envs.hand_model import GRAVITY_M_S2, equivalent_stiffness_from_axial
 from features import SLIP_THRESHOLD_D1SQ, SlipDetector, StreamingMassEstimator, predict_grip_decline
+from features.observations import DEFAULT_STIFFNESS_N_PER_M  # the plastic cup's: when the grasp gives nothing to calibrate on
 from features.slip import PAPER_A1, PAPER_A2
 
 FS_HZ = 1000.0
-GRAVITY_M_S2 = 9.81
-DEFAULT_STIFFNESS_N_PER_M = 38343.0  # plastic cup, weight paper Table I: when the grasp gives nothing to calibrate on
 DEFAULT_FRICTION = 1.0
 DEFAULT_SAFETY_MARGIN = 1.35
 

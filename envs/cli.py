@@ -22,3 +22,27 @@ def make_out_dir(path: Path) -> bool:
         error(f"cannot create --out {path}: {exc.strerror}")
         return False
     return True
+
+
+def git_commit() -> str | None:
+    """The checkout's commit, for a run's record; None outside a git checkout."""
+    import subprocess
+
+    try:
+        out = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True, cwd=Path(__file__).parent, timeout=10)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return out.stdout.strip() or None
+
+
+def package_versions(names) -> dict:
+    """Installed versions of ``names`` (None where missing), for a run's record."""
+    from importlib import metadata
+
+    versions = {}
+    for name in names:
+        try:
+            versions[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            versions[name] = None
+    return versions

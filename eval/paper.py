@@ -24,16 +24,14 @@ import csv
 import json
 import math
 import platform
-import subprocess
 import sys
 import time
 from dataclasses import dataclass
-from importlib import metadata
 from pathlib import Path
 
 import numpy as np
 
-from envs.cli import USAGE_ERROR, error, make_out_dir
+from envs.cli import USAGE_ERROR, error, git_commit, make_out_dir, package_versions
 from envs.hand_model import SAMPLE_PERIOD_S, CupParameters
 from envs.trial import simulate_trial
 from eval import PAPER_TABLES
@@ -334,16 +332,8 @@ def f_critical(alpha: float, dof: int) -> float:
 
 
 def run_info(seed: int, quick: bool, argv: list[str]) -> dict:
-    try:
-        commit = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True, cwd=Path(__file__).parent, timeout=10).stdout.strip() or None
-    except (OSError, subprocess.SubprocessError):
-        commit = None
-    packages = {}
-    for name in ("prosgrasp", "mujoco", "numpy", "pywavelets", "numba", "gymnasium", "scipy", "matplotlib"):
-        try:
-            packages[name] = metadata.version(name)
-        except metadata.PackageNotFoundError:
-            packages[name] = None
+    commit = git_commit()
+    packages = package_versions(("prosgrasp", "mujoco", "numpy", "pywavelets", "numba", "gymnasium", "scipy", "matplotlib"))
     # The report names what determines its content; the output folder does not.
     reproduce = "python -m eval.paper" + (" --quick" if quick else "") + f" --seed {seed}"
     return {"command": "python -m eval.paper " + " ".join(argv), "reproduce": reproduce, "seed": seed, "quick": quick, "git_commit": commit, "python": platform.python_version(), "packages": packages}

@@ -22,15 +22,14 @@ import pickle
 import platform
 import random
 import shutil
-import subprocess
 import sys
 import time
-from importlib import metadata
 from pathlib import Path
 
 import numpy as np
 import yaml
 
+from envs.cli import git_commit, package_versions
 from train.config import ENV_ID, RUN_KEYS, ConfigError, TrainConfig, build_policy_kwargs, check_finite_numbers
 
 KEEP_CHECKPOINTS = 2  # the newest checkpoints kept on disk
@@ -83,24 +82,6 @@ def _sb3_kwargs(config: TrainConfig, n_actions: int) -> dict:
             raise ConfigError("hyperparams action_noise must be {type: normal, sigma: <number>}")
         kwargs["action_noise"] = NormalActionNoise(np.zeros(n_actions), np.full(n_actions, float(noise["sigma"])))
     return kwargs
-
-
-def _package_versions() -> dict:
-    versions = {}
-    for name in ("prosgrasp", "stable-baselines3", "torch", "gymnasium", "mujoco", "numpy", "numba", "pywavelets"):
-        try:
-            versions[name] = metadata.version(name)
-        except metadata.PackageNotFoundError:
-            versions[name] = None
-    return versions
-
-
-def _git_commit() -> str | None:
-    try:
-        out = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True, cwd=Path(__file__).parent, timeout=10)
-        return out.stdout.strip() or None
-    except (OSError, subprocess.SubprocessError):
-        return None
 
 
 def _write_json_atomic(path: Path, data: dict) -> None:
@@ -278,9 +259,9 @@ def prepare_run_dir(run_dir: Path, config: TrainConfig, argv: list[str]) -> None
         run_dir / "run.json",
         {
             "command": " ".join(["python -m train", *argv]),
-            "git_commit": _git_commit(),
+            "git_commit": git_commit(),
             "python": platform.python_version(),
-            "packages": _package_versions(),
+            "packages": package_versions(("prosgrasp", "stable-baselines3", "torch", "gymnasium", "mujoco", "numpy", "numba", "pywavelets")),
             "seed": config.seed,
             "status": STATUS_RUNNING,
             "steps": 0,
