@@ -120,7 +120,7 @@ def feature_layer(steps: int) -> dict:
     window = samples[200:]
     out = {"slip_detector_per_sample_s": per_sample}
     for method in ("paper", "interpolated", "fit"):
-        out[f"estimate_mass_{method}_s"] = _timeit(lambda: estimate_mass(window, 1000.0, 38343.0, method=method), 20)
+        out[f"estimate_mass_{method}_s"] = _timeit(lambda m=method: estimate_mass(window, 1000.0, 38343.0, method=m), 20)
     return out
 
 

@@ -22,7 +22,6 @@ from __future__ import annotations
 import argparse
 import csv
 import json
-import math
 import platform
 import sys
 import time
@@ -416,7 +415,7 @@ def write_report(out: Path, weight_trials, weight_table, slip, info, figures, el
             f"| {r['method']} | {r['group']} | {r['material']} | {r['true_mass_kg']:.3f} | {r['mean_estimate_kg']:.4f} | {r['variance']:.2e} | "
             f"{r['rel_error_pct']:.2f} | {r['paper_mean_estimate_kg']:.3f} | {r['paper_rel_error_pct']:.2f} |"
         )
-    lines += ["", f"Worst group per method: " + ", ".join(f"{m} {summary['weight_worst_rel_error_pct'][m]:.2f} %" for m in MASS_METHODS) + ".", ""]
+    lines += ["", "Worst group per method: " + ", ".join(f"{m} {summary['weight_worst_rel_error_pct'][m]:.2f} %" for m in MASS_METHODS) + ".", ""]
     lines += [f"![](weight_{m}.png)" for m in ("metal", "plastic", "paper")]
     lines += [
         "",

@@ -96,7 +96,7 @@ def test_packaged_tables_are_the_shared_ones(name):
 
 def test_detection_rate_false_alarms_and_latency_on_simulated_trials(capsys):
     detected, slips, latencies = 0, 0, []
-    for material, group, mass, forces in PAPER_OBJECTS:
+    for material, _, mass, forces in PAPER_OBJECTS:
         cup = CupParameters.from_material(material, mass)
         margin = mass * 9.81 * (forces[1] / cup.holding_force_n() - 1)
         for factor in (1.5, 2.0, 3.0):

@@ -1,7 +1,6 @@
 """The training CLI run for real with tiny budgets: each algorithm, bad input, resume, determinism."""
 
 import json
-import os
 import signal
 import subprocess
 import sys

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import yaml
 
-from envs.cli import USAGE_ERROR, error
+from envs.cli import error
 from envs.scenarios import SCENARIO_SETS
 from features.observations import FEATURE_GROUPS
 from train.config import ALGOS, RUN_KEYS, ConfigError, TrainConfig, load_hyperparams
