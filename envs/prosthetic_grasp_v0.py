@@ -106,7 +106,7 @@ class ProstheticGraspEnv(gym.Env):
 
     | argument | default | unit | meaning |
     |---|---|---|---|
-    | ``scenario`` | ``"train"`` | | scenario set: ``paper``, ``train`` or ``heldout`` |
+    | ``scenario`` | ``"train"`` | | scenario set: ``paper``, ``train``, ``val`` or ``heldout`` |
     | ``policy_period_ms`` | 10 | ms | sensor samples per policy step (1 works) |
     | ``episode_duration_s`` | 2.0 | s | episode length |
     | ``fsr_history_ms`` | 32 | ms | FSR samples in the observation |
