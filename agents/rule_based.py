@@ -41,7 +41,8 @@ import math
 
 import numpy as np
 
-from envs.hand_model import GRAVITY_M_S2, equivalent_stiffness_from_axial
+from envs.hand_model import GRAVITY_M_S2
+from envs.prosthetic_grasp_v0 import ProstheticGraspEnv
 from features import SLIP_THRESHOLD_D1SQ, SlipDetector, StreamingMassEstimator, predict_grip_decline
 from features.observations import DEFAULT_STIFFNESS_N_PER_M  # the plastic cup's: when the grasp gives nothing to calibrate on
 from features.slip import PAPER_A1, PAPER_A2
@@ -181,4 +182,4 @@ class RuleBasedController:
         travel_m = float(row[h + 2]) * 1e-3  # the observation gives it in mm
         if not (force_n > 0.05 and travel_m > 1e-7):
             return DEFAULT_STIFFNESS_N_PER_M
-        return equivalent_stiffness_from_axial(force_n / travel_m)
+        return ProstheticGraspEnv.equivalent_stiffness_n_per_m(force_n / travel_m)

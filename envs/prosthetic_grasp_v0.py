@@ -18,7 +18,7 @@ from envs.disturbances import (
     validate_impulse,
 )
 from envs.fsr import FSR402
-from envs.hand_model import SAMPLE_PERIOD_S, SLIP_ONSET_DISTANCE_M, HandSimulator
+from envs.hand_model import SAMPLE_PERIOD_S, SLIP_ONSET_DISTANCE_M, HandSimulator, equivalent_stiffness_from_axial
 from envs.scenarios import Scenario, get_scenario_set
 
 MIN_COMMAND_N = 0.05  # the motor is never asked to open the hand: it would drop the cup
@@ -328,6 +328,12 @@ class ProstheticGraspEnv(gym.Env):
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None
+
+    @staticmethod
+    def equivalent_stiffness_n_per_m(axial_stiffness_n_per_m: float) -> float:
+        """The hand's squeeze calibration: k_e from the pads' axial stiffness (force over
+        thumb travel), with the hand's pad geometry and the nominal cup taper."""
+        return equivalent_stiffness_from_axial(axial_stiffness_n_per_m)
 
     # -- pieces -------------------------------------------------------------------------
 

@@ -17,10 +17,11 @@ Layout, in this order (groups not chosen are left out; the motor block is always
 | ``true_mass`` | the cup's true mass (oracle, for upper-bound ablations) | kg |
 
 With ``["fsr_window"]`` alone the observation equals the unwrapped environment's.  The
-mass estimate needs the object's equivalent stiffness; the wrapper does not know it and
-uses ``stiffness_n_per_m`` (default: the plastic cup's 38343 N/m), so ``weight_fft`` is
-exact only for objects of that stiffness and otherwise scales with ``k_e``: the frequency
-entry carries what the sensor measured.
+mass estimate needs the object's equivalent stiffness k_e.  By default the wrapper
+calibrates it at each reset as the weight paper does with a squeeze: the settled grasp's
+FSR force over the thumb's travel (both in the observation) is the pads' axial stiffness,
+which the environment's ``equivalent_stiffness_n_per_m`` turns into k_e with the hand's
+pad geometry.  ``stiffness_n_per_m`` fixes k_e instead.
 """
 
 from __future__ import annotations
@@ -61,7 +62,7 @@ class FeatureObservation(gym.ObservationWrapper):
         env: gym.Env,
         feature_groups=("fsr_window",),
         *,
-        stiffness_n_per_m: float = DEFAULT_STIFFNESS_N_PER_M,
+        stiffness_n_per_m: float | None = None,
         mass_method: str = "interpolated",
         slip_threshold: float = SLIP_THRESHOLD_D1SQ,
     ) -> None:
@@ -69,14 +70,16 @@ class FeatureObservation(gym.ObservationWrapper):
         self.feature_groups = validate_feature_groups(feature_groups)
         if mass_method not in MASS_METHODS:
             raise ValueError(f"mass_method must be one of {MASS_METHODS}, got {mass_method!r}")
-        if not (isinstance(stiffness_n_per_m, (int, float)) and math.isfinite(stiffness_n_per_m) and stiffness_n_per_m > 0):
-            raise ValueError(f"stiffness_n_per_m must be > 0 N/m, got {stiffness_n_per_m!r}")
+        if stiffness_n_per_m is not None and not (isinstance(stiffness_n_per_m, (int, float)) and math.isfinite(stiffness_n_per_m) and stiffness_n_per_m > 0):
+            raise ValueError(f"stiffness_n_per_m must be > 0 N/m (or None to calibrate from the grasp), got {stiffness_n_per_m!r}")
         base = env.unwrapped
         self.history = int(base.fsr_history_ms)
         self.period = int(base.policy_period_ms)
         fs_hz = 1000.0
         self.slip = SlipDetector(threshold=slip_threshold, fs_hz=fs_hz)
-        self.mass = StreamingMassEstimator(fs_hz, float(stiffness_n_per_m), method=mass_method)
+        self.stiffness_n_per_m = stiffness_n_per_m
+        self._mass_method = mass_method
+        self.mass = StreamingMassEstimator(fs_hz, stiffness_n_per_m or DEFAULT_STIFFNESS_N_PER_M, method=mass_method)
         size = N_MOTOR + sum(GROUP_SIZES.get(g, self.history) for g in self.feature_groups)
         self.observation_space = spaces.Box(-np.inf, np.inf, (size,), np.float32)
         self._obs = np.zeros(size, dtype=np.float32)
@@ -84,8 +87,8 @@ class FeatureObservation(gym.ObservationWrapper):
 
     def reset(self, **kwargs):
         self.slip.reset()
-        self.mass.reset()
         obs, info = self.env.reset(**kwargs)
+        self.mass = StreamingMassEstimator(1000.0, self._calibrated_stiffness(obs), method=self._mass_method)
         # The settled grasp the environment has been logging: warm the estimators up on it.
         self._consume(obs[: self.history])
         return self.observation(obs), info
@@ -94,6 +97,17 @@ class FeatureObservation(gym.ObservationWrapper):
         obs, reward, terminated, truncated, info = self.env.step(action)
         self._consume(obs[self.history - self.period : self.history])
         return self.observation(obs), reward, terminated, truncated, info
+
+    def _calibrated_stiffness(self, obs: np.ndarray) -> float:
+        """k_e for this episode: fixed, or from the settled grasp (force over thumb travel)."""
+        if self.stiffness_n_per_m is not None:
+            return float(self.stiffness_n_per_m)
+        force_n = float(np.mean(obs[: self.history]))
+        travel_m = float(obs[self.history + 2]) * 1e-3  # the observation gives it in mm
+        convert = getattr(self.env.unwrapped, "equivalent_stiffness_n_per_m", None)
+        if convert is None or not (force_n > 0.05 and travel_m > 1e-7):
+            return DEFAULT_STIFFNESS_N_PER_M
+        return float(convert(force_n / travel_m))
 
     def _consume(self, samples: np.ndarray) -> None:
         declared = False
