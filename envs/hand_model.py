@@ -210,9 +210,10 @@ class HandSimulator:
         C ``mj_step`` called from numba); False steps through the Python bindings, with
         identical results."""
         self.motor = motor or MotorParameters()
-        self.compiled_sample = compiled_sample and itf.HAVE_COMPILED_SAMPLE
         self.model = mujoco.MjModel.from_xml_path(str(ASSET_PATH))
         self.data = mujoco.MjData(self.model)
+        # The compiled path needs the structs' addresses, which the bindings expose as _address.
+        self.compiled_sample = compiled_sample and itf.HAVE_COMPILED_SAMPLE and hasattr(self.data, "_address")
         m = self.model
         m.opt.timestep = PHYSICS_TIMESTEP_S
         self.frame_skip = FRAME_SKIP
