@@ -46,6 +46,7 @@ from envs.prosthetic_grasp_v0 import ProstheticGraspEnv
 from features import SLIP_THRESHOLD_D1SQ, SlipDetector, StreamingMassEstimator, predict_grip_decline
 from features.observations import DEFAULT_STIFFNESS_N_PER_M  # the plastic cup's: when the grasp gives nothing to calibrate on
 from features.slip import PAPER_A1, PAPER_A2
+from features.stiffness import stiffness_from_settled_grasp
 
 FS_HZ = 1000.0
 DEFAULT_FRICTION = 1.0
@@ -178,8 +179,4 @@ class RuleBasedController:
         if self.stiffness_n_per_m is not None:
             return self.stiffness_n_per_m
         h = self.fsr_history_ms
-        force_n = float(np.mean(row[:h]))
-        travel_m = float(row[h + 2]) * 1e-3  # the observation gives it in mm
-        if not (force_n > 0.05 and travel_m > 1e-7):
-            return DEFAULT_STIFFNESS_N_PER_M
-        return ProstheticGraspEnv.equivalent_stiffness_n_per_m(force_n / travel_m)
+        return stiffness_from_settled_grasp(row[:h], row[h + 2], ProstheticGraspEnv.equivalent_stiffness_n_per_m, DEFAULT_STIFFNESS_N_PER_M)

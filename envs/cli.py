@@ -14,6 +14,26 @@ def error(message: str) -> int:
     return USAGE_ERROR
 
 
+def progress_printer(unit: str = "", stream=None):
+    """``progress(done, total, label)``: a one-line bar on stderr, redrawn at most twice a second."""
+    import time
+
+    out = stream or sys.stderr
+    state = {"last": 0.0}
+
+    def progress(done: int, total: int, label: str) -> None:
+        now = time.monotonic()
+        if done == total or now - state["last"] > 0.5:
+            state["last"] = now
+            filled = int(30 * done / total)
+            out.write(f"\r{label[-30:]:<30} [{'#' * filled}{'.' * (30 - filled)}] {done}/{total} {unit}".rstrip())
+            if done == total:
+                out.write("\n")
+            out.flush()
+
+    return progress
+
+
 def make_out_dir(path: Path) -> bool:
     """Create ``--out``; on failure say why in one line and return False."""
     try:

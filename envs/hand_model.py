@@ -355,7 +355,6 @@ class HandSimulator:
         self.slid_m = 0.0
         self.slid_total_m = 0.0
         self.drop_m = 0.0
-        self.in_contact = True
         self.max_pad_normal_force_n = 0.0  # largest pad normal force during the last sample
         self._z_reference = 0.0
 
@@ -406,7 +405,6 @@ class HandSimulator:
         self.slid_m = acc[itf.ACC_MAX_SLIDE_STEP] * n
         self.slid_total_m += self.slid_m
         self.max_pad_normal_force_n = acc[itf.ACC_MAX_NORMAL_FORCE]
-        self.in_contact = acc[itf.ACC_PADS_IN_CONTACT] > 0
         self.drop_m = self._z_reference - d.qpos[self._cup_qpos + 2]
         self.time_s += SAMPLE_PERIOD_S
         self._striker_down = striker_force_n > 0

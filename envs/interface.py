@@ -72,8 +72,7 @@ ACC_THUMB_NORMAL_FORCE = 1  # sum of the thumb pad's normal force (N)
 ACC_MAX_SLIDE_STEP = 2  # largest distance any pad slid in one physics step (m)
 ACC_THUMB_SLIDE_VZ = 3  # sum of the thumb pad's vertical sliding velocity (m/s)
 ACC_MAX_NORMAL_FORCE = 4  # largest normal force on any pad (N)
-ACC_PADS_IN_CONTACT = 5  # pads touching the wall at the last physics step
-N_ACC = 6
+N_ACC = 5
 
 # Cup geometry vector.
 CUP_RADIUS_M, CUP_TAN_TAPER, CUP_HALF_HEIGHT_M = 0, 1, 2
@@ -123,7 +122,6 @@ def interface_forces(qpos, qvel, addr, pads, cup, state, out, xfrc_cup, qfrc, ex
     sin_a = tan_a * cos_a
 
     thumb_force = 0.0
-    touching = 0
     for k in range(6):
         xfrc_cup[k] = 0.0
     xfrc_cup[2] = external[0]
@@ -218,13 +216,10 @@ def interface_forces(qpos, qvel, addr, pads, cup, state, out, xfrc_cup, qfrc, ex
         out[i, OUT_TANGENT_FORCE] = math.sqrt(ft_x * ft_x + ft_y * ft_y + ft_z * ft_z)
         out[i, OUT_AXIS_FORCE] = (fx * hx + fy * hy) / h_len
         out[i, OUT_IN_CONTACT] = 1.0
-        touching += 1
-    acc[ACC_PADS_IN_CONTACT] = touching
     qfrc[addr[3]] = thumb_force
     acc[ACC_THUMB_AXIS_FORCE] += out[0, OUT_AXIS_FORCE]
     acc[ACC_THUMB_NORMAL_FORCE] += out[0, OUT_NORMAL_FORCE]
     acc[ACC_THUMB_SLIDE_VZ] += out[0, OUT_SLIDE_VZ]
-    return thumb_force
 
 
 def new_pad_arrays(n_pads: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -49,11 +49,6 @@ class TrialRecord:
     def fs_hz(self) -> float:
         return 1.0 / SAMPLE_PERIOD_S
 
-    def window(self, start_s: float, length: int) -> slice:
-        """Index slice of ``length`` samples starting at the first sample after ``start_s``."""
-        first = int(math.floor(start_s / SAMPLE_PERIOD_S + 1e-9))
-        return slice(first, first + length)
-
     def to_csv(self, path: str | Path) -> Path:
         """Write the streams as CSV (``time_s, fsr_n, true_force_n, ...``), readable by ``features``."""
         path = Path(path)

@@ -30,7 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
-from envs.cli import USAGE_ERROR, error, git_commit, make_out_dir, package_versions
+from envs.cli import USAGE_ERROR, error, git_commit, make_out_dir, package_versions, progress_printer
 from envs.hand_model import SAMPLE_PERIOD_S, CupParameters
 from envs.trial import simulate_trial
 from eval import PAPER_TABLES
@@ -513,23 +513,6 @@ def summarize(weight_table, slip) -> dict:
     }
 
 
-def _progress_printer(stream=sys.stderr):
-    state = {"last": 0.0}
-
-    def progress(done: int, total: int, label: str) -> None:
-        now = time.monotonic()
-        if done == total or now - state["last"] > 0.5:
-            state["last"] = now
-            width = 30
-            filled = int(width * done / total)
-            stream.write(f"\r{label:<6} [{'#' * filled}{'.' * (width - filled)}] {done}/{total}")
-            if done == total:
-                stream.write("\n")
-            stream.flush()
-
-    return progress
-
-
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     parser = argparse.ArgumentParser(prog="python -m eval.paper", description=__doc__.split("\n\n")[0], formatter_class=argparse.ArgumentDefaultsHelpFormatter)
@@ -542,7 +525,7 @@ def main(argv: list[str] | None = None) -> int:
     if not make_out_dir(args.out):
         return USAGE_ERROR
     started = time.monotonic()
-    progress = _progress_printer()
+    progress = progress_printer("trials")
     weight_trials, weight_table = run_weight_protocol(args.seed, args.quick, progress)
     slip = run_slip_protocol(args.seed, args.quick, progress)
     figures = plot_weight(weight_trials, args.out) + plot_slips(slip, args.out)

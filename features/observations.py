@@ -33,6 +33,7 @@ import numpy as np
 from gymnasium import spaces
 
 from features.slip import SLIP_THRESHOLD_D1SQ, SlipDetector, predict_grip_decline
+from features.stiffness import stiffness_from_settled_grasp
 from features.streaming import StreamingMassEstimator
 from features.weight import MASS_METHODS
 
@@ -102,12 +103,8 @@ class FeatureObservation(gym.ObservationWrapper):
         """k_e for this episode: fixed, or from the settled grasp (force over thumb travel)."""
         if self.stiffness_n_per_m is not None:
             return float(self.stiffness_n_per_m)
-        force_n = float(np.mean(obs[: self.history]))
-        travel_m = float(obs[self.history + 2]) * 1e-3  # the observation gives it in mm
         convert = getattr(self.env.unwrapped, "equivalent_stiffness_n_per_m", None)
-        if convert is None or not (force_n > 0.05 and travel_m > 1e-7):
-            return DEFAULT_STIFFNESS_N_PER_M
-        return float(convert(force_n / travel_m))
+        return stiffness_from_settled_grasp(obs[: self.history], obs[self.history + 2], convert, DEFAULT_STIFFNESS_N_PER_M)
 
     def _consume(self, samples: np.ndarray) -> None:
         declared = False

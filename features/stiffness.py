@@ -5,6 +5,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
 from features.linefit import fit_line
 
 
@@ -14,6 +16,18 @@ class StiffnessEstimate:
     offset_n: float  # force at zero displacement
     r_squared: float  # how straight the line is
     n: int
+
+
+def stiffness_from_settled_grasp(fsr_history_n, thumb_travel_mm: float, axial_to_equivalent, fallback_n_per_m: float) -> float:
+    """k_e from a settled grasp, as the weight paper's squeeze: the FSR force over the thumb's
+    travel (measured from where the pads meet the object) is the pads' axial stiffness, which
+    ``axial_to_equivalent`` (the hand's pad geometry) turns into k_e.  ``fallback_n_per_m``
+    when there is no converter or too little force or travel to divide."""
+    force_n = float(np.mean(fsr_history_n))
+    travel_m = float(thumb_travel_mm) * 1e-3
+    if axial_to_equivalent is None or not (force_n > 0.05 and travel_m > 1e-7):
+        return fallback_n_per_m
+    return float(axial_to_equivalent(force_n / travel_m))
 
 
 def estimate_stiffness(force_n, displacement_m) -> StiffnessEstimate:

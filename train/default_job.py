@@ -14,28 +14,12 @@ import argparse
 import csv
 import json
 import sys
-import time
 from pathlib import Path
 
-from envs.cli import USAGE_ERROR, error, make_out_dir
+from envs.cli import USAGE_ERROR, error, make_out_dir, progress_printer
 
 DEFAULT_TIMESTEPS = 400_000
 BENCHMARK_SEED = 1_000_000  # held-out scenario seeds start here: none is a training seed
-
-
-def _progress(stream=sys.stderr):
-    state = {"last": 0.0}
-
-    def progress(done, total, label):
-        now = time.monotonic()
-        if done == total or now - state["last"] > 0.5:
-            state["last"] = now
-            stream.write(f"\r{label[-30:]:<30} {done}/{total} episodes")
-            if done == total:
-                stream.write("\n")
-            stream.flush()
-
-    return progress
 
 
 def benchmark(policy_spec: str, episodes: int, seed: int, out: Path) -> dict:
@@ -54,7 +38,7 @@ def benchmark(policy_spec: str, episodes: int, seed: int, out: Path) -> dict:
     rows, summaries = [], {}
     for spec in (policy_spec, "rule-based"):
         policy = load_policy(spec, env_factory)
-        episode_rows = run_episodes(policy, env_kwargs, seeds, progress=_progress())
+        episode_rows = run_episodes(policy, env_kwargs, seeds, progress=progress_printer("episodes"))
         rows += episode_rows
         summaries[policy.name] = summarize(episode_rows)
     folder = out / "benchmark_heldout"
