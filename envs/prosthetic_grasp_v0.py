@@ -97,7 +97,8 @@ class ProstheticGraspEnv(gym.Env):
 
     ``true_mass_kg``, ``material``, ``stiffness_n_per_m``, ``desired_force_n``,
     ``holding_force_n``, ``true_force_n`` (axial force on the FSR), ``normal_force_n``
-    (thumb pad normal force), ``slip_velocity_m_s``, ``slip_distance_m`` (total),
+    (thumb pad normal force), ``motor_force_n``, ``added_force_n`` (the clipped action),
+    ``samples`` (sensor samples simulated this step), ``slip_velocity_m_s``, ``slip_distance_m`` (total),
     ``slip_onset_s`` (first, or None), ``slip_onsets_s``, ``disturbance_events`` (started
     this step), ``dropped``, ``crushed``, ``time_s``, and the ``reward_<term>`` values.
     ``reset`` returns the scenario and the whole disturbance schedule.
@@ -302,6 +303,9 @@ class ProstheticGraspEnv(gym.Env):
             holding_force_n=holding_n,
             true_force_n=sim.true_force_n,
             normal_force_n=sim.normal_force_n,
+            motor_force_n=sim.motor_force_n,
+            added_force_n=added_n,
+            samples=samples,
             slip_velocity_m_s=sim.slide_velocity_m_s,
             slip_distance_m=sim.slid_total_m,
             slip_onset_s=self._onsets.first_onset_s,
@@ -328,6 +332,15 @@ class ProstheticGraspEnv(gym.Env):
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None
+
+    @property
+    def fsr_history_n(self) -> np.ndarray:
+        """The last ``fsr_history_ms`` FSR readings (N), oldest first, as in the observation;
+        a read-only view, valid until the next step."""
+        h, i = self.fsr_history_ms, self._history_index
+        view = self._history[i : i + h]
+        view.flags.writeable = False
+        return view
 
     @staticmethod
     def equivalent_stiffness_n_per_m(axial_stiffness_n_per_m: float) -> float:

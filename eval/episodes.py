@@ -2,32 +2,62 @@
 
 A policy is ``"rule-based"`` (``agents.RuleBasedController``), ``"zero"`` (adds nothing),
 or a trained model: a run folder of ``python -m train`` or a model ``.zip`` inside one.
-A trained model is run with its own feature groups (from the run's ``config.yml``) and its
-own VecNormalize statistics (``best_vecnormalize.pkl`` beside ``best_model.zip``,
-``vecnormalize.pkl`` beside ``final_model.zip``).  Every policy meets the same scenarios:
-episode ``i`` is reset with seed ``seed + i``.
+A trained model is run with its own feature groups and environment options (from the
+run's ``config.yml``) and its own VecNormalize statistics (``best_vecnormalize.pkl``
+beside ``best_model.zip``, ``vecnormalize.pkl`` beside ``final_model.zip``).  Every policy
+meets the same scenarios: episode ``i`` is reset with seed ``seed + i``, which fixes the
+cup, the grasp, the sensor and the whole disturbance schedule.
+
+The metrics of one episode (``EPISODE_COLUMNS``; NaN where a metric does not apply, e.g.
+a reaction time in an episode without a slip) are computed from the environment's
+ground truth (``info``) and its sensor stream; nothing here feeds back into the policy.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-EPISODE_COLUMNS = (
-    "policy",
-    "scenario_seed",
+from features import SLIP_THRESHOLD_D1SQ, SlipDetector
+from features.streaming import StreamingMassEstimator
+from features.stiffness import stiffness_from_settled_grasp
+
+SAMPLE_RATE_HZ = 1000.0
+REACTION_RISE_N = 0.25  # the motor force must rise this much above its level at the slip onset ...
+REACTION_WINDOW_S = 0.3  # ... within this long to count as a reaction
+DETECTION_WINDOW_S = 0.05  # a Haar declaration this long after an onset detects it
+DETECTION_LEAD_S = 0.002  # ... or this much before (the onset is the 20 um mark, the signal can lead it)
+
+SCENARIO_COLUMNS = (
     "material",
     "mass_kg",
-    "dropped",
-    "crushed",
-    "slip_distance_mm",
-    "mean_grip_force_n",
-    "peak_grip_force_n",
-    "episode_return",
+    "stiffness_n_per_m",
+    "static_friction",
+    "taper_deg",
+    "desired_force_n",
+    "disturbance",
+    "n_impulses",
+    "max_impulse_n",
+    "pour_rate_kg_s",
 )
+# name: (unit, what it is, higher is better)
+METRICS: dict[str, tuple[str, str, bool]] = {
+    "dropped": ("", "the cup fell 20 mm through the grasp", False),
+    "crushed": ("", "a pad pressed the wall beyond the material's crush force", False),
+    "slip_distance_mm": ("mm", "distance the cup slid past the pads", False),
+    "slip_events": ("", "true slip onsets (20 um of sliding after sticking)", False),
+    "detection_latency_ms": ("ms", "true onset to the Haar d1^2 detector's declaration on the FSR stream", False),
+    "reaction_time_ms": ("ms", f"true onset to the motor force rising {REACTION_RISE_N} N (human reflex: 60-90 ms)", False),
+    "mean_grip_force_n": ("N", "grip force (axial force on the FSR) over the episode", False),
+    "peak_grip_force_n": ("N", "largest grip force", False),
+    "safety_margin": ("", "grip over the least force that holds the load, minus 1 (humans keep 0.3-0.4)", False),
+    "effort_n": ("N", "mean |added force| the policy asked for", False),
+    "episode_return": ("", "sum of rewards", True),
+}
+EPISODE_COLUMNS = ("policy", "scenario_seed", *SCENARIO_COLUMNS, *METRICS, "episode_steps")
 
 
 class PolicyError(ValueError):
@@ -41,16 +71,25 @@ class LoadedPolicy:
     reset: object  # () -> None, at each episode start
     feature_groups: list[str] | None
     normalize: object | None  # (observation) -> normalised observation
+    env_kwargs: dict = field(default_factory=dict)  # the run's own environment options
 
 
-def load_policy(spec: str, env_factory) -> LoadedPolicy:
-    """Resolve a policy name or path (see the module docstring)."""
+def load_policy(spec: str, env_factory=None) -> LoadedPolicy:
+    """Resolve a policy name or path (see the module docstring).  ``env_factory(None)``
+    builds an environment for controllers that read its constants (default: the
+    evaluator's own)."""
     if spec == "zero":
         return LoadedPolicy("zero", lambda obs: np.zeros(1, dtype=np.float32), lambda: None, None, None)
     if spec == "rule-based":
         from agents import RuleBasedController
 
-        controller = RuleBasedController.for_env(env_factory(None))
+        import gymnasium as gym
+
+        import envs
+
+        env = env_factory(None) if env_factory else gym.make(envs.ENV_ID)
+        controller = RuleBasedController.for_env(env)
+        env.close()
         return LoadedPolicy("rule-based", lambda obs: controller.predict(obs)[0], controller.reset, None, None)
     return _load_trained(Path(spec))
 
@@ -66,13 +105,15 @@ def _load_trained(path: Path) -> LoadedPolicy:
     else:
         model_path = path
     if not model_path.exists():
-        raise PolicyError(f"{model_path}: no such model file")
+        raise PolicyError(f"{model_path}: no such model file (pass a run folder of python -m train, a model .zip, rule-based or zero)")
     # The run folder holds config.yml: beside the model, or above a checkpoint or best/.
     run_dir = next((p for p in (model_path.parent, *model_path.parents[:3]) if (p / "config.yml").exists()), model_path.parent)
     try:
         config = yaml.safe_load((run_dir / "config.yml").read_text())
     except (OSError, yaml.YAMLError):
         raise PolicyError(f"{run_dir}/config.yml is missing or unreadable: cannot tell the policy's feature groups") from None
+    if not isinstance(config, dict):
+        raise PolicyError(f"{run_dir}/config.yml is not a run configuration")
     algo = {"ppo": PPO, "sac": SAC, "td3": TD3}.get(config.get("algo"))
     if algo is None:
         raise PolicyError(f"{run_dir}/config.yml names an unknown algo {config.get('algo')!r}")
@@ -80,15 +121,26 @@ def _load_trained(path: Path) -> LoadedPolicy:
         model = algo.load(model_path, device="cpu")
     except Exception as exc:  # a corrupt zip raises many kinds
         raise PolicyError(f"{model_path} is not a loadable {config['algo']} model ({type(exc).__name__})") from None
+    features = list(config.get("features", ["fsr_window"]))
+    env_kwargs = dict(config.get("env_kwargs") or {})
+    env_kwargs.pop("scenario", None)  # the evaluator chooses the scenarios
+    expected = _observation_shape(features, env_kwargs)
+    if tuple(model.observation_space.shape) != expected:
+        raise PolicyError(
+            f"{model_path} observes shape {tuple(model.observation_space.shape)}, but its run folder's features "
+            f"{','.join(features)} give {expected}: the model is from another feature set"
+        )
     stats = model_path.parent / ("best_vecnormalize.pkl" if model_path.name == "best_model.zip" else "vecnormalize.pkl")
     normalize = None
     if config.get("normalize", True):
         try:
             with stats.open("rb") as fh:
                 vec_normalize = pickle.load(fh)
-        except (OSError, pickle.UnpicklingError, EOFError):
+            obs_rms, clip, eps = vec_normalize.obs_rms, vec_normalize.clip_obs, vec_normalize.epsilon
+        except (OSError, pickle.UnpicklingError, EOFError, AttributeError):
             raise PolicyError(f"{stats} is missing or corrupt: the policy's observation statistics") from None
-        obs_rms, clip, eps = vec_normalize.obs_rms, vec_normalize.clip_obs, vec_normalize.epsilon
+        if tuple(obs_rms.mean.shape) != expected:
+            raise PolicyError(f"{stats} normalises shape {tuple(obs_rms.mean.shape)}, the model observes {expected}: statistics from another run")
 
         def normalize(obs, rms=obs_rms, clip=clip, eps=eps):
             return np.clip((obs - rms.mean) / np.sqrt(rms.var + eps), -clip, clip).astype(np.float32)
@@ -96,85 +148,162 @@ def _load_trained(path: Path) -> LoadedPolicy:
     def act(obs):
         return model.predict(obs, deterministic=True)[0]
 
-    return LoadedPolicy(str(path), act, lambda: None, list(config.get("features", ["fsr_window"])), normalize)
+    return LoadedPolicy(str(path), act, lambda: None, features, normalize, env_kwargs)
 
 
-def run_episodes(policy: LoadedPolicy, env_kwargs: dict, seeds, progress=None) -> list[dict]:
-    """Per-episode metrics of ``policy`` on the scenarios of ``seeds``."""
+def _observation_shape(features, env_kwargs) -> tuple[int, ...]:
     import gymnasium as gym
 
     import envs
 
-    env = gym.make(envs.ENV_ID, feature_groups=policy.feature_groups, **env_kwargs)
-    rows = []
+    try:
+        env = gym.make(envs.ENV_ID, feature_groups=features, **env_kwargs)
+    except (TypeError, ValueError) as exc:
+        raise PolicyError(f"the run's config.yml does not make an environment: {exc}") from None
+    shape = tuple(env.observation_space.shape)
+    env.close()
+    return shape
+
+
+@dataclass
+class EpisodeTrace:
+    """One episode's signals, for the report's figures."""
+
+    fsr_n: np.ndarray  # sensor reading per sample (N)
+    d1sq: np.ndarray  # the Haar detector's d1^2 per sample
+    mass_estimate_kg: np.ndarray  # the streaming FFT estimate per sample (NaN before the first)
+    step_time_s: np.ndarray  # end of each policy step (s)
+    grip_force_n: np.ndarray  # true grip force at each step end (N)
+    motor_force_n: np.ndarray  # motor force at each step end (N)
+    holding_force_n: np.ndarray  # least force that holds the current load (N)
+    slip_onsets_s: list[float]
+    detections_s: list[float]
+    disturbances: list[dict]
+    true_mass_kg: float
+
+
+def _scenario_columns(env, reset_info: dict) -> dict:
+    cup = env.unwrapped.scenario.cup
+    events = reset_info["disturbances"]
+    impulses = [e for e in events if e["kind"] == "impulse"]
+    pours = [e for e in events if e["kind"] == "pour"]
+    return {
+        "material": cup.material,
+        "mass_kg": cup.mass_kg,
+        "stiffness_n_per_m": cup.stiffness_n_per_m,
+        "static_friction": cup.static_friction,
+        "taper_deg": cup.taper_deg,
+        "desired_force_n": reset_info["desired_force_n"],
+        # "pour": liquid is poured in (knocks may come too); "impulse": knocks only.
+        "disturbance": "pour" if pours else ("impulse" if impulses else "none"),
+        "n_impulses": len(impulses),
+        "max_impulse_n": max((e["peak_force_n"] for e in impulses), default=0.0),
+        "pour_rate_kg_s": pours[0]["rate_kg_s"] if pours else 0.0,
+    }
+
+
+def _detection_latencies_ms(onsets_s, detections_s) -> list[float]:
+    latencies = []
+    for onset in onsets_s:
+        hits = [t for t in detections_s if onset - DETECTION_LEAD_S <= t <= onset + DETECTION_WINDOW_S]
+        if hits:
+            latencies.append((hits[0] - onset) * 1e3)
+    return latencies
+
+
+def _reaction_times_ms(onsets_s, step_time_s, motor_force_n) -> list[float]:
+    times = []
+    for onset in onsets_s:
+        before = np.flatnonzero(step_time_s <= onset + 1e-9)
+        baseline = motor_force_n[before[-1]] if before.size else motor_force_n[0]
+        after = np.flatnonzero((step_time_s > onset + 1e-9) & (step_time_s <= onset + REACTION_WINDOW_S) & (motor_force_n >= baseline + REACTION_RISE_N))
+        if after.size:
+            times.append((step_time_s[after[0]] - onset) * 1e3)
+    return times
+
+
+def _nan_mean(values) -> float:
+    return float(np.mean(values)) if len(values) else math.nan
+
+
+def run_episodes(policy: LoadedPolicy, scenarios: str, seeds, *, progress=None, trace_seeds=()) -> tuple[list[dict], dict[int, EpisodeTrace]]:
+    """Per-episode metrics of ``policy`` on the scenario set ``scenarios`` for ``seeds``,
+    and the traces of the episodes whose seed is in ``trace_seeds``."""
+    import gymnasium as gym
+
+    import envs
+
+    env = gym.make(envs.ENV_ID, scenario=scenarios, feature_groups=policy.feature_groups, **policy.env_kwargs)
+    base = env.unwrapped
+    trace_seeds = set(int(s) for s in trace_seeds)
+    rows, traces = [], {}
     for index, seed in enumerate(seeds):
-        obs, info = env.reset(seed=int(seed))
+        seed = int(seed)
+        obs, info = env.reset(seed=seed)
+        scenario = _scenario_columns(env, info)
+        disturbances = info["disturbances"]
         policy.reset()
-        grip = []
+        keep = seed in trace_seeds
+        detector = SlipDetector(threshold=SLIP_THRESHOLD_D1SQ, fs_hz=SAMPLE_RATE_HZ)
+        settled = np.array(base.fsr_history_n)
+        mass = None
+        if keep:
+            k_e = stiffness_from_settled_grasp(settled, base.sim.thumb_position_m * 1e3, base.equivalent_stiffness_n_per_m, info["stiffness_n_per_m"])
+            mass = StreamingMassEstimator(SAMPLE_RATE_HZ, k_e)
+        for value in settled:  # the detector has been listening to the settled grasp
+            detector.update(float(value))
+            if mass is not None:
+                mass.update(float(value))
+        fsr, d1sq, mass_kg, detections = [], [], [], []
+        step_t, grip, motor, holding, added = [], [], [], [], []
         total = 0.0
+        sample = 0
         done = False
         while not done:
             x = policy.normalize(obs) if policy.normalize else obs
             obs, reward, terminated, truncated, info = env.step(policy.act(x))
+            n = int(info["samples"])
+            for value in base.fsr_history_n[base.fsr_history_ms - n :]:
+                if detector.update(float(value)):
+                    detections.append(sample / SAMPLE_RATE_HZ)
+                if keep:
+                    fsr.append(float(value))
+                    d1sq.append(detector.d1sq)
+                    mass.update(float(value))
+                    mass_kg.append(mass.latest.mass_kg if mass.latest is not None else math.nan)
+                sample += 1
+            step_t.append(info["time_s"])
             grip.append(info["true_force_n"])
+            motor.append(info["motor_force_n"])
+            holding.append(info["holding_force_n"])
+            added.append(abs(info["added_force_n"]))
             total += reward
             done = terminated or truncated
-        rows.append(
-            {
-                "policy": policy.name,
-                "scenario_seed": int(seed),
-                "material": info["material"],
-                "mass_kg": info["true_mass_kg"],
-                "dropped": bool(info["dropped"]),
-                "crushed": bool(info["crushed"]),
-                "slip_distance_mm": info["slip_distance_m"] * 1e3,
-                "mean_grip_force_n": float(np.mean(grip)),
-                "peak_grip_force_n": float(np.max(grip)),
-                "episode_return": total,
-            }
+        step_time = np.asarray(step_t)
+        grip_n, motor_n, holding_n = np.asarray(grip), np.asarray(motor), np.asarray(holding)
+        onsets = list(info["slip_onsets_s"])
+        row = {"policy": policy.name, "scenario_seed": seed, **scenario}
+        row.update(
+            dropped=bool(info["dropped"]),
+            crushed=bool(info["crushed"]),
+            slip_distance_mm=info["slip_distance_m"] * 1e3,
+            slip_events=len(onsets),
+            detection_latency_ms=_nan_mean(_detection_latencies_ms(onsets, detections)),
+            reaction_time_ms=_nan_mean(_reaction_times_ms(onsets, step_time, motor_n)),
+            mean_grip_force_n=float(grip_n.mean()),
+            peak_grip_force_n=float(grip_n.max()),
+            safety_margin=float(np.mean(grip_n / holding_n - 1.0)),
+            effort_n=float(np.mean(added)),
+            episode_return=float(total),
+            episode_steps=len(step_t),
         )
+        rows.append(row)
+        if keep:
+            traces[seed] = EpisodeTrace(
+                np.asarray(fsr), np.asarray(d1sq), np.asarray(mass_kg), step_time, grip_n, motor_n, holding_n,
+                onsets, detections, disturbances, float(info["true_mass_kg"]),
+            )
         if progress:
             progress(index + 1, len(seeds), policy.name)
     env.close()
-    return rows
-
-
-def summarize(rows: list[dict]) -> dict:
-    def mean(key):
-        return float(np.mean([r[key] for r in rows]))
-
-    n = len(rows)
-    drops = sum(r["dropped"] for r in rows)
-    return {
-        "episodes": n,
-        "drop_rate": drops / n,
-        "drop_rate_ci95": _wilson(drops, n),
-        "crush_rate": sum(r["crushed"] for r in rows) / n,
-        "slip_distance_mm": mean("slip_distance_mm"),
-        "mean_grip_force_n": mean("mean_grip_force_n"),
-        "peak_grip_force_n": mean("peak_grip_force_n"),
-        "episode_return": mean("episode_return"),
-    }
-
-
-def _wilson(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
-    """Wilson score interval of a rate."""
-    if n == 0:
-        return (math.nan, math.nan)
-    p = successes / n
-    denom = 1 + z * z / n
-    centre = (p + z * z / (2 * n)) / denom
-    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denom
-    return (max(0.0, centre - half), min(1.0, centre + half))
-
-
-def format_table(summaries: dict[str, dict]) -> str:
-    header = f"{'policy':<28} {'drop rate':>10} {'95% CI':>15} {'crush':>6} {'slip mm':>8} {'mean grip N':>11} {'peak grip N':>11} {'return':>8}"
-    lines = [header, "-" * len(header)]
-    for name, s in summaries.items():
-        low, high = s["drop_rate_ci95"]
-        lines.append(
-            f"{name[-28:]:<28} {s['drop_rate']:>10.3f} {f'[{low:.3f}, {high:.3f}]':>15} {s['crush_rate']:>6.3f} {s['slip_distance_mm']:>8.3f} "
-            f"{s['mean_grip_force_n']:>11.3f} {s['peak_grip_force_n']:>11.3f} {s['episode_return']:>8.1f}"
-        )
-    return "\n".join(lines)
+    return rows, traces

@@ -33,7 +33,8 @@ def test_benchmark_runs_both_policies_on_the_same_scenarios(tiny_run, tmp_path):
     seeds = list(by_policy.values())
     assert len(seeds) == 2 and [s[:2] for s in seeds[0]] == [s[:2] for s in seeds[1]]  # paired
     summary = json.loads((tmp_path / "benchmark_heldout" / "summary.json").read_text())
-    assert summary["episodes"] == 3 and set(summary["policies"]) == set(by_policy)
+    assert summary["meta"]["episodes"] == 3 and set(summary["policies"]) == set(by_policy)
+    assert (tmp_path / "benchmark_heldout" / "report.md").exists()
 
 
 @pytest.mark.parametrize("breakage,message", [("missing", "no such model file"), ("corrupt", "is not a loadable"), ("no_stats", "observation statistics")])

@@ -5,13 +5,13 @@ rule-based controller on the held-out scenarios, side by side.
     python -m train.default_job --policy agents/pretrained/ppo_default   # benchmark only
 
 Both policies meet the same ``--episodes`` held-out scenarios (seeds ``--seed`` + i).
-Writes ``episodes.csv`` and ``summary.json`` under ``<out>/benchmark_heldout/``.
+Writes the evaluator's files (``episodes.csv``, ``summary.csv``, ``report.md``, figures)
+under ``<out>/benchmark_heldout/``.
 """
 
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 import sys
 from pathlib import Path
@@ -22,35 +22,23 @@ DEFAULT_TIMESTEPS = 400_000
 BENCHMARK_SEED = 1_000_000  # held-out scenario seeds start here: none is a training seed
 
 
-def benchmark(policy_spec: str, episodes: int, seed: int, out: Path) -> dict:
-    from eval.episodes import EPISODE_COLUMNS, format_table, load_policy, run_episodes, summarize
+def benchmark(policy_spec: str, episodes: int, seed: int, out: Path):
+    """The policy and the rule-based controller on the same held-out scenarios, through the
+    evaluator (``eval.evaluate``): tables, figures and report under ``<out>/benchmark_heldout/``."""
+    from eval.evaluate import evaluate
+    from eval.report import short_name
 
-    import gymnasium as gym
-
-    import envs
-
-    env_kwargs = {"scenario": "heldout"}
-
-    def env_factory(_):
-        return gym.make(envs.ENV_ID, **env_kwargs)
-
-    seeds = [seed + i for i in range(episodes)]
-    rows, summaries = [], {}
-    for spec in (policy_spec, "rule-based"):
-        policy = load_policy(spec, env_factory)
-        episode_rows = run_episodes(policy, env_kwargs, seeds, progress=progress_printer("episodes"))
-        rows += episode_rows
-        summaries[policy.name] = summarize(episode_rows)
     folder = out / "benchmark_heldout"
-    folder.mkdir(parents=True, exist_ok=True)
-    with (folder / "episodes.csv").open("w", newline="") as fh:
-        writer = csv.DictWriter(fh, EPISODE_COLUMNS)
-        writer.writeheader()
-        writer.writerows(rows)
-    (folder / "summary.json").write_text(json.dumps({"episodes": episodes, "first_seed": seed, "scenario": "heldout", "policies": summaries}, indent=2))
-    print(format_table(summaries))
-    print(f"wrote {folder / 'episodes.csv'} and {folder / 'summary.json'}")
-    return summaries
+    result = evaluate(
+        [policy_spec, "rule-based"], scenarios="heldout", episodes=episodes, seed=seed, out=folder,
+        progress=progress_printer("episodes"), command=f"python -m eval --policy {policy_spec} --policy rule-based --scenarios heldout --episodes {episodes} --seed {seed} --out {folder}",
+    )
+    print(f"{'policy':<24} {'drop rate':>10} {'95% CI':>15} {'mean grip N':>11} {'slip mm':>8} {'return':>8}")
+    for name, s in result.summaries.items():
+        ci = f"[{s['dropped_wilson_low']:.3f}, {s['dropped_wilson_high']:.3f}]"
+        print(f"{short_name(name)[-24:]:<24} {s['dropped']:>10.3f} {ci:>15} {s['mean_grip_force_n']:>11.3f} {s['slip_distance_mm']:>8.3f} {s['episode_return']:>8.1f}")
+    print(f"wrote {folder / 'report.md'}")
+    return result
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -64,8 +52,6 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.timesteps < 1 or args.episodes < 1 or args.seed < 0:
         return error("--timesteps and --episodes must be >= 1 and --seed >= 0")
-    from eval.episodes import PolicyError
-
     policy = args.policy
     if policy is None:
         from train.__main__ import main as train_main
@@ -81,11 +67,8 @@ def main(argv: list[str] | None = None) -> int:
         policy = str(run)
     elif not make_out_dir(args.out):
         return USAGE_ERROR
-    try:
-        benchmark(policy, args.episodes, args.seed, args.out)
-    except PolicyError as exc:
-        return error(str(exc))
-    return 0
+    result = benchmark(policy, args.episodes, args.seed, args.out)
+    return USAGE_ERROR if result.failures else 0
 
 
 if __name__ == "__main__":

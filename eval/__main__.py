@@ -1,0 +1,83 @@
+"""Evaluate grip-force policies side by side on the same scenarios.
+
+    python -m eval --policy runs/A --policy rule-based --scenarios heldout --episodes 200 --seed 0 --out results/NAME
+
+A policy is a run folder of ``python -m train`` (its best model, with its own feature
+groups and VecNormalize statistics), a model ``.zip`` inside one, ``rule-based`` (the
+papers' controller) or ``zero`` (adds no force).  Writes episodes.csv/.parquet,
+summary.csv, paired.csv, groups.csv, summary.json, report.md and figures under --out.
+Running the same command again reuses the policies already evaluated there.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from envs.cli import USAGE_ERROR, error, make_out_dir, progress_printer
+from envs.scenarios import SCENARIO_SETS
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="python -m eval", description=__doc__.split("\n\n")[0], epilog="Exit status: 0 all policies evaluated, 1 some failed (the others are written), 2 bad options.", formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    p.add_argument("--policy", action="append", required=True, help="a run folder, a model .zip, rule-based or zero; repeat for several")
+    p.add_argument("--scenarios", default="heldout", help=f"scenario set: {', '.join(sorted(SCENARIO_SETS))}")
+    p.add_argument("--episodes", type=int, default=200, help="episodes per policy (scenario seeds seed .. seed+episodes-1)")
+    p.add_argument("--seed", type=int, default=0, help="first scenario seed; also seeds the bootstrap")
+    p.add_argument("--out", type=Path, required=True, help="output folder")
+    p.add_argument("--baseline", default="rule-based", help="the policy the paired differences are taken against")
+    p.add_argument("--video", type=int, default=0, metavar="N", help="write videos of the first N episodes of every policy")
+    p.add_argument("--trace-episodes", type=int, default=3, help="matched episodes drawn in traces.png")
+    p.add_argument("--no-figures", action="store_true", help="tables only")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    args = build_parser().parse_args(argv)
+    if args.scenarios not in SCENARIO_SETS:
+        return error(f"--scenarios must be one of {', '.join(sorted(SCENARIO_SETS))}, got {args.scenarios!r}")
+    if args.episodes < 1:
+        return error(f"--episodes must be >= 1, got {args.episodes}")
+    if args.seed < 0:
+        return error(f"--seed must be >= 0, got {args.seed}")
+    if args.video < 0 or args.video > args.episodes:
+        return error(f"--video must be between 0 and --episodes ({args.episodes}), got {args.video}")
+    if args.trace_episodes < 1 or args.trace_episodes > min(6, args.episodes):
+        return error(f"--trace-episodes must be between 1 and {min(6, args.episodes)}, got {args.trace_episodes}")
+    if len(set(args.policy)) != len(args.policy):
+        return error("--policy lists the same policy twice")
+    if args.baseline not in args.policy:
+        print(f"note: --baseline {args.baseline} is not among the policies; no paired differences")
+    if not make_out_dir(args.out):
+        return USAGE_ERROR
+    from eval.evaluate import evaluate
+    from eval.report import short_name
+
+    result = evaluate(
+        args.policy,
+        scenarios=args.scenarios,
+        episodes=args.episodes,
+        seed=args.seed,
+        out=args.out,
+        baseline=args.baseline,
+        video=args.video,
+        trace_episodes=args.trace_episodes,
+        figures=not args.no_figures,
+        progress=None if args.no_progress else progress_printer("episodes"),
+        command="python -m eval " + " ".join(argv),
+    )
+    for name, s in result.summaries.items():
+        low, high = s["dropped_wilson_low"], s["dropped_wilson_high"]
+        print(
+            f"{short_name(name)[-24:]:<24} drop {s['dropped']:.3f} [{low:.3f}, {high:.3f}]  slip {s['slip_distance_mm']:.2f} mm  "
+            f"grip {s['mean_grip_force_n']:.2f} N  margin {s['safety_margin']:.2f}  return {s['episode_return']:.1f}"
+        )
+    print(f"wrote {args.out}/report.md")
+    return 1 if result.failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,205 @@
+"""The evaluator: policies on paired scenarios, their statistics, a report and its files.
+
+:func:`evaluate` is what ``python -m eval``, ``python -m train.default_job`` and the
+sweeps (``train.sweep``) call.  It writes into ``out``:
+
+    episodes.csv, episodes.parquet   one row per policy and episode (eval.episodes.EPISODE_COLUMNS)
+    summary.csv                      one row per policy: metric means, 95 % intervals, return IQM
+    paired.csv                       each policy minus the baseline, per metric (and per group)
+    groups.csv                       the per-policy aggregates by material and by disturbance
+    summary.json                     all of the above and P(row beats column)
+    report.md, traces.png, metrics.png, tradeoff.png, videos/
+    policies/<policy>.json           each policy's rows, reused when the same command runs again
+    run.json                         command, commit, versions, seeds, failures
+
+A policy that cannot be loaded or fails is reported (one line, and in ``run.json``) and
+the others are still evaluated and written.
+"""
+
+from __future__ import annotations
+
+import csv
+import hashlib
+import json
+import math
+import platform
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from envs.cli import error, git_commit, package_versions
+from eval.episodes import EPISODE_COLUMNS, PolicyError, load_policy, run_episodes
+from eval.summary import grouped, paired_comparisons, policy_summary, win_probabilities
+
+DEFAULT_BASELINE = "rule-based"
+
+
+@dataclass
+class Evaluation:
+    summaries: dict[str, dict] = field(default_factory=dict)
+    rows: dict[str, list[dict]] = field(default_factory=dict)
+    pairs: list[dict] = field(default_factory=list)
+    failures: dict[str, str] = field(default_factory=dict)
+
+
+def _slug(name: str) -> str:
+    return re.sub(r"[^A-Za-z0-9_.-]+", "_", name).strip("_") or "policy"
+
+
+def _fingerprint(spec: str) -> str:
+    """Identifies a policy's files, so cached rows are reused only for the same model."""
+    path = Path(spec)
+    parts = [spec]
+    if path.exists():
+        files = sorted(p for p in ([path] if path.is_file() else path.glob("*")) if p.is_file() and p.suffix in (".zip", ".pkl", ".yml"))
+        parts += [f"{p.name}:{p.stat().st_size}:{int(p.stat().st_mtime)}" for p in files]
+    return hashlib.sha256("|".join(parts).encode()).hexdigest()[:16]
+
+
+def _clean(value):
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if hasattr(value, "item"):
+        return _clean(value.item())
+    return value
+
+
+def _write_csv(path: Path, rows: list[dict], columns=None) -> None:
+    columns = list(columns or (rows[0].keys() if rows else []))
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    with tmp.open("w", newline="") as fh:
+        writer = csv.DictWriter(fh, columns, extrasaction="ignore")
+        writer.writeheader()
+        writer.writerows(rows)
+    tmp.replace(path)
+
+
+def evaluate(
+    policy_specs: list[str],
+    *,
+    scenarios: str,
+    episodes: int,
+    seed: int,
+    out: Path,
+    baseline: str = DEFAULT_BASELINE,
+    video: int = 0,
+    trace_episodes: int = 3,
+    figures: bool = True,
+    progress=None,
+    command: str = "",
+) -> Evaluation:
+    """Evaluate ``policy_specs`` on ``episodes`` scenarios of ``scenarios`` from seed ``seed``."""
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "policies").mkdir(exist_ok=True)
+    seeds = [seed + i for i in range(episodes)]
+    result = Evaluation()
+    loaded = {}
+    for spec in policy_specs:
+        try:
+            policy = load_policy(spec)
+        except PolicyError as exc:
+            result.failures[spec] = str(exc)
+            error(str(exc))
+            continue
+        loaded[spec] = policy
+        cache = out / "policies" / f"{_slug(spec)}.json"
+        key = {"spec": spec, "fingerprint": _fingerprint(spec), "scenarios": scenarios, "seeds": [seeds[0], len(seeds)]}
+        if cache.exists():
+            try:
+                cached = json.loads(cache.read_text())
+            except (OSError, json.JSONDecodeError):
+                cached = {}
+            if cached.get("key") == key:
+                result.rows[spec] = cached["rows"]
+                print(f"{spec}: reusing its {len(seeds)} episodes from {cache}")
+                continue
+        try:
+            rows, _ = run_episodes(policy, scenarios, seeds, progress=progress)
+        except Exception as exc:  # a policy that breaks mid-run must not lose the others
+            result.failures[spec] = f"failed during its episodes: {type(exc).__name__}: {exc}"
+            error(f"{spec} {result.failures[spec]}")
+            continue
+        rows = [{k: _clean(v) for k, v in r.items()} for r in rows]
+        result.rows[spec] = rows
+        tmp = cache.with_suffix(".tmp")
+        tmp.write_text(json.dumps({"key": key, "rows": rows}))
+        tmp.replace(cache)
+
+    all_rows = [r for rows in result.rows.values() for r in rows]
+    _write_csv(out / "episodes.csv", all_rows, EPISODE_COLUMNS)
+    _write_parquet(out / "episodes.parquet", all_rows)
+    for name, rows in result.rows.items():
+        result.summaries[name] = policy_summary(rows, seed=seed)
+    _write_csv(out / "summary.csv", [{"policy": n, **s} for n, s in result.summaries.items()])
+    result.pairs = paired_comparisons(result.rows, baseline, seed=seed)
+    group_summaries, group_pairs = grouped(result.rows, baseline, seed=seed)
+    _write_csv(out / "paired.csv", [{"group_by": "all", "group": "all", **r} for r in result.pairs] + group_pairs)
+    _write_csv(out / "groups.csv", group_summaries)
+    wins = win_probabilities(result.rows) if result.rows else {}
+
+    figure_files, video_files = [], []
+    if figures and result.rows:
+        from eval import report
+
+        report.plot_metrics(result.summaries, out / "metrics.png")
+        report.plot_tradeoff(result.summaries, group_summaries, out / "tradeoff.png")
+        trace_seeds = _informative_seeds(result.rows, trace_episodes)
+        traces = {name: run_episodes(loaded[name], scenarios, trace_seeds, trace_seeds=trace_seeds)[1] for name in result.rows}
+        report.plot_traces(traces, trace_seeds, out / "traces.png")
+        figure_files = ["traces.png", "metrics.png", "tradeoff.png"]
+    if video and result.rows:
+        from eval.video import record_episode
+
+        for name in result.rows:
+            for s in seeds[:video]:
+                path = record_episode(loaded[name], scenarios, s, out / "videos" / f"{_slug(name)}_seed{s}.mp4")
+                video_files.append(str(path.relative_to(out)))
+
+    meta = {
+        "command": command,
+        "scenarios": scenarios,
+        "episodes": episodes,
+        "first_seed": seed,
+        "baseline": baseline,
+        "policies": list(policy_specs),
+        "failures": result.failures,
+        "git_commit": git_commit(),
+        "python": platform.python_version(),
+        "packages": package_versions(("prosgrasp", "stable-baselines3", "torch", "gymnasium", "mujoco", "numpy")),
+    }
+    (out / "run.json").write_text(json.dumps(meta, indent=2))
+    summary = {"meta": meta, "policies": result.summaries, "paired": result.pairs, "win_probability_return": wins, "groups": group_summaries, "group_paired": group_pairs}
+    (out / "summary.json").write_text(json.dumps(_json_safe(summary), indent=2))
+    if figures:
+        from eval import report
+
+        report.write_markdown(
+            out / "report.md", command=command, meta=meta, summaries=result.summaries, pairs=result.pairs, wins=wins,
+            group_summaries=group_summaries, group_pairs=group_pairs, failures=result.failures, figures=figure_files, videos=video_files,
+        )
+    return result
+
+
+def _informative_seeds(rows_by_policy: dict[str, list[dict]], count: int) -> list[int]:
+    """The scenarios where the policies' slip distances differ most (a drop counts as 20 mm)."""
+    per_seed: dict[int, list[float]] = {}
+    for rows in rows_by_policy.values():
+        for r in rows:
+            per_seed.setdefault(int(r["scenario_seed"]), []).append(20.0 if r["dropped"] else float(r["slip_distance_mm"]))
+    spread = sorted(per_seed, key=lambda s: (-(max(per_seed[s]) - min(per_seed[s])), s))
+    return sorted(spread[:count])
+
+
+def _json_safe(value):
+    if isinstance(value, dict):
+        return {str(k): _json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_json_safe(v) for v in value]
+    return _clean(value)
+
+
+def _write_parquet(path: Path, rows: list[dict]) -> None:
+    import pandas as pd
+
+    frame = pd.DataFrame(rows, columns=list(EPISODE_COLUMNS))
+    frame.to_parquet(path, index=False)

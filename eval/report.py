@@ -1,0 +1,212 @@
+"""The evaluator's report: a Markdown page and the figures it shows.
+
+* ``traces.png`` - matched episodes (the same scenario under every policy): grip force with
+  the least holding force, true slip onsets and the striker's knocks; the Haar d1^2 with
+  the paper's threshold; the streaming FFT weight estimate against the true mass.
+* ``metrics.png`` - the main metrics per policy with their 95 % intervals.
+* ``tradeoff.png`` - drop rate against mean grip force, per policy and per material: the
+  trade-off every grip controller makes.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from eval.episodes import METRICS, REACTION_RISE_N, EpisodeTrace
+from features import SLIP_THRESHOLD_D1SQ
+
+FIGURE_METRICS = ("dropped", "slip_distance_mm", "mean_grip_force_n", "safety_margin", "reaction_time_ms", "episode_return")
+TABLE_METRICS = ("dropped", "crushed", "slip_distance_mm", "slip_events", "detection_latency_ms", "reaction_time_ms", "mean_grip_force_n", "peak_grip_force_n", "safety_margin", "effort_n", "episode_return")
+
+
+def short_name(name: str) -> str:
+    """A policy's label in figures: the run folder's name rather than its whole path."""
+    path = Path(name)
+    if path.suffix == ".zip":
+        path = path.parent
+    return path.name or name
+
+
+def _fmt(value: float, digits: int = 3) -> str:
+    if value is None or (isinstance(value, float) and not math.isfinite(value)):
+        return "-"
+    return f"{value:.{digits}f}"
+
+
+def _cell(summary: dict, metric: str) -> str:
+    digits = 1 if metric in ("episode_return", "detection_latency_ms", "reaction_time_ms") else 3
+    mean = summary[metric]
+    if not math.isfinite(mean):
+        return "-"
+    return f"{_fmt(mean, digits)} [{_fmt(summary[f'{metric}_ci_low'], digits)}, {_fmt(summary[f'{metric}_ci_high'], digits)}]"
+
+
+def plot_traces(traces: dict[str, dict[int, EpisodeTrace]], seeds: list[int], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    policies = list(traces)
+    colors = {p: f"C{i}" for i, p in enumerate(policies)}
+    fig, axes = plt.subplots(3, len(seeds), figsize=(5.5 * len(seeds), 8.5), sharex="col", squeeze=False)
+    for col, seed in enumerate(seeds):
+        ax_f, ax_d, ax_m = axes[:, col]
+        first = None
+        for name in policies:
+            tr = traces[name].get(seed)
+            if tr is None:
+                continue
+            first = first or tr
+            t_samples = np.arange(tr.fsr_n.size) * 1e-3
+            ax_f.plot(tr.step_time_s, tr.grip_force_n, color=colors[name], lw=1.2, label=short_name(name))
+            ax_f.plot(tr.step_time_s, tr.holding_force_n, color=colors[name], lw=0.8, ls=":")
+            for onset in tr.slip_onsets_s:
+                ax_f.plot(onset, np.interp(onset, tr.step_time_s, tr.grip_force_n), marker="v", color=colors[name], ms=6)
+            ax_d.semilogy(t_samples, np.maximum(tr.d1sq, 1e-7), color=colors[name], lw=0.8)
+            ax_m.plot(t_samples, tr.mass_estimate_kg, color=colors[name], lw=1.0)
+        if first is None:
+            continue
+        for event in first.disturbances:
+            if event["kind"] == "impulse":
+                for ax in (ax_f, ax_d):
+                    ax.axvline(event["time_s"], color="0.6", lw=0.6, ls="--")
+            else:
+                for ax in (ax_f, ax_d, ax_m):
+                    ax.axvspan(event["start_s"], event["start_s"] + event["duration_s"], color="tab:blue", alpha=0.08)
+        ax_d.axhline(SLIP_THRESHOLD_D1SQ, color="k", lw=0.8, ls="--")
+        ax_m.axhline(first.true_mass_kg, color="k", lw=0.8, ls="--")
+        ax_f.set_title(f"scenario seed {seed}")
+        ax_f.set_ylabel("grip force (N); dotted: holding force")
+        ax_d.set_ylabel("Haar d1² (dashed: threshold)")
+        ax_m.set_ylabel("FFT weight estimate (kg)")
+        ax_m.set_xlabel("time (s)")
+        top = np.nanmax([np.nanmax(traces[n][seed].mass_estimate_kg) for n in policies if seed in traces[n] and np.isfinite(traces[n][seed].mass_estimate_kg).any()] or [1.0])
+        ax_m.set_ylim(0, min(3.0, max(1.2 * first.true_mass_kg, 1.1 * top)))
+    axes[0, 0].legend(fontsize=8, loc="upper left")
+    fig.suptitle("Matched episodes: triangles mark true slip onsets, grey lines the striker's knocks, shading a pour")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def plot_metrics(summaries: dict[str, dict], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = list(summaries)
+    fig, axes = plt.subplots(2, 3, figsize=(13, 6.5))
+    for ax, metric in zip(axes.ravel(), FIGURE_METRICS):
+        unit, what, _ = METRICS[metric]
+        means = np.array([summaries[n][metric] for n in names])
+        low = np.array([summaries[n][f"{metric}_ci_low"] for n in names])
+        high = np.array([summaries[n][f"{metric}_ci_high"] for n in names])
+        x = np.arange(len(names))
+        ax.bar(x, np.nan_to_num(means), color=[f"C{i}" for i in range(len(names))], alpha=0.8)
+        ax.errorbar(x, np.nan_to_num(means), yerr=[np.nan_to_num(means - low), np.nan_to_num(high - means)], fmt="none", ecolor="k", capsize=4)
+        ax.set_xticks(x, [short_name(n) for n in names], rotation=15, fontsize=8)
+        label = "drop rate" if metric == "dropped" else metric.replace("_", " ")
+        ax.set_title(f"{label}" + (f" ({unit})" if unit else ""), fontsize=10)
+        if metric == "reaction_time_ms":
+            ax.axhspan(60, 90, color="tab:green", alpha=0.15, label="human reflex")
+            ax.legend(fontsize=7)
+        if metric == "safety_margin":
+            ax.axhspan(0.3, 0.4, color="tab:green", alpha=0.15, label="human")
+            ax.legend(fontsize=7)
+    fig.suptitle("Per-policy means with 95 % bootstrap intervals (episodes resampled)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def plot_tradeoff(summaries: dict[str, dict], material_summaries: list[dict], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 5))
+    markers = {"metal": "s", "plastic": "^", "paper": "o"}
+    for i, (name, s) in enumerate(summaries.items()):
+        x, y = s["mean_grip_force_n"], s["dropped"]
+        ax.errorbar(
+            x, y,
+            xerr=[[x - s["mean_grip_force_n_ci_low"]], [s["mean_grip_force_n_ci_high"] - x]],
+            yerr=[[y - s["dropped_wilson_low"]], [s["dropped_wilson_high"] - y]],
+            fmt="D", color=f"C{i}", ms=9, capsize=4, label=short_name(name),
+        )
+        for row in material_summaries:
+            if row["policy"] == name and row["group_by"] == "material":
+                ax.plot(row["mean_grip_force_n"], row["dropped"], markers.get(row["group"], "x"), color=f"C{i}", alpha=0.5, ms=6)
+    for material, marker in markers.items():
+        ax.plot([], [], marker, color="0.4", alpha=0.6, label=material)
+    ax.set_xlabel("mean grip force (N)")
+    ax.set_ylabel("drop rate (Wilson 95 % interval)")
+    ax.set_title("Drop rate against grip force: lower-left is better")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def write_markdown(path: Path, *, command: str, meta: dict, summaries: dict[str, dict], pairs: list[dict], wins: dict, group_summaries: list[dict], group_pairs: list[dict], failures: dict[str, str], figures: list[str], videos: list[str]) -> None:
+    lines = [
+        "# Policy evaluation",
+        "",
+        f"`{command}`",
+        "",
+        f"Scenario set `{meta['scenarios']}`, {meta['episodes']} episodes per policy on scenario seeds {meta['first_seed']}-{meta['first_seed'] + meta['episodes'] - 1} "
+        f"(every policy meets the same scenarios); commit `{meta.get('git_commit')}`; " + ", ".join(f"{k} {v}" for k, v in meta.get("packages", {}).items() if v) + ".",
+        "",
+        "Means with 95 % bootstrap intervals over episodes (2000 resamples); rates also with Wilson intervals in `summary.csv`. "
+        f"Reaction time: true slip onset to the motor force rising {REACTION_RISE_N} N, at the policy's step resolution. "
+        "Safety margin: grip force over the least force that holds the current load, minus 1.",
+        "",
+    ]
+    if failures:
+        lines += ["## Policies that could not be evaluated", ""] + [f"- `{name}`: {msg}" for name, msg in failures.items()] + [""]
+    if summaries:
+        lines += ["## Per policy", "", "| metric | " + " | ".join(f"`{short_name(n)}`" for n in summaries) + " |", "|---|" + "---|" * len(summaries)]
+        for metric in TABLE_METRICS:
+            unit = METRICS[metric][0]
+            label = {"dropped": "drop rate", "crushed": "crush rate"}.get(metric, metric)
+            lines.append(f"| {label}{f' ({unit})' if unit else ''} | " + " | ".join(_cell(s, metric) for s in summaries.values()) + " |")
+        lines.append("| return IQM | " + " | ".join(f"{_fmt(s['episode_return_iqm'], 1)} [{_fmt(s['episode_return_iqm_ci_low'], 1)}, {_fmt(s['episode_return_iqm_ci_high'], 1)}]" for s in summaries.values()) + " |")
+        lines.append("")
+    if pairs:
+        baseline = pairs[0]["baseline"]
+        lines += [f"## Paired differences against `{short_name(baseline)}` (same scenarios)", "", "policy minus baseline, mean with 95 % interval (pairs resampled); P(better): share of scenarios where the policy does better, ties half.", "", "| policy | metric | difference | P(better) |", "|---|---|---|---|"]
+        for row in pairs:
+            lines.append(f"| `{short_name(row['policy'])}` | {row['metric']} | {_fmt(row['mean_difference'])} [{_fmt(row['ci_low'])}, {_fmt(row['ci_high'])}] | {_fmt(row['p_improvement'], 2)} |")
+        lines.append("")
+    if len(wins) > 1:
+        names = list(wins)
+        lines += ["## P(row's return beats column's) on the same scenario", "", "| | " + " | ".join(f"`{short_name(n)}`" for n in names) + " |", "|---|" + "---|" * len(names)]
+        for a in names:
+            lines.append(f"| `{short_name(a)}` | " + " | ".join(_fmt(wins[a][b], 2) for b in names) + " |")
+        lines.append("")
+    if group_summaries:
+        lines += ["## By material and by disturbance", "", "`pour`: liquid poured in (knocks may come too); `impulse`: knocks only.", "", "| group | policy | episodes | drop rate | slip (mm) | mean grip (N) | safety margin | return |", "|---|---|---|---|---|---|---|---|"]
+        for row in group_summaries:
+            lines.append(
+                f"| {row['group_by']} = {row['group']} | `{short_name(row['policy'])}` | {row['episodes']} | {_cell(row, 'dropped')} | {_cell(row, 'slip_distance_mm')} | "
+                f"{_cell(row, 'mean_grip_force_n')} | {_cell(row, 'safety_margin')} | {_cell(row, 'episode_return')} |"
+            )
+        lines.append("")
+        shown = [r for r in group_pairs if r["metric"] in ("dropped", "mean_grip_force_n", "episode_return")]
+        if shown:
+            lines += ["Paired differences against the baseline within each group:", "", "| group | policy | metric | difference | P(better) |", "|---|---|---|---|---|"]
+            for row in shown:
+                lines.append(f"| {row['group_by']} = {row['group']} | `{short_name(row['policy'])}` | {row['metric']} | {_fmt(row['mean_difference'])} [{_fmt(row['ci_low'])}, {_fmt(row['ci_high'])}] | {_fmt(row['p_improvement'], 2)} |")
+            lines.append("")
+    if figures:
+        lines += ["## Figures", ""] + [f"![]({f})" for f in figures] + [""]
+    if videos:
+        lines += ["## Videos", ""] + [f"- [{v}]({v})" for v in videos] + [""]
+    lines += ["Files: `episodes.csv` / `episodes.parquet` (one row per policy and episode), `summary.csv` (one row per policy), `paired.csv`, `groups.csv`, `summary.json`, `run.json`.", ""]
+    path.write_text("\n".join(lines))

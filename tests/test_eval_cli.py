@@ -1,0 +1,110 @@
+"""``python -m eval`` for real: a tiny trained run, the rule-based controller and zero on
+the same scenarios, twice; and the bad inputs it must survive."""
+
+import csv
+import json
+import shutil
+import subprocess
+import sys
+
+import pytest
+import yaml
+
+
+def run(*args, timeout=600):
+    return subprocess.run([sys.executable, "-m", *map(str, args)], capture_output=True, text=True, timeout=timeout)
+
+
+@pytest.fixture(scope="module")
+def tiny_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("runs") / "tiny"
+    result = run("train", "--no-progress", "--timesteps", 128, "--eval-freq", 0, "--features", "fsr_window,slip_dwt", "--out", out, "--hyperparams", "n_steps=64", "batch_size=32")
+    assert result.returncode == 0, result.stderr
+    return out
+
+
+def read_csv(path):
+    with path.open() as fh:
+        return list(csv.DictReader(fh))
+
+
+def evaluate(out, *policies, extra=()):
+    args = ["eval", "--no-progress", "--episodes", 3, "--seed", 7, "--trace-episodes", 2, "--out", out, *extra]
+    for p in policies:
+        args += ["--policy", p]
+    return run(*args)
+
+
+def test_same_command_same_numbers_and_paired_scenarios(tiny_run, tmp_path):
+    first, second = tmp_path / "a", tmp_path / "b"
+    for out in (first, second):
+        result = evaluate(out, tiny_run, "rule-based", "zero")
+        assert result.returncode == 0, result.stderr
+    for name in ("episodes.csv", "summary.csv", "paired.csv", "groups.csv"):
+        assert (first / name).read_text() == (second / name).read_text(), name
+    rows = read_csv(first / "episodes.csv")
+    assert len(rows) == 9
+    by_policy = {}
+    for r in rows:
+        by_policy.setdefault(r["policy"], []).append((r["scenario_seed"], r["material"], r["mass_kg"], r["n_impulses"]))
+    assert len(by_policy) == 3 and len({tuple(v) for v in by_policy.values()}) == 1  # the same scenarios
+    assert all(float(r["effort_n"]) == 0.0 for r in rows if r["policy"] == "zero")
+    summary = read_csv(first / "summary.csv")
+    assert [r["policy"] for r in summary] == [str(tiny_run), "rule-based", "zero"]
+    for column in ("dropped", "dropped_ci_low", "dropped_wilson_high", "slip_distance_mm_ci_high", "episode_return_iqm", "safety_margin"):
+        assert column in summary[0]
+    paired = read_csv(first / "paired.csv")
+    assert {r["policy"] for r in paired} == {str(tiny_run), "zero"} and {r["baseline"] for r in paired} == {"rule-based"}
+    for name in ("report.md", "traces.png", "metrics.png", "tradeoff.png", "episodes.parquet", "summary.json", "run.json"):
+        assert (first / name).exists(), name
+    import pandas as pd
+
+    assert len(pd.read_parquet(first / "episodes.parquet")) == 9
+
+
+def test_a_rerun_reuses_the_policies_already_evaluated(tmp_path):
+    out = tmp_path / "e"
+    assert evaluate(out, "zero", extra=["--no-figures"]).returncode == 0
+    again = evaluate(out, "zero", extra=["--no-figures"])
+    assert again.returncode == 0 and "reusing" in again.stdout
+
+
+def test_bad_policies_are_reported_and_the_others_still_written(tiny_run, tmp_path):
+    corrupt = tmp_path / "corrupt"
+    shutil.copytree(tiny_run, corrupt)
+    (corrupt / "final_model.zip").write_bytes(b"not a zip")
+    other_features = tmp_path / "other_features"
+    shutil.copytree(tiny_run, other_features)
+    config = yaml.safe_load((other_features / "config.yml").read_text())
+    config["features"] = ["fsr_window"]  # 4 observations fewer than the model was trained on
+    (other_features / "config.yml").write_text(yaml.safe_dump(config))
+    out = tmp_path / "out"
+    result = evaluate(out, tmp_path / "missing", corrupt, other_features, "zero", extra=["--no-figures"])
+    assert result.returncode == 1
+    assert "Traceback" not in result.stderr
+    errors = [line for line in result.stderr.splitlines() if line.startswith("error:")]
+    assert len(errors) == 3
+    assert "no such model file" in errors[0] and "is not a loadable" in errors[1] and "another feature set" in errors[2]
+    rows = read_csv(out / "episodes.csv")
+    assert {r["policy"] for r in rows} == {"zero"} and len(rows) == 3
+    assert len(json.loads((out / "run.json").read_text())["failures"]) == 3
+
+
+@pytest.mark.parametrize(
+    "args,message",
+    [(["--scenarios", "moon"], "--scenarios must be one of"), (["--episodes", "0"], "--episodes must be >= 1"), (["--video", "5"], "--video must be between")],
+)
+def test_bad_options_are_one_line_errors(tmp_path, args, message):
+    result = run("eval", "--policy", "zero", "--out", tmp_path / "x", "--episodes", 3, *args)
+    assert result.returncode == 2 and message in result.stderr and "Traceback" not in result.stderr
+
+
+def test_video_of_an_episode(tmp_path):
+    result = evaluate(tmp_path / "v", "zero", extra=["--video", "1", "--no-figures"])
+    assert result.returncode == 0, result.stderr
+    video = tmp_path / "v" / "videos" / "zero_seed7.mp4"
+    import imageio.v2 as imageio
+
+    reader = imageio.get_reader(video)
+    first = reader.get_data(0)
+    assert first.shape[1] == 480 + 480 and reader.count_frames() == 200
