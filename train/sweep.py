@@ -1,0 +1,362 @@
+"""Sweep a grid of training runs, evaluate each, and write one ablation report.
+
+    python -m train.sweep train/sweeps/ablation.yml --out results/ablation [--workers 2]
+    python -m train.sweep train/sweeps/ablation.yml --out results/ablation --backend ray [--address auto]
+    python -m train.sweep train/sweeps/ablation.yml --out /tmp/quick --quick
+
+The grid is feature sets x algorithms x seeds x training scenario sets (the config's
+``SweepConfig`` fields).  Each trial is a full ``python -m train`` run folder followed by
+the evaluator (``eval.evaluate``) on the evaluation scenarios; the rule-based controller
+is evaluated once on the same scenarios as the sweep's external baseline.  The report
+compares every feature set with the baseline feature set, paired by training seed and
+scenario.
+
+Resumable: re-running the same command skips finished trials and restarts failed or
+killed ones from their last checkpoint.  A trial that crashes is recorded as failed with
+its error (``trials/<id>/error.log`` holds the traceback) and the others go on; the
+report lists it.  ``--backend ray`` runs one Ray Tune trial per grid point (the sweep
+folder must be on a filesystem every node sees, and prosgrasp installed on each).
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import itertools
+import json
+import os
+import re
+import sys
+import time
+import traceback
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import yaml
+
+from envs.cli import USAGE_ERROR, error, make_out_dir
+from envs.scenarios import SCENARIO_SETS
+from features.observations import validate_feature_groups
+from train.config import ALGOS, RUN_KEYS, ConfigError, TrainConfig, load_hyperparams
+
+SWEEPS_DIR = Path(__file__).with_name("sweeps")
+STATUS_DONE, STATUS_FAILED = "done", "failed"
+
+
+@dataclass
+class SweepConfig:
+    """A sweep: the grid, the budgets and the evaluation (the YAML file's keys)."""
+
+    name: str = "sweep"
+    """the sweep's name, used in the report."""
+    feature_sets: dict = field(default_factory=lambda: {"fsr_window": ["fsr_window"]})
+    """name -> list of feature groups (features.FEATURE_GROUPS)."""
+    baseline_feature_set: str = "fsr_window"
+    """the feature set every other one is compared with."""
+    algos: list = field(default_factory=lambda: ["ppo"])
+    """SB3 algorithms (ppo, sac, td3)."""
+    seeds: list = field(default_factory=lambda: [0])
+    """training seeds; each trains a separate run."""
+    scenario_sets: list = field(default_factory=lambda: ["train"])
+    """scenario sets to train on."""
+    timesteps: dict = field(default_factory=lambda: {"ppo": 100_000})
+    """algo -> environment steps per run."""
+    hyperparams: dict = field(default_factory=dict)
+    """algo -> overrides of train/hyperparams/<algo>.yml."""
+    env_kwargs: dict = field(default_factory=dict)
+    """extra ProstheticGrasp-v0 keyword arguments for training and evaluation."""
+    train_eval_freq: int = 0
+    """periodic evaluation on val during training (0: none; the final model is evaluated)."""
+    checkpoint_freq: int = 10_000
+    """checkpoint every this many steps, so a killed trial resumes near where it stopped."""
+    eval_scenarios: str = "heldout"
+    """scenario set of the evaluation after training."""
+    eval_episodes: int = 50
+    """evaluation episodes per trial (the same scenario seeds for every trial)."""
+    eval_seed: int = 1_000_000
+    """first evaluation scenario seed."""
+    quick: dict = field(default_factory=dict)
+    """overrides applied by --quick (any of the keys above)."""
+
+    @classmethod
+    def load(cls, path: Path, *, quick: bool = False) -> "SweepConfig":
+        try:
+            data = yaml.safe_load(path.read_text())
+        except OSError as exc:
+            raise ConfigError(f"cannot read sweep config {path}: {exc.strerror}") from None
+        except yaml.YAMLError as exc:
+            raise ConfigError(f"{path} is not valid YAML: {str(exc).splitlines()[0]}") from None
+        if not isinstance(data, dict):
+            raise ConfigError(f"{path} must be a mapping of sweep settings")
+        known = {f.name for f in dataclasses.fields(cls)}
+        unknown = sorted(set(data) - known)
+        if unknown:
+            raise ConfigError(f"{path}: unknown keys {', '.join(unknown)} (allowed: {', '.join(sorted(known))})")
+        if quick:
+            overrides = data.get("quick") or {}
+            bad = sorted(set(overrides) - known)
+            if bad:
+                raise ConfigError(f"{path}: quick has unknown keys {', '.join(bad)}")
+            for key, value in overrides.items():
+                data[key] = {**data[key], **value} if isinstance(value, dict) and isinstance(data.get(key), dict) and key != "feature_sets" else value
+        return cls(**data).validate(path)
+
+    def validate(self, path: Path) -> "SweepConfig":
+        where = str(path)
+        if not isinstance(self.feature_sets, dict) or not self.feature_sets:
+            raise ConfigError(f"{where}: feature_sets must map names to lists of feature groups")
+        for name, groups in self.feature_sets.items():
+            try:
+                self.feature_sets[name] = list(validate_feature_groups(groups))
+            except ValueError as exc:
+                raise ConfigError(f"{where}: feature set {name!r}: {exc}") from None
+        if self.baseline_feature_set not in self.feature_sets:
+            raise ConfigError(f"{where}: baseline_feature_set {self.baseline_feature_set!r} is not one of the feature_sets ({', '.join(self.feature_sets)})")
+        for algo in self.algos:
+            if algo not in ALGOS:
+                raise ConfigError(f"{where}: algos must be among {', '.join(ALGOS)}, got {algo!r}")
+            if not isinstance(self.timesteps.get(algo), int) or self.timesteps[algo] < 1:
+                raise ConfigError(f"{where}: timesteps must give a positive integer for {algo}")
+        for s in self.scenario_sets:
+            if s not in SCENARIO_SETS:
+                raise ConfigError(f"{where}: scenario_sets must be among {', '.join(sorted(SCENARIO_SETS))}, got {s!r}")
+        if self.eval_scenarios not in SCENARIO_SETS:
+            raise ConfigError(f"{where}: eval_scenarios must be one of {', '.join(sorted(SCENARIO_SETS))}, got {self.eval_scenarios!r}")
+        if not self.seeds or any(isinstance(s, bool) or not isinstance(s, int) or s < 0 for s in self.seeds) or len(set(self.seeds)) != len(self.seeds):
+            raise ConfigError(f"{where}: seeds must be distinct integers >= 0, got {self.seeds!r}")
+        for key in ("eval_episodes", "checkpoint_freq"):
+            if not isinstance(getattr(self, key), int) or getattr(self, key) < 1:
+                raise ConfigError(f"{where}: {key} must be an integer >= 1")
+        return self
+
+    def trials(self) -> list[dict]:
+        """The grid, one dict per trial, in a fixed order."""
+        out = []
+        for (fs, groups), algo, scenarios, seed in itertools.product(self.feature_sets.items(), self.algos, self.scenario_sets, self.seeds):
+            trial_id = re.sub(r"[^A-Za-z0-9_.-]+", "_", f"{fs.replace('+', 'plus_')}-{algo}-{scenarios}-s{seed}")
+            out.append({"id": trial_id, "feature_set": fs, "features": groups, "algo": algo, "scenarios": scenarios, "seed": seed})
+        return out
+
+    def train_config(self, trial: dict) -> TrainConfig:
+        hyper = load_hyperparams(trial["algo"])
+        hyper.update(self.hyperparams.get(trial["algo"], {}))
+        return TrainConfig(
+            algo=trial["algo"],
+            features=tuple(trial["features"]),
+            scenarios=trial["scenarios"],
+            timesteps=int(self.timesteps[trial["algo"]]),
+            seed=int(trial["seed"]),
+            n_envs=int(hyper.get("n_envs", 1)),
+            normalize=bool(hyper.get("normalize", True)),
+            eval_freq=int(self.train_eval_freq),
+            checkpoint_freq=int(self.checkpoint_freq),
+            env_kwargs=dict(self.env_kwargs),
+            hyperparams={k: v for k, v in hyper.items() if k not in RUN_KEYS},
+        ).validate()
+
+
+# -- one trial --------------------------------------------------------------------------
+
+
+def _write_json(path: Path, data: dict) -> None:
+    tmp = path.with_suffix(".tmp")
+    tmp.write_text(json.dumps(data, indent=2))
+    tmp.replace(path)
+
+
+def run_trial(trial: dict, sweep_dir: str, config: SweepConfig) -> dict:
+    """Train and evaluate one grid point (or skip it if done); never raises."""
+    from train.run import latest_checkpoint, prepare_run_dir, train
+
+    folder = Path(sweep_dir) / "trials" / trial["id"]
+    folder.mkdir(parents=True, exist_ok=True)
+    result_path = folder / "result.json"
+    if result_path.exists():
+        previous = json.loads(result_path.read_text())
+        if previous.get("status") == STATUS_DONE:
+            return previous
+    started = time.perf_counter()
+    run_dir = folder / "run"
+    try:
+        train_config = config.train_config(trial)
+        status = json.loads((run_dir / "run.json").read_text()).get("status") if (run_dir / "run.json").exists() else None
+        if status != "done":
+            resume = (run_dir / "config.yml").exists() and latest_checkpoint(run_dir) is not None
+            if not resume and run_dir.exists():
+                import shutil
+
+                shutil.rmtree(run_dir)  # killed before its first checkpoint: start over
+            if not resume:
+                prepare_run_dir(run_dir, train_config, ["--sweep-trial", trial["id"]])
+            outcome = train(train_config, run_dir, resume=resume, progress=False)
+            if outcome["status"] != "done":
+                raise RuntimeError(f"training stopped with status {outcome['status']}")
+        from eval.evaluate import evaluate
+
+        evaluation = evaluate(
+            [str(run_dir)], scenarios=config.eval_scenarios, episodes=config.eval_episodes, seed=config.eval_seed,
+            out=folder / "eval", figures=False, command=f"sweep trial {trial['id']}",
+        )
+        if evaluation.failures:
+            raise RuntimeError(next(iter(evaluation.failures.values())))
+        result = {**trial, "status": STATUS_DONE, "summary": evaluation.summaries[str(run_dir)], "seconds": time.perf_counter() - started}
+    except Exception as exc:  # a crashing trial must not stop the sweep
+        (folder / "error.log").write_text(traceback.format_exc())
+        message = f"{type(exc).__name__}: {exc}".splitlines()[0]
+        result = {**trial, "status": STATUS_FAILED, "error": message, "seconds": time.perf_counter() - started}
+    _write_json(result_path, _json_safe(result))
+    return result
+
+
+def _json_safe(value):
+    import math
+
+    if isinstance(value, dict):
+        return {k: _json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_json_safe(v) for v in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def _trial_in_subprocess(args):
+    trial, sweep_dir, config = args
+    return run_trial(trial, sweep_dir, config)
+
+
+# -- backends ---------------------------------------------------------------------------
+
+
+def run_local(trials: list[dict], sweep_dir: Path, config: SweepConfig, workers: int, progress: bool) -> list[dict]:
+    """Trials in ``workers`` processes (spawned: each has its own MuJoCo, numba and torch)."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    from tqdm import tqdm
+
+    results = []
+    bar = tqdm(total=len(trials), desc=config.name, unit="trial", disable=not progress)
+    with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn")) as pool:
+        futures = {pool.submit(_trial_in_subprocess, (t, str(sweep_dir), config)): t for t in trials}
+        for future in as_completed(futures):
+            trial = futures[future]
+            try:
+                result = future.result()
+            except Exception as exc:  # the worker process itself died
+                result = {**trial, "status": STATUS_FAILED, "error": f"worker died: {type(exc).__name__}: {exc}"}
+                _write_json(sweep_dir / "trials" / trial["id"] / "result.json", result)
+            results.append(result)
+            bar.set_postfix(failed=sum(r["status"] == STATUS_FAILED for r in results))
+            bar.update()
+    bar.close()
+    return results
+
+
+def _ray_trainable(tune_config, sweep_dir=None, config=None):
+    from ray import tune
+
+    result = run_trial(tune_config["trial"], sweep_dir, config)
+    summary = result.get("summary") or {}
+    tune.report({"done": result["status"] == STATUS_DONE, "episode_return": summary.get("episode_return"), "drop_rate": summary.get("dropped")})
+
+
+def run_ray(trials: list[dict], sweep_dir: Path, config: SweepConfig, workers: int, address: str | None) -> list[dict]:
+    """One Ray Tune trial per grid point, one CPU each, results read back from the trial folders."""
+    try:
+        import ray
+        from ray import tune
+    except ImportError:
+        raise ConfigError("--backend ray needs Ray: pip install 'prosgrasp[ray]'") from None
+    os.environ.setdefault("RAY_DISABLE_USAGE_STATS", "1")
+    if address:
+        ray.init(address=address, log_to_driver=False, ignore_reinit_error=True)
+    else:
+        ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False, ignore_reinit_error=True)
+    try:
+        trainable = tune.with_resources(tune.with_parameters(_ray_trainable, sweep_dir=str(sweep_dir.resolve()), config=config), {"cpu": 1})
+        tuner = tune.Tuner(
+            trainable,
+            param_space={"trial": tune.grid_search(trials)},
+            tune_config=tune.TuneConfig(max_concurrent_trials=workers),
+            run_config=tune.RunConfig(storage_path=str((sweep_dir / "ray_results").resolve()), name=re.sub(r"\W+", "_", config.name), verbose=0),
+        )
+        grid = tuner.fit()
+        errors = {r.config["trial"]["id"]: r.error for r in grid if r.error is not None}
+    finally:
+        ray.shutdown()
+    results = []
+    for trial in trials:
+        path = sweep_dir / "trials" / trial["id"] / "result.json"
+        if path.exists():
+            results.append(json.loads(path.read_text()))
+        else:
+            results.append({**trial, "status": STATUS_FAILED, "error": f"ray trial failed: {errors.get(trial['id'])}"})
+    return results
+
+
+# -- main -------------------------------------------------------------------------------
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    p = argparse.ArgumentParser(prog="python -m train.sweep", description=__doc__.split("\n\n")[0], epilog="Exit status: 0 every trial done, 1 some failed (the report is written), 2 bad options.", formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    p.add_argument("config", type=Path, help=f"sweep YAML (SweepConfig's keys); shipped: {', '.join(sorted(str(f) for f in SWEEPS_DIR.glob('*.yml')))}")
+    p.add_argument("--out", type=Path, default=None, help="sweep folder (default: runs/sweeps/<name>)")
+    p.add_argument("--backend", choices=("local", "ray"), default="local", help="local processes, or Ray Tune")
+    p.add_argument("--address", default=None, help="an existing Ray cluster's address (ray backend; default: start a local one)")
+    p.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="trials run at once")
+    p.add_argument("--quick", action="store_true", help="the config's quick budgets: the whole pipeline in a minute or two")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    args = p.parse_args(argv)
+    if args.workers < 1:
+        return error(f"--workers must be >= 1, got {args.workers}")
+    if args.address and args.backend != "ray":
+        return error("--address is for --backend ray")
+    try:
+        config = SweepConfig.load(args.config, quick=args.quick)
+        trials = config.trials()
+        for trial in trials:
+            config.train_config(trial)  # every trial's configuration is checked before any runs
+    except ConfigError as exc:
+        return error(str(exc))
+    sweep_dir = args.out or Path("runs") / "sweeps" / config.name
+    if not make_out_dir(sweep_dir):
+        return USAGE_ERROR
+    recorded = sweep_dir / "sweep.yml"
+    resolved = yaml.safe_dump(dataclasses.asdict(config), sort_keys=False)
+    if recorded.exists() and recorded.read_text() != resolved:
+        return error(f"{sweep_dir} holds a different sweep (its sweep.yml differs from {args.config}{' with --quick' if args.quick else ''}); choose another --out")
+    recorded.write_text(resolved)
+    done = sum(1 for t in trials if _is_done(sweep_dir, t))
+    print(f"{config.name}: {len(trials)} trials ({done} already done), {args.backend} backend, {args.workers} workers, into {sweep_dir}")
+    from train.sweep_report import evaluate_baseline, write_report
+
+    evaluate_baseline(sweep_dir, config)
+    try:
+        if args.backend == "ray":
+            results = run_ray(trials, sweep_dir, config, args.workers, args.address)
+        else:
+            results = run_local(trials, sweep_dir, config, args.workers, not args.no_progress)
+    except ConfigError as exc:
+        return error(str(exc))
+    order = {t["id"]: i for i, t in enumerate(trials)}
+    results.sort(key=lambda r: order[r["id"]])
+    write_report(sweep_dir, config, results, command="python -m train.sweep " + " ".join(argv))
+    failed = [r for r in results if r["status"] != STATUS_DONE]
+    for r in failed:
+        print(f"failed: {r['id']}: {r.get('error')}", file=sys.stderr)
+    print(f"{len(results) - len(failed)}/{len(results)} trials done; report: {sweep_dir / 'report.md'}")
+    return 1 if failed else 0
+
+
+def _is_done(sweep_dir: Path, trial: dict) -> bool:
+    path = sweep_dir / "trials" / trial["id"] / "result.json"
+    try:
+        return json.loads(path.read_text()).get("status") == STATUS_DONE
+    except (OSError, json.JSONDecodeError):
+        return False
+
+
+if __name__ == "__main__":
+    sys.exit(main())

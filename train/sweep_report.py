@@ -1,0 +1,229 @@
+"""The ablation report of a sweep: what each feature set does, with intervals over seeds.
+
+The unit of replication is the training seed: a trial's metric is its mean over the
+evaluation episodes, and intervals are percentile bootstraps over the seeds.  A feature
+set is compared with the baseline feature set *paired*: the same algorithm and training
+seed, evaluated on the same scenarios, so the difference per seed removes the scenario
+spread; P(better) is the share of (seed, scenario) pairs where the feature set does
+better, ties half.  The rule-based controller, evaluated once on the same scenarios, is
+the external reference.
+
+Writes ``report.md``, ``ablation.csv``, ``ablation_paired.csv``, ``trials.csv`` and
+``ablation.png`` into the sweep folder.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from pathlib import Path
+
+import numpy as np
+
+from eval.episodes import METRICS
+from eval.stats import bootstrap_ci, iqm_ci, probability_of_improvement
+
+REPORT_METRICS = ("episode_return", "dropped", "slip_distance_mm", "mean_grip_force_n", "safety_margin", "reaction_time_ms")
+BASELINE_POLICY = "rule-based"
+
+
+def evaluate_baseline(sweep_dir: Path, config) -> None:
+    """The rule-based controller on the sweep's evaluation scenarios (once; reused after)."""
+    from eval.evaluate import evaluate
+
+    evaluate([BASELINE_POLICY], scenarios=config.eval_scenarios, episodes=config.eval_episodes, seed=config.eval_seed, out=sweep_dir / "baseline", figures=False, command="sweep baseline")
+
+
+def _read_rows(path: Path) -> list[dict]:
+    if not path.exists():
+        return []
+    with path.open() as fh:
+        rows = list(csv.DictReader(fh))
+    for r in rows:
+        for key in (*METRICS, "scenario_seed"):
+            value = r.get(key, "")
+            r[key] = float(value == "True") if value in ("True", "False") else (float(value) if value not in ("", None) else math.nan)
+    return rows
+
+
+def _per_seed(rows_by_seed: dict[int, list[dict]], metric: str) -> dict[int, float]:
+    out = {}
+    for seed, rows in rows_by_seed.items():
+        values = np.array([r[metric] for r in rows], dtype=float)
+        values = values[np.isfinite(values)]
+        out[seed] = float(values.mean()) if values.size else math.nan
+    return out
+
+
+def _interval(values, seed: int) -> tuple[float, float, float]:
+    x = np.array([v for v in values if math.isfinite(v)], dtype=float)
+    if x.size == 0:
+        return (math.nan, math.nan, math.nan)
+    low, high = bootstrap_ci(x, seed=seed)
+    return (float(x.mean()), low, high)
+
+
+def _by_scenario(rows) -> dict[int, dict]:
+    return {int(r["scenario_seed"]): r for r in rows}
+
+
+def write_report(sweep_dir: Path, config, results: list[dict], *, command: str) -> dict:
+    """Aggregate the trials' evaluation rows (see the module docstring)."""
+    # rows[algo][feature_set][training seed] = evaluation rows
+    rows: dict[str, dict[str, dict[int, list[dict]]]] = {}
+    for r in results:
+        if r["status"] != "done":
+            continue
+        trial_rows = _read_rows(sweep_dir / "trials" / r["id"] / "eval" / "episodes.csv")
+        if trial_rows:
+            rows.setdefault(r["algo"], {}).setdefault(r["feature_set"], {})[int(r["seed"])] = trial_rows
+    baseline_rows = _read_rows(sweep_dir / "baseline" / "episodes.csv")
+    baseline = {m: _interval([row[m] for row in baseline_rows], seed=0)[0] for m in REPORT_METRICS}
+
+    table, paired = [], []
+    for algo, by_fs in rows.items():
+        for fs_index, fs in enumerate(config.feature_sets):
+            if fs not in by_fs:
+                continue
+            seeds = sorted(by_fs[fs])
+            for m_index, metric in enumerate(REPORT_METRICS):
+                per_seed = _per_seed(by_fs[fs], metric)
+                mean, low, high = _interval(per_seed.values(), seed=fs_index * 100 + m_index)
+                table.append({"algo": algo, "feature_set": fs, "features": "+".join(config.feature_sets[fs]), "seeds": len(seeds), "metric": metric, "mean": mean, "ci_low": low, "ci_high": high, "rule_based": baseline[metric]})
+            all_returns = [row["episode_return"] for s in seeds for row in by_fs[fs][s]]
+            iqm = iqm_ci(all_returns, seed=fs_index)
+            table.append({"algo": algo, "feature_set": fs, "features": "+".join(config.feature_sets[fs]), "seeds": len(seeds), "metric": "episode_return_iqm", "mean": iqm["iqm"], "ci_low": iqm["ci_low"], "ci_high": iqm["ci_high"], "rule_based": math.nan})
+            base_fs = config.baseline_feature_set
+            if fs == base_fs or base_fs not in by_fs:
+                continue
+            common = sorted(set(by_fs[fs]) & set(by_fs[base_fs]))
+            for m_index, metric in enumerate(REPORT_METRICS):
+                mine, theirs = _per_seed(by_fs[fs], metric), _per_seed(by_fs[base_fs], metric)
+                diffs = [mine[s] - theirs[s] for s in common]
+                mean, low, high = _interval(diffs, seed=1000 + fs_index * 100 + m_index)
+                a, b = [], []
+                for s in common:
+                    x, y = _by_scenario(by_fs[fs][s]), _by_scenario(by_fs[base_fs][s])
+                    for scenario in sorted(set(x) & set(y)):
+                        a.append(x[scenario][metric])
+                        b.append(y[scenario][metric])
+                p_better = probability_of_improvement(a, b, higher_is_better=METRICS[metric][2]) if a else math.nan
+                paired.append({"algo": algo, "feature_set": fs, "vs": base_fs, "metric": metric, "mean_difference": mean, "ci_low": low, "ci_high": high, "p_improvement": p_better, "seeds": len(common)})
+
+    _write_csv(sweep_dir / "ablation.csv", table)
+    _write_csv(sweep_dir / "ablation_paired.csv", paired)
+    _write_csv(sweep_dir / "trials.csv", [_trial_row(r) for r in results])
+    if table:
+        _plot(sweep_dir / "ablation.png", table, config, baseline)
+    _write_markdown(sweep_dir / "report.md", config, results, table, paired, baseline, command)
+    return {"table": table, "paired": paired}
+
+
+def _trial_row(r: dict) -> dict:
+    s = r.get("summary") or {}
+    return {
+        "id": r["id"], "feature_set": r["feature_set"], "algo": r["algo"], "scenarios": r["scenarios"], "seed": r["seed"], "status": r["status"],
+        "error": r.get("error", ""), "seconds": r.get("seconds"), "episode_return": s.get("episode_return"), "drop_rate": s.get("dropped"),
+        "mean_grip_force_n": s.get("mean_grip_force_n"), "slip_distance_mm": s.get("slip_distance_mm"),
+    }
+
+
+def _write_csv(path: Path, rows: list[dict]) -> None:
+    with path.open("w", newline="") as fh:
+        if rows:
+            writer = csv.DictWriter(fh, list(rows[0]))
+            writer.writeheader()
+            writer.writerows(rows)
+
+
+def _fmt(v, digits=3) -> str:
+    return "-" if v is None or (isinstance(v, float) and not math.isfinite(v)) else f"{v:.{digits}f}"
+
+
+def _write_markdown(path: Path, config, results, table, paired, baseline, command) -> None:
+    done = [r for r in results if r["status"] == "done"]
+    failed = [r for r in results if r["status"] != "done"]
+    minutes = sum(r.get("seconds") or 0 for r in results) / 60
+    lines = [
+        f"# Ablation sweep `{config.name}`",
+        "",
+        f"`{command}`",
+        "",
+        f"{len(done)}/{len(results)} trials done ({minutes:.0f} trial-minutes). Each trial trains on `{'`, `'.join(config.scenario_sets)}` "
+        f"({', '.join(f'{a}: {config.timesteps[a]} steps' for a in config.algos)}) and is evaluated on {config.eval_episodes} `{config.eval_scenarios}` "
+        f"scenarios (seeds {config.eval_seed}-{config.eval_seed + config.eval_episodes - 1}, the same for every trial and for the rule-based controller).",
+        "",
+        "Values: the mean over training seeds of each trial's mean over its episodes, with a 95 % bootstrap interval over seeds.",
+        "",
+    ]
+    if failed:
+        lines += ["## Failed trials", ""] + [f"- `{r['id']}`: {r.get('error')}" for r in failed] + [""]
+    for algo in config.algos:
+        rows = [t for t in table if t["algo"] == algo]
+        if not rows:
+            continue
+        sets = [fs for fs in config.feature_sets if any(t["feature_set"] == fs for t in rows)]
+        lines += [f"## {algo.upper()}", "", "| feature set | seeds | " + " | ".join(REPORT_METRICS) + " |", "|---|---|" + "---|" * len(REPORT_METRICS)]
+        for fs in sets:
+            cells = []
+            for metric in REPORT_METRICS:
+                t = next(t for t in rows if t["feature_set"] == fs and t["metric"] == metric)
+                digits = 1 if metric in ("episode_return", "reaction_time_ms") else 3
+                cells.append(f"{_fmt(t['mean'], digits)} [{_fmt(t['ci_low'], digits)}, {_fmt(t['ci_high'], digits)}]")
+            seeds = next(t["seeds"] for t in rows if t["feature_set"] == fs)
+            lines.append(f"| `{fs}` | {seeds} | " + " | ".join(cells) + " |")
+        lines.append("| rule-based controller | - | " + " | ".join(_fmt(baseline[m], 1 if m in ("episode_return", "reaction_time_ms") else 3) for m in REPORT_METRICS) + " |")
+        lines.append("")
+        diffs = [p for p in paired if p["algo"] == algo]
+        if diffs:
+            lines += [
+                f"What each feature set changes against `{config.baseline_feature_set}` ({algo.upper()}, paired by seed and scenario): mean difference [95 % interval over seeds], P(better).",
+                "",
+                "| feature set | " + " | ".join(REPORT_METRICS) + " |",
+                "|---|" + "---|" * len(REPORT_METRICS),
+            ]
+            for fs in sets:
+                cells = []
+                for metric in REPORT_METRICS:
+                    p = next((p for p in diffs if p["feature_set"] == fs and p["metric"] == metric), None)
+                    if p is None:
+                        break
+                    cells.append(f"{_fmt(p['mean_difference'])} [{_fmt(p['ci_low'])}, {_fmt(p['ci_high'])}], {_fmt(p['p_improvement'], 2)}")
+                if cells:
+                    lines.append(f"| `{fs}` | " + " | ".join(cells) + " |")
+            lines.append("")
+    lines += ["![](ablation.png)", "", "Files: `ablation.csv`, `ablation_paired.csv`, `trials.csv`, `trials/<id>/` (run folder, evaluation, result.json), `baseline/` (the rule-based controller).", ""]
+    path.write_text("\n".join(lines))
+
+
+def _plot(path: Path, table, config, baseline) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    shown = ("episode_return", "dropped", "mean_grip_force_n", "slip_distance_mm")
+    fig, axes = plt.subplots(1, len(shown), figsize=(4.2 * len(shown), 4.2))
+    sets = list(config.feature_sets)
+    width = 0.8 / max(1, len(config.algos))
+    for ax, metric in zip(axes, shown):
+        for k, algo in enumerate(config.algos):
+            x, y, lo, hi = [], [], [], []
+            for i, fs in enumerate(sets):
+                t = next((t for t in table if t["algo"] == algo and t["feature_set"] == fs and t["metric"] == metric), None)
+                if t is None or not math.isfinite(t["mean"]):
+                    continue
+                x.append(i + (k - (len(config.algos) - 1) / 2) * width)
+                y.append(t["mean"])
+                lo.append(t["mean"] - t["ci_low"])
+                hi.append(t["ci_high"] - t["mean"])
+            ax.bar(x, y, width, yerr=[lo, hi], capsize=3, label=algo.upper(), alpha=0.85)
+        if math.isfinite(baseline[metric]):
+            ax.axhline(baseline[metric], color="k", ls="--", lw=1, label="rule-based")
+        ax.set_xticks(range(len(sets)), sets, rotation=30, ha="right", fontsize=8)
+        ax.set_title({"dropped": "drop rate"}.get(metric, metric.replace("_", " ")), fontsize=10)
+    axes[0].legend(fontsize=8)
+    fig.suptitle("Feature-set ablation: mean over seeds, 95 % bootstrap interval over seeds")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
