@@ -9,6 +9,9 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass
 
+import numba
+import numpy as np
+
 DEFAULT_IMPULSE_DURATION_S = 0.005  # contact time of the slip paper's striker (assumed)
 STRIKER_MAX_FORCE_N = 20.0  # the disturbance generator's range is 0-20 N
 POUR_SPEED_M_S = 1.0  # speed of the poured stream at the rim
@@ -55,6 +58,27 @@ def validate_impulse(peak_force_n: float, duration_s: float, name: str = "impuls
         raise ValueError(f"impulse_duration_s must be in [0.001, 0.1] s, got {duration_s!r}")
 
 
+ONSET_RUN_START_S, ONSET_RUN_DISTANCE_M, ONSET_REPORTED, ONSET_THRESHOLD_M = range(4)  # tracker state vector
+
+
+@numba.njit(cache=True, nogil=True)
+def onset_update(state, slid_m, time_s):  # pragma: no cover - jitted
+    """``SlipOnsetTracker.update`` on its state vector; NaN when no onset is confirmed.
+    Compiled, so the environment's sample loop shares it."""
+    if slid_m <= 0.0:
+        state[ONSET_RUN_START_S] = math.nan
+        state[ONSET_RUN_DISTANCE_M] = 0.0
+        state[ONSET_REPORTED] = 0.0
+        return math.nan
+    if math.isnan(state[ONSET_RUN_START_S]):
+        state[ONSET_RUN_START_S] = time_s
+    state[ONSET_RUN_DISTANCE_M] += slid_m
+    if state[ONSET_REPORTED] == 0.0 and state[ONSET_RUN_DISTANCE_M] > state[ONSET_THRESHOLD_M]:
+        state[ONSET_REPORTED] = 1.0
+        return state[ONSET_RUN_START_S]
+    return math.nan
+
+
 class SlipOnsetTracker:
     """Ground-truth slip onsets from the distance the cup slides past the pads each sample.
 
@@ -65,28 +89,19 @@ class SlipOnsetTracker:
 
     def __init__(self, threshold_m: float) -> None:
         self.threshold_m = threshold_m
+        self.state = np.zeros(4)
         self.reset()
 
     def reset(self) -> None:
-        self._run_start_s: float | None = None
-        self._run_distance_m = 0.0
-        self._reported = False
+        self.state[:] = (math.nan, 0.0, 0.0, self.threshold_m)
         self.onsets_s: list[float] = []
 
     def update(self, slid_m: float, time_s: float) -> float | None:
         """Feed one sample (``time_s`` at the sample's start); returns an onset when one is confirmed."""
-        if slid_m <= 0.0:
-            self._run_start_s = None
-            self._run_distance_m = 0.0
-            self._reported = False
-            return None
-        if self._run_start_s is None:
-            self._run_start_s = time_s
-        self._run_distance_m += slid_m
-        if not self._reported and self._run_distance_m > self.threshold_m:
-            self._reported = True
-            self.onsets_s.append(self._run_start_s)
-            return self._run_start_s
+        onset = onset_update(self.state, float(slid_m), float(time_s))
+        if onset == onset:  # not NaN
+            self.onsets_s.append(onset)
+            return onset
         return None
 
     @property

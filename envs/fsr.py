@@ -22,6 +22,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 _NOISE_BLOCK = 4096  # noise is drawn this many samples at a time
@@ -60,71 +61,103 @@ class FSRParameters:
             raise ValueError(f"FSR adc_bits must be in [4, 24], got {self.adc_bits!r}")
 
 
+# The compiled reader's parameter vector ...
+_P_ACTUATION, _P_SATURATION, _P_KNEE, _P_GAIN, _P_HYSTERESIS, _P_DRIFT, _P_NOISE_ON, _P_LSB, _P_MAX_CODE = range(9)
+# ... and its state vector.
+STATE_PLAY_N, STATE_ELAPSED_S, STATE_NOISE_INDEX = range(3)
+
+
+@numba.njit(cache=True, nogil=True)
+def _response(params, force_n):  # pragma: no cover - jitted
+    f = max(0.0, force_n)
+    act = params[_P_ACTUATION]
+    if f < act:
+        f = f * f / act
+    knee = params[_P_KNEE] * params[_P_SATURATION]
+    if f > knee:
+        span = params[_P_SATURATION] - knee
+        f = knee + span * math.tanh((f - knee) / span) if span > 0 else knee
+    return f * (1.0 + params[_P_GAIN])
+
+
+@numba.njit(cache=True, nogil=True)
+def fsr_read(params, state, noise_block, force_n, dt_s):  # pragma: no cover - jitted
+    """One reading (steps 1-7 of the module docstring).  ``state`` carries the play
+    operator, the elapsed time and the position in ``noise_block``, which the caller
+    refills (``FSR402``) before it runs out.  Compiled, so the environment's sample loop
+    (``envs.interface.advance_period``) and Python callers share one implementation."""
+    if params[_P_ACTUATION] <= force_n <= params[_P_KNEE] * params[_P_SATURATION]:
+        y = force_n * (1.0 + params[_P_GAIN])
+    else:
+        y = _response(params, force_n)
+    h = params[_P_HYSTERESIS]
+    if h > 0.0:
+        if y > state[STATE_PLAY_N] + h:
+            state[STATE_PLAY_N] = y - h
+        elif y < state[STATE_PLAY_N] - h:
+            state[STATE_PLAY_N] = y + h
+        y = state[STATE_PLAY_N]
+    state[STATE_ELAPSED_S] += dt_s
+    if params[_P_DRIFT] != 0.0 and y > 0.0:
+        y += params[_P_DRIFT] * state[STATE_ELAPSED_S]
+    if params[_P_NOISE_ON] != 0.0:
+        i = int(state[STATE_NOISE_INDEX])
+        y += noise_block[i]
+        state[STATE_NOISE_INDEX] = i + 1
+    lsb = params[_P_LSB]
+    code = math.floor(y / lsb + 0.5)  # round half up, as an ADC does
+    if code < 0:
+        code = 0
+    elif code > params[_P_MAX_CODE]:
+        code = params[_P_MAX_CODE]
+    return code * lsb
+
+
 class FSR402:
     """Stateful sensor: ``reset(rng)`` at the start of a trial, then ``read(force_n)`` per sample."""
 
+    NOISE_BLOCK = _NOISE_BLOCK
+
     def __init__(self, params: FSRParameters | None = None, *, noise: bool = True) -> None:
-        self.params = params or FSRParameters()
-        self.params.validate()
         self.noise = noise
-        self._lsb_n = self.params.full_scale_n / (2**self.params.adc_bits - 1)
-        self._max_code = 2**self.params.adc_bits - 1
-        self._noise_block: list[float] = []
-        self._noise_index = _NOISE_BLOCK
+        self.state = np.zeros(3)
+        self.noise_block = np.zeros(_NOISE_BLOCK)
         self._rng: np.random.Generator | None = None
-        self._play_output_n = 0.0
-        self._elapsed_s = 0.0
+        self._set_params(params or FSRParameters())
+        self.state[STATE_NOISE_INDEX] = _NOISE_BLOCK
+
+    def _set_params(self, params: FSRParameters) -> None:
+        params.validate()
+        self.params = params
+        max_code = 2**params.adc_bits - 1
+        self.vector = np.array(
+            [params.actuation_force_n, params.saturation_n, params.knee_fraction, params.gain_error, params.hysteresis_n,
+             params.drift_n_per_s, 1.0 if (self.noise and params.noise_n > 0.0) else 0.0, params.full_scale_n / max_code, max_code],
+            dtype=np.float64,
+        )
+
+    @property
+    def noise_on(self) -> bool:
+        return self.vector[_P_NOISE_ON] != 0.0
 
     def reset(self, rng: np.random.Generator, params: FSRParameters | None = None) -> None:
         if params is not None:
-            params.validate()
-            self.params = params
-            self._lsb_n = params.full_scale_n / (2**params.adc_bits - 1)
-            self._max_code = 2**params.adc_bits - 1
+            self._set_params(params)
         self._rng = rng
-        self._noise_index = _NOISE_BLOCK
-        self._play_output_n = 0.0
-        self._elapsed_s = 0.0
+        self.state[:] = (0.0, 0.0, _NOISE_BLOCK)
+
+    def refill_noise(self) -> None:
+        """Draw the next block of noise (the sensor's only use of the generator)."""
+        if self._rng is None:
+            raise RuntimeError("FSR402.reset(rng) must be called before read() with noise on")
+        self.noise_block = self._rng.normal(0.0, self.params.noise_n, _NOISE_BLOCK)
+        self.state[STATE_NOISE_INDEX] = 0
 
     def response_n(self, force_n: float) -> float:
         """Static, noise-free response (steps 1-3): what a perfect ADC would log."""
-        p = self.params
-        f = max(0.0, force_n)
-        if f < p.actuation_force_n:
-            f = f * f / p.actuation_force_n
-        knee = p.knee_fraction * p.saturation_n
-        if f > knee:
-            span = p.saturation_n - knee
-            f = knee + span * math.tanh((f - knee) / span) if span > 0 else knee
-        return f * (1.0 + p.gain_error)
+        return float(_response(self.vector, float(force_n)))
 
     def read(self, force_n: float, dt_s: float = 1e-3) -> float:
-        p = self.params
-        # response_n, inlined for the common case: the sensor runs once per sample.
-        if p.actuation_force_n <= force_n <= p.knee_fraction * p.saturation_n:
-            y = force_n * (1.0 + p.gain_error)
-        else:
-            y = self.response_n(force_n)
-        if p.hysteresis_n > 0.0:
-            if y > self._play_output_n + p.hysteresis_n:
-                self._play_output_n = y - p.hysteresis_n
-            elif y < self._play_output_n - p.hysteresis_n:
-                self._play_output_n = y + p.hysteresis_n
-            y = self._play_output_n
-        self._elapsed_s += dt_s
-        if p.drift_n_per_s != 0.0 and y > 0.0:
-            y += p.drift_n_per_s * self._elapsed_s
-        if self.noise and p.noise_n > 0.0:
-            if self._noise_index >= _NOISE_BLOCK:
-                if self._rng is None:
-                    raise RuntimeError("FSR402.reset(rng) must be called before read() with noise on")
-                self._noise_block = self._rng.normal(0.0, p.noise_n, _NOISE_BLOCK).tolist()
-                self._noise_index = 0
-            y += self._noise_block[self._noise_index]
-            self._noise_index += 1
-        code = math.floor(y / self._lsb_n + 0.5)  # round half up, as an ADC does
-        if code < 0:
-            code = 0
-        elif code > self._max_code:
-            code = self._max_code
-        return code * self._lsb_n
+        if self.vector[_P_NOISE_ON] != 0.0 and self.state[STATE_NOISE_INDEX] >= _NOISE_BLOCK:
+            self.refill_noise()
+        return fsr_read(self.vector, self.state, self.noise_block, float(force_n), dt_s)

@@ -259,6 +259,12 @@ class HandSimulator:
             PHYSICS_TIMESTEP_S,
         )
         self._striker_down = False
+        # Constants of the compiled period loop, looked up once.
+        self._model_ptr, self._data_ptr = (m._address, self.data._address) if self.compiled_sample else (0, 0)
+        self._force_per_volt_n = self.motor.force_per_volt_n
+        self._max_voltage_v = self.motor.max_voltage_v
+        self._sim_state = np.zeros(4)
+        self._onsets_out = np.zeros(4096)  # onsets confirmed within one run_period call
         self.cup: CupParameters | None = None
         self.time_s = 0.0
         self.added_mass_kg = 0.0
@@ -408,6 +414,39 @@ class HandSimulator:
         self.drop_m = self._z_reference - d.qpos[self._cup_qpos + 2]
         self.time_s += SAMPLE_PERIOD_S
         self._striker_down = striker_force_n > 0
+
+    def run_period(self, command_n: float, striker_n, pour_kg_s, first_sample: int, n_samples: int, fsr, history, history_pos, onsets, crush_limit_n: float, out) -> int:
+        """Compiled samples (``interface.advance_period``) from ``first_sample`` of the
+        schedules ``striker_n``/``pour_kg_s`` until ``out`` counts ``n_samples`` or the
+        call stops (returns its reason); the attributes are brought up to date after."""
+        sim_state = self._sim_state
+        sim_state[0] = self.time_s
+        sim_state[1] = self._z_reference
+        sim_state[2] = self.slid_total_m
+        sim_state[3] = self.drop_m
+        voltage = command_n / self._force_per_volt_n
+        vmax = self._max_voltage_v
+        voltage = vmax if voltage > vmax else (-vmax if voltage < -vmax else voltage)
+        before = out[itf.OUTP_SAMPLES]
+        reason = itf.advance_period(
+            self._model_ptr, self._data_ptr, self.frame_skip, self._kernel_args, self.data.ctrl, self._motor_actuator, voltage,
+            striker_n, pour_kg_s, first_sample, n_samples, fsr.vector, fsr.state, fsr.noise_block, history, history_pos,
+            onsets.state, self._onsets_out, sim_state, self._cup_qpos + 2, crush_limit_n, DROP_DISTANCE_M, out,
+        )
+        self.time_s = sim_state[0]
+        self.slid_total_m = sim_state[2]
+        self.drop_m = sim_state[3]
+        if out[itf.OUTP_SAMPLES] > before:
+            self.true_force_n = out[itf.OUTP_TRUE_FORCE]
+            self.normal_force_n = out[itf.OUTP_NORMAL_FORCE]
+            self.slide_velocity_m_s = out[itf.OUTP_SLIDE_VZ]
+            self.slid_m = out[itf.OUTP_SLID]
+            self.max_pad_normal_force_n = out[itf.OUTP_MAX_NORMAL]
+            self._striker_down = out[itf.OUTP_STRIKER] > 0
+        for j in range(int(out[itf.OUTP_N_ONSETS])):
+            onsets.onsets_s.append(float(self._onsets_out[j]))
+        out[itf.OUTP_N_ONSETS] = 0.0
+        return reason
 
     def sync_visuals(self) -> None:
         """Put the striker where a picture should show it (rendering only)."""

@@ -257,10 +257,23 @@ def _load_mj_step():
     return step
 
 
+# advance_period's stop reasons and its out vector.
+PERIOD_DONE, PERIOD_TERMINATED, PERIOD_NEED_NOISE, PERIOD_POUR = 0, 1, 2, 3
+(
+    OUTP_SAMPLES, OUTP_SLID_SUM, OUTP_GRIP_SUM, OUTP_DROPPED, OUTP_CRUSHED, OUTP_TRUE_FORCE, OUTP_NORMAL_FORCE,
+    OUTP_SLIDE_VZ, OUTP_SLID, OUTP_MAX_NORMAL, OUTP_STRIKER, OUTP_N_ONSETS,
+) = range(12)
+N_OUTP = 12
+# sim_state vector: the simulator's clock and drop bookkeeping.
+SIM_TIME_S, SIM_Z_REFERENCE, SIM_SLID_TOTAL, SIM_DROP_M = range(4)
+
+
 _MJ_STEP = _load_mj_step()
 HAVE_COMPILED_SAMPLE = _MJ_STEP is not None
 
 if HAVE_COMPILED_SAMPLE:
+    from envs.disturbances import onset_update
+    from envs.fsr import STATE_NOISE_INDEX, fsr_read
 
     # Not cached: numba cannot cache code that holds a ctypes pointer; it compiles in
     # about half a second per process.
@@ -270,3 +283,75 @@ if HAVE_COMPILED_SAMPLE:
         for _ in range(substeps):
             interface_forces(qpos, qvel, addr, pads, cup, state, out, xfrc_cup, qfrc, external, acc, dt)
             _MJ_STEP(model_ptr, data_ptr)
+
+    @numba.njit(cache=False, nogil=True)
+    def advance_period(
+        model_ptr, data_ptr, substeps, kernel_args, ctrl, motor, voltage,
+        striker, pour, first_sample, n_samples,
+        fsr_params, fsr_state, noise_block, history, history_index,
+        onset_state, onsets_out, sim_state, cup_z_qpos, crush_limit_n, drop_distance_m, out,
+    ):  # pragma: no cover - jitted
+        """Up to ``n_samples`` sensor samples of one policy period, in compiled code.
+
+        Per sample, exactly as ``HandSimulator.step`` then the environment's sample
+        bookkeeping do it in Python: the motor voltage and the striker's force, the
+        physics steps with the pad forces, the FSR reading into the doubled ring buffer
+        ``history`` (``history_index[0]`` its write position), slip-onset tracking, and the
+        crush and drop checks.  Stops early, before simulating the sample, when a pour
+        needs the cup's mass changed (Python does that sample) or the FSR's noise block
+        is used up (Python draws the next one), and after a sample that ends the episode.
+        Returns the stop reason; ``out`` holds the totals and the last sample's values.
+        """
+        qpos, qvel, addr, pads, cup, state, pad_out, xfrc_cup, qfrc, external, acc, dt = kernel_args
+        h = history.shape[0] // 2
+        noise_len = noise_block.shape[0]
+        noise_on = fsr_params[6] != 0.0
+        n_striker = striker.shape[0]
+        done = int(out[OUTP_SAMPLES])
+        while done < n_samples:
+            k = first_sample + done
+            s_n = striker[k] if k < n_striker else 0.0
+            p_rate = pour[k] if k < n_striker else 0.0
+            if p_rate > 0.0:
+                return PERIOD_POUR
+            if noise_on and fsr_state[STATE_NOISE_INDEX] >= noise_len:
+                return PERIOD_NEED_NOISE
+            t0 = sim_state[SIM_TIME_S]
+            ctrl[motor] = voltage
+            external[0] = 0.0 - s_n - p_rate * 0.0
+            external[1] = 1.0
+            for _ in range(substeps):
+                interface_forces(qpos, qvel, addr, pads, cup, state, pad_out, xfrc_cup, qfrc, external, acc, dt)
+                _MJ_STEP(model_ptr, data_ptr)
+            true_force = max(0.0, acc[ACC_THUMB_AXIS_FORCE] / substeps)
+            slid = acc[ACC_MAX_SLIDE_STEP] * substeps
+            sim_state[SIM_SLID_TOTAL] += slid
+            drop_m = sim_state[SIM_Z_REFERENCE] - qpos[cup_z_qpos]
+            sim_state[SIM_DROP_M] = drop_m
+            sim_state[SIM_TIME_S] = t0 + 1e-3
+            value = fsr_read(fsr_params, fsr_state, noise_block, true_force, 1e-3)
+            i = history_index[0]
+            history[i] = value
+            history[i + h] = value
+            history_index[0] = (i + 1) % h
+            onset = onset_update(onset_state, slid, t0)
+            if onset == onset:
+                onsets_out[int(out[OUTP_N_ONSETS])] = onset
+                out[OUTP_N_ONSETS] += 1
+            out[OUTP_SLID_SUM] += slid
+            out[OUTP_GRIP_SUM] += true_force
+            done += 1
+            out[OUTP_SAMPLES] = done
+            out[OUTP_TRUE_FORCE] = true_force
+            out[OUTP_NORMAL_FORCE] = acc[ACC_THUMB_NORMAL_FORCE] / substeps
+            out[OUTP_SLIDE_VZ] = acc[ACC_THUMB_SLIDE_VZ] / substeps
+            out[OUTP_SLID] = slid
+            out[OUTP_MAX_NORMAL] = acc[ACC_MAX_NORMAL_FORCE]
+            out[OUTP_STRIKER] = s_n
+            if acc[ACC_MAX_NORMAL_FORCE] > crush_limit_n:
+                out[OUTP_CRUSHED] = 1.0
+            if drop_m > drop_distance_m:
+                out[OUTP_DROPPED] = 1.0
+            if out[OUTP_CRUSHED] != 0.0 or out[OUTP_DROPPED] != 0.0:
+                return PERIOD_TERMINATED
+        return PERIOD_DONE

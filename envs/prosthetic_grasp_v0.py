@@ -17,6 +17,7 @@ from envs.disturbances import (
     SlipOnsetTracker,
     validate_impulse,
 )
+from envs import interface as itf
 from envs.fsr import FSR402
 from envs.hand_model import SAMPLE_PERIOD_S, SLIP_ONSET_DISTANCE_M, HandSimulator, equivalent_stiffness_from_axial
 from envs.scenarios import Scenario, get_scenario_set
@@ -230,13 +231,16 @@ class ProstheticGraspEnv(gym.Env):
         # FSR history as a doubled ring buffer: each sample is written twice so the window
         # is always one contiguous slice.
         self._history = np.zeros(2 * self.fsr_history_ms)
-        self._history_index = 0
+        self._history_pos = np.zeros(1, dtype=np.int64)  # the ring buffer's write position
+        self._period_out = np.zeros(itf.N_OUTP)
         self._obs = np.zeros(n_obs, dtype=np.float32)
         self._renderer: mujoco.Renderer | None = None
         self.scenario: Scenario | None = None
         self._impulses: list[Impulse] = []
         self._pour: Pour | None = None
         self._last_action_n = 0.0
+        self._holding_for_mass_kg = math.nan  # holding force cache (see step)
+        self._holding_n = 0.0
 
     # -- gymnasium API ------------------------------------------------------------------
 
@@ -250,9 +254,10 @@ class ProstheticGraspEnv(gym.Env):
         self.fsr.reset(rng, self.scenario.fsr)
         self._onsets.reset()
         self._last_action_n = 0.0
+        self._holding_for_mass_kg = math.nan
         self._dropped = self._crushed = False
         self._history[:] = 0.0
-        self._history_index = 0
+        self._history_pos[0] = 0
         # The grasp is static by now; the sensor has been logging it for a while.
         for _ in range(self.fsr_history_ms):
             self._push_sample(self.fsr.read(self.sim.true_force_n))
@@ -264,58 +269,66 @@ class ProstheticGraspEnv(gym.Env):
         added_n = self._validated_action(action)
         command_n = max(MIN_COMMAND_N, self.scenario.desired_force_n + added_n)
         sim = self.sim
+        first = self._sample_index
+        out = self._period_out
+        out[:] = 0.0
+        n = self.policy_period_ms
         crush_limit = self.scenario.cup.crush_force_n
-        slid_m = 0.0
-        grip_sum = 0.0
-        samples = 0
+        if sim.compiled_sample:
+            # The whole period in one compiled call; Python only draws noise and does the
+            # samples of a pour (they change the cup's mass through mj_setConst).
+            while True:
+                reason = sim.run_period(command_n, self._striker_n, self._pour_rate_kg_s, first, n, self.fsr, self._history, self._history_pos, self._onsets, crush_limit, out)
+                if reason == itf.PERIOD_NEED_NOISE:
+                    self.fsr.refill_noise()
+                elif reason == itf.PERIOD_POUR:
+                    if self._python_sample(command_n, out):
+                        break
+                else:
+                    break
+        else:
+            for _ in range(n):
+                if self._python_sample(command_n, out):
+                    break
+        totals = out.tolist()  # Python floats from here on: cheaper scalar arithmetic
+        samples = int(totals[itf.OUTP_SAMPLES])
+        self._sample_index = first + samples
+        self._dropped = totals[itf.OUTP_DROPPED] != 0.0
+        self._crushed = totals[itf.OUTP_CRUSHED] != 0.0
         events: list[dict] = []
-        striker, pour, pour_speed = self._striker_n, self._pour_rate_kg_s, self._pour_speed_m_s
-        read, push, onsets = self.fsr.read, self._push_sample, self._onsets
-        for _ in range(self.policy_period_ms):
-            k = self._sample_index
-            t0 = sim.time_s
-            if k < len(striker):
-                striker_n, pour_rate = striker[k], pour[k]
-                if k in self._events_at:
-                    events.extend(self._events_at[k])
-            else:
-                striker_n = pour_rate = 0.0
-            sim.step(command_n, striker_n, pour_rate_kg_s=pour_rate, pour_speed_m_s=pour_speed)
-            self._sample_index = k + 1
-            push(read(sim.true_force_n))
-            onsets.update(sim.slid_m, t0)
-            slid_m += sim.slid_m
-            grip_sum += sim.true_force_n
-            samples += 1
-            if sim.max_pad_normal_force_n > crush_limit:
-                self._crushed = True
-            if sim.dropped:
-                self._dropped = True
-            if self._dropped or self._crushed:
-                break
+        for k in range(first, min(first + samples, len(self._striker_n))):
+            if k in self._events_at:
+                events.extend(self._events_at[k])
         self._last_action_n = added_n
-        holding_n = self.scenario.cup.holding_force_n(sim.cup_mass_kg)
-        reward, reward_info = self._get_rew(slid_m, grip_sum / samples, holding_n, added_n)
+        mass_kg = sim.cup_mass_kg
+        if mass_kg != self._holding_for_mass_kg:  # it changes only while liquid is poured in
+            self._holding_for_mass_kg = mass_kg
+            self._holding_n = self.scenario.cup.holding_force_n(mass_kg)
+        holding_n = self._holding_n
+        reward, reward_info = self._get_rew(totals[itf.OUTP_SLID_SUM], totals[itf.OUTP_GRIP_SUM] / samples, holding_n, added_n)
         terminated = self._dropped or self._crushed
-        info = self._scenario_info()
-        info.update(reward_info)
-        info.update(
-            holding_force_n=holding_n,
-            true_force_n=sim.true_force_n,
-            normal_force_n=sim.normal_force_n,
-            motor_force_n=sim.motor_force_n,
-            added_force_n=added_n,
-            samples=samples,
-            slip_velocity_m_s=sim.slide_velocity_m_s,
-            slip_distance_m=sim.slid_total_m,
-            slip_onset_s=self._onsets.first_onset_s,
-            slip_onsets_s=list(self._onsets.onsets_s),
-            disturbance_events=events,
-            dropped=self._dropped,
-            crushed=self._crushed,
-            time_s=sim.time_s,
-            true_mass_kg=sim.cup_mass_kg,
-        )
+        cup = self.scenario.cup
+        info = {
+            "material": cup.material,
+            "true_mass_kg": mass_kg,
+            "stiffness_n_per_m": cup.stiffness_n_per_m,
+            "desired_force_n": self.scenario.desired_force_n,
+            **reward_info,
+            "holding_force_n": holding_n,
+            "true_force_n": sim.true_force_n,
+            "normal_force_n": sim.normal_force_n,
+            "motor_force_n": sim.motor_force_n,
+            "added_force_n": added_n,
+            "samples": samples,
+            "slip_velocity_m_s": sim.slide_velocity_m_s,
+            "slip_distance_m": sim.slid_total_m,
+            "slip_onset_s": self._onsets.first_onset_s,
+            "slip_onsets_s": list(self._onsets.onsets_s),
+            "disturbance_events": events,
+            "dropped": self._dropped,
+            "crushed": self._crushed,
+            "time_s": sim.time_s,
+        }
         return self._get_obs(), reward, terminated, False, info
 
     def render(self):
@@ -337,7 +350,7 @@ class ProstheticGraspEnv(gym.Env):
     def fsr_history_n(self) -> np.ndarray:
         """The last ``fsr_history_ms`` FSR readings (N), oldest first, as in the observation;
         a read-only view, valid until the next step."""
-        h, i = self.fsr_history_ms, self._history_index
+        h, i = self.fsr_history_ms, int(self._history_pos[0])
         view = self._history[i : i + h]
         view.flags.writeable = False
         return view
@@ -352,7 +365,7 @@ class ProstheticGraspEnv(gym.Env):
 
     def _get_obs(self) -> np.ndarray:
         h = self.fsr_history_ms
-        i = self._history_index
+        i = int(self._history_pos[0])
         obs = self._obs
         obs[:h] = self._history[i : i + h]
         obs[h] = self.scenario.desired_force_n
@@ -377,10 +390,32 @@ class ProstheticGraspEnv(gym.Env):
 
     def _push_sample(self, value: float) -> None:
         h = self.fsr_history_ms
-        i = self._history_index
+        i = int(self._history_pos[0])
         self._history[i] = value
         self._history[i + h] = value
-        self._history_index = (i + 1) % h
+        self._history_pos[0] = (i + 1) % h
+
+    def _python_sample(self, command_n: float, out: np.ndarray) -> bool:
+        """One sensor sample through the Python bindings, accumulated into ``out`` as
+        ``interface.advance_period`` does; True when it ends the episode."""
+        sim = self.sim
+        k = self._sample_index + int(out[itf.OUTP_SAMPLES])
+        t0 = sim.time_s
+        if k < len(self._striker_n):
+            striker_n, pour_rate = float(self._striker_n[k]), float(self._pour_rate_kg_s[k])
+        else:
+            striker_n = pour_rate = 0.0
+        sim.step(command_n, striker_n, pour_rate_kg_s=pour_rate, pour_speed_m_s=self._pour_speed_m_s)
+        self._push_sample(self.fsr.read(sim.true_force_n))
+        self._onsets.update(sim.slid_m, t0)
+        out[itf.OUTP_SAMPLES] += 1
+        out[itf.OUTP_SLID_SUM] += sim.slid_m
+        out[itf.OUTP_GRIP_SUM] += sim.true_force_n
+        if sim.max_pad_normal_force_n > self.scenario.cup.crush_force_n:
+            out[itf.OUTP_CRUSHED] = 1.0
+        if sim.dropped:
+            out[itf.OUTP_DROPPED] = 1.0
+        return out[itf.OUTP_CRUSHED] != 0.0 or out[itf.OUTP_DROPPED] != 0.0
 
     def _validated_action(self, action) -> float:
         a = np.asarray(action, dtype=np.float64).reshape(-1)
@@ -420,6 +455,8 @@ class ProstheticGraspEnv(gym.Env):
             for k in range(first, last):
                 self._pour_rate_kg_s[k] = self._pour.rate_at((k + 0.5) * SAMPLE_PERIOD_S)
         self._pour_speed_m_s = self._pour.speed_m_s if self._pour else 0.0
+        self._striker_n = np.array(self._striker_n)  # arrays, for the compiled sample loop
+        self._pour_rate_kg_s = np.array(self._pour_rate_kg_s)
         self._events_at: dict[int, list[dict]] = {}
         for event in [imp.as_event() for imp in self._impulses] + ([self._pour.as_event()] if self._pour else []):
             start = event["time_s"] if event["kind"] == "impulse" else event["start_s"]

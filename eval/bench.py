@@ -8,7 +8,8 @@ ratios hold on a noisy machine:
 
 * bare physics: a Python loop of ``mujoco.mj_step`` over the env's substeps per control
   step, and ``mujoco.rollout`` over the same steps;
-* ``env.step`` with the default observation and with every feature group on;
+* ``env.step`` with the default observation and with every feature group on (CPU time,
+  interleaved with the bare loops in the same rounds);
 * the feature layer alone: the streaming Haar detector per sample, and the FFT/fit
   estimators per event;
 * gymnasium's ``InvertedPendulum-v5`` against its own bare ``mj_step`` loop;
@@ -46,62 +47,76 @@ def _timeit(fn, repeats: int) -> float:
 
 
 def bare_loops(model, data, substeps: int, steps: int) -> dict:
-    """Control-step cost of the bare physics from a copy of ``data``'s state."""
+    """Control-step cost of the bare physics from a copy of ``data``'s state (CPU seconds)."""
     import mujoco
     from mujoco import rollout
 
     scratch = mujoco.MjData(model)
     mujoco.mj_copyData(scratch, model, data)
 
-    start = time.perf_counter()
+    start = time.process_time()
     for _ in range(steps):
         for _ in range(substeps):
             mujoco.mj_step(model, scratch)
-    loop_s = (time.perf_counter() - start) / steps
+    loop_s = (time.process_time() - start) / steps
     mujoco.mj_copyData(scratch, model, data)
     state = np.empty(mujoco.mj_stateSize(model, mujoco.mjtState.mjSTATE_FULLPHYSICS))
     mujoco.mj_getState(model, scratch, state, mujoco.mjtState.mjSTATE_FULLPHYSICS)
     n = substeps * steps
-    start = time.perf_counter()
+    start = time.process_time()
     rollout.rollout(model, scratch, state[None, :], nstep=n)
-    rollout_s = (time.perf_counter() - start) / steps
+    rollout_s = (time.process_time() - start) / steps
     return {"mj_step_loop_s": loop_s, "rollout_s": rollout_s}
 
 
-def env_vs_bare(env, steps: int, rounds: int = 5) -> dict:
-    """``env.step`` time and the bare loop's on the same model, substeps and held state.
+def envs_vs_bare(named_envs: dict, steps: dict, rounds: int = 5) -> dict:
+    """``env.step`` time and the bare loop's on the same model, substeps and held state,
+    for every env in ``named_envs``.
 
-    The two are measured in alternation, ``rounds`` times each, and the fastest round of
-    each is kept, so a busy moment of the machine hits both or neither.
+    Each round times every env and then its bare loop, ``rounds`` times, and the fastest
+    round of each is kept; times are the process's CPU time, so a busy machine (another
+    job on the other core) slows the env and its bare loop alike instead of whichever ran
+    at the wrong moment.
     """
-    action = np.zeros(env.action_space.shape, dtype=np.float32)
-    env.reset(seed=0)
-    for _ in range(10):  # warm up (numba, caches)
-        env.step(action)
+    results = {name: {"step": [], "loop": [], "rollout": []} for name in named_envs}
+    actions, steppers = {}, {}
+    for name, env in named_envs.items():
+        actions[name] = np.zeros(env.action_space.shape, dtype=np.float32)
+        env.reset(seed=0)
+        for _ in range(10):  # warm up (numba, caches)
+            env.step(actions[name])
 
-    def one_step():
-        _, _, terminated, truncated, _ = env.step(action)
-        if terminated or truncated:
-            env.reset()
+        def one_step(env=env, action=actions[name]):
+            _, _, terminated, truncated, _ = env.step(action)
+            if terminated or truncated:
+                env.reset()
 
-    base = env.unwrapped
-    step_s, loop_s, rollout_s = [], [], []
+        steppers[name] = one_step
     for _ in range(rounds):
-        start = time.perf_counter()
-        for _ in range(steps):
-            one_step()
-        step_s.append((time.perf_counter() - start) / steps)
-        bare = bare_loops(base.model, base.data, base.frame_skip, steps)
-        loop_s.append(bare["mj_step_loop_s"])
-        rollout_s.append(bare["rollout_s"])
-    return {
-        "frame_skip": base.frame_skip,
-        "timestep_s": base.model.opt.timestep,
-        "env_step_s": min(step_s),
-        "mj_step_loop_s": min(loop_s),
-        "rollout_s": min(rollout_s),
-        "ratio_env_to_bare_loop": min(loop_s) / min(step_s),
-    }
+        for name, env in named_envs.items():
+            n = steps[name]
+            fn = steppers[name]
+            start = time.process_time()
+            for _ in range(n):
+                fn()
+            results[name]["step"].append((time.process_time() - start) / n)
+            base = env.unwrapped
+            bare = bare_loops(base.model, base.data, base.frame_skip, n)
+            results[name]["loop"].append(bare["mj_step_loop_s"])
+            results[name]["rollout"].append(bare["rollout_s"])
+    out = {}
+    for name, env in named_envs.items():
+        base = env.unwrapped
+        r = results[name]
+        out[name] = {
+            "frame_skip": base.frame_skip,
+            "timestep_s": base.model.opt.timestep,
+            "env_step_s": min(r["step"]),
+            "mj_step_loop_s": min(r["loop"]),
+            "rollout_s": min(r["rollout"]),
+            "ratio_env_to_bare_loop": min(r["loop"]) / min(r["step"]),
+        }
+    return out
 
 
 def feature_layer(steps: int) -> dict:
@@ -195,10 +210,16 @@ def main(argv: list[str] | None = None) -> int:
     if not make_out_dir(args.out):
         return USAGE_ERROR
     report: dict = {"quick": args.quick, "cpu_count": os.cpu_count()}
+    def env_sections() -> dict:
+        named = {
+            "prosthetic_grasp_default": gym.make(envs.ENV_ID, **HELD),
+            "prosthetic_grasp_all_features": gym.make(envs.ENV_ID, feature_groups=list(FEATURE_GROUPS), **HELD),
+            "inverted_pendulum_v5": gym.make("InvertedPendulum-v5"),
+        }
+        return envs_vs_bare(named, {"prosthetic_grasp_default": steps, "prosthetic_grasp_all_features": steps, "inverted_pendulum_v5": steps * 5})
+
     sections = [
-        ("prosthetic_grasp_default", lambda: env_vs_bare(gym.make(envs.ENV_ID, **HELD), steps)),
-        ("prosthetic_grasp_all_features", lambda: env_vs_bare(gym.make(envs.ENV_ID, feature_groups=list(FEATURE_GROUPS), **HELD), steps)),
-        ("inverted_pendulum_v5", lambda: env_vs_bare(gym.make("InvertedPendulum-v5"), steps * 5)),
+        ("env_vs_bare", env_sections),
         ("feature_layer", lambda: feature_layer(steps)),
         ("vector_envs", lambda: vector_envs(steps, 2)),
         ("training", lambda: training(256 if args.quick else 4096, 50 if args.quick else 400)),
@@ -206,7 +227,11 @@ def main(argv: list[str] | None = None) -> int:
     for name, run in sections:
         started = time.perf_counter()
         print(f"measuring {name} ...", file=sys.stderr, flush=True, end="")
-        report[name] = run()
+        result = run()
+        if name == "env_vs_bare":  # one section per env, measured together
+            report.update(result)
+        else:
+            report[name] = result
         print(f" {time.perf_counter() - started:.1f} s", file=sys.stderr, flush=True)
     default, all_features, pendulum = report["prosthetic_grasp_default"], report["prosthetic_grasp_all_features"], report["inverted_pendulum_v5"]
     report["ratios"] = {

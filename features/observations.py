@@ -108,34 +108,39 @@ class FeatureObservation(gym.ObservationWrapper):
 
     def _consume(self, samples: np.ndarray) -> None:
         declared = False
-        for value in samples:
-            declared |= self.slip.update(float(value))
-            self.mass.update(float(value))
+        slip, mass = self.slip.update, self.mass.update
+        for value in samples.tolist():  # Python floats: the per-sample updates are scalar code
+            declared |= slip(value)
+            mass(value)
         self._slip_this_step = declared
 
     def observation(self, obs: np.ndarray) -> np.ndarray:
         out = self._obs
-        i = 0
-        if "fsr_window" in self.feature_groups:
-            out[: self.history] = obs[: self.history]
-            i = self.history
-        out[i : i + N_MOTOR] = obs[self.history : self.history + N_MOTOR]
-        i += N_MOTOR
-        if "weight_fft" in self.feature_groups:
+        h = self.history
+        groups = self.feature_groups
+        # The FSR window and the motor entries are contiguous in the raw observation.
+        if "fsr_window" in groups:
+            out[: h + N_MOTOR] = obs[: h + N_MOTOR]
+            i = h + N_MOTOR
+        else:
+            out[:N_MOTOR] = obs[h : h + N_MOTOR]
+            i = N_MOTOR
+        extra = []  # the scalar features, written in one assignment
+        if "weight_fft" in groups:
             est = self.mass.latest
             if est is None or not math.isfinite(est.mass_kg):
-                out[i : i + 4] = 0.0
+                extra += (0.0, 0.0, 0.0, 0.0)
             else:
-                out[i : i + 4] = (1.0, est.mass_kg, est.frequency_hz, est.quality)
-            i += 4
-        if "slip_dwt" in self.feature_groups:
-            out[i : i + 4] = (self.slip.d1sq, self.slip.event_d1sq_max, float(self._slip_this_step), float(self.slip.in_event))
-            i += 4
-        if "grip_decline" in self.feature_groups:
-            d1max = self.slip.event_d1sq_max
-            out[i] = max(0.0, predict_grip_decline(d1max)) if d1max > 0 else 0.0
-            i += 1
-        if "true_mass" in self.feature_groups:
-            out[i] = self.env.unwrapped.sim.cup_mass_kg
-            i += 1
+                extra += (1.0, est.mass_kg, est.frequency_hz, est.quality)
+        if "slip_dwt" in groups or "grip_decline" in groups:
+            slip = self.slip
+            if "slip_dwt" in groups:
+                extra += (slip.d1sq, slip.event_d1sq_max, float(self._slip_this_step), float(slip.in_event))
+            if "grip_decline" in groups:
+                d1max = slip.event_d1sq_max
+                extra.append(max(0.0, predict_grip_decline(d1max)) if d1max > 0 else 0.0)
+        if "true_mass" in groups:
+            extra.append(self.env.unwrapped.sim.cup_mass_kg)
+        if extra:
+            out[i:] = extra
         return out.copy()

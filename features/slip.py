@@ -21,6 +21,7 @@ SLIP_THRESHOLD_D1SQ = 0.01  # the slip paper's threshold
 PAPER_A1 = 0.3739  # eq. 7
 PAPER_A2 = 1.9181
 _HAAR_HIGH = pywt.Wavelet("haar").dec_hi  # (-1/sqrt 2, 1/sqrt 2), in pywt's own rounding
+_HAAR_H0, _HAAR_H1 = (float(c) for c in _HAAR_HIGH)
 DEFAULT_RELEASE_MS = 50.0  # an event ends after d1^2 has stayed below threshold this long
 
 
@@ -88,7 +89,7 @@ class SlipDetector:
             self._first_of_pair = float(sample_n)
             self.new_pair = False
             return False
-        d = _HAAR_HIGH[0] * self._first_of_pair + _HAAR_HIGH[1] * float(sample_n)
+        d = _HAAR_H0 * self._first_of_pair + _HAAR_H1 * float(sample_n)
         self._first_of_pair = None
         self.d1sq = d * d
         self.new_pair = True

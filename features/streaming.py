@@ -53,7 +53,7 @@ class ImpulseOnsetDetector:
     def reset(self) -> None:
         self.sample_index = -1
         self.onset_index: int | None = None
-        self._past = np.zeros(JUMP_LAG_SAMPLES)  # ring of the last samples
+        self._past = [0.0] * JUMP_LAG_SAMPLES  # ring of the last samples (a list: per-sample Python is cheapest on lists)
         self._noise = 0.0
         self._warm = 0
         self._hold = 0
@@ -70,7 +70,8 @@ class ImpulseOnsetDetector:
         if self._hold > 0:
             self._hold -= 1
             return False
-        if self._warm >= 8 and step > max(self.min_jump_n, self.jump_factor * self._noise):
+        threshold = self.jump_factor * self._noise
+        if self._warm >= 8 and step > (threshold if threshold > self.min_jump_n else self.min_jump_n):
             self.onset_index = self.sample_index - JUMP_LAG_SAMPLES
             self._hold = self.refractory_samples
             return True
@@ -115,7 +116,7 @@ class StreamingMassEstimator:
         self.latest_onset_index: int | None = None
         self.n_estimates = 0
         self._filled: int | None = None  # samples collected since the onset; None when idle
-        self._recent = np.zeros(JUMP_LAG_SAMPLES)  # the samples the onset detector looks back over
+        self._recent = [0.0] * JUMP_LAG_SAMPLES  # the samples the onset detector looks back over
         self._count = 0
 
     @property

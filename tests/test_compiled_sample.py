@@ -23,3 +23,37 @@ def test_compiled_and_python_stepping_agree_exactly(material, mass, grasp, knock
         traces.append(np.array(rows))
     np.testing.assert_array_equal(traces[0], traces[1])
     assert traces[0][:, 2].max() > 0  # the knock made it slide: the comparison covers sliding
+
+
+@pytest.mark.skipif(not interface.HAVE_COMPILED_SAMPLE, reason="MuJoCo's shared library was not found")
+def test_compiled_policy_period_equals_the_python_sample_loop():
+    """The environment's whole-period compiled loop (interface.advance_period) against the
+    per-sample Python loop, through knocks, pours (Python samples inside a compiled period),
+    noise-block refills and drops."""
+    import gymnasium as gym
+
+    import envs
+
+    harsh = dict(impulse_rate_hz=6.0, impulse_force_range_n=(2.0, 15.0), pour_probability=1.0, episode_duration_s=3.0)
+    calm = dict(impulse_rate_hz=1.0, impulse_force_range_n=(0.5, 3.0), pour_probability=1.0, episode_duration_s=5.0)
+    runs = []
+    for compiled in (True, False):
+        rows, drops, pours = [], 0, 0
+        for kwargs, actions in ((harsh, (-3.0, 1.0)), (calm, (0.0, 2.0))):
+            env = gym.make(envs.ENV_ID, **kwargs)
+            env.unwrapped.sim.compiled_sample = compiled
+            rng = np.random.default_rng(5)
+            for episode in range(3):
+                obs, info = env.reset(seed=100 + episode)
+                pours += any(e["kind"] == "pour" for e in info["disturbances"])
+                done = False
+                while not done:
+                    obs, reward, terminated, truncated, info = env.step(rng.uniform(*actions, 1).astype(np.float32))
+                    rows.append(np.concatenate([obs, [reward, info["true_force_n"], info["slip_distance_m"], info["samples"], len(info["slip_onsets_s"]), info["time_s"]]]))
+                    done = terminated or truncated
+                drops += bool(info["dropped"])
+            env.close()
+        runs.append(np.array(rows))
+    np.testing.assert_array_equal(runs[0], runs[1])
+    # Drops end periods early; 5 s episodes cross a 4096-sample noise block.
+    assert drops >= 1 and pours == 6 and runs[0][:, -1].max() > 4.1
