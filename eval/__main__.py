@@ -29,6 +29,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--baseline", default="rule-based", help="the policy the paired differences are taken against")
     p.add_argument("--video", type=int, default=0, metavar="N", help="write videos of the first N episodes of every policy")
     p.add_argument("--trace-episodes", type=int, default=3, help="matched episodes drawn in traces.png")
+    p.add_argument("--workers", type=int, default=1, help="processes per policy (episodes split by seed; the same numbers as 1)")
     p.add_argument("--no-figures", action="store_true", help="tables only")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     return p
@@ -47,6 +48,8 @@ def main(argv: list[str] | None = None) -> int:
         return error(f"--video must be between 0 and --episodes ({args.episodes}), got {args.video}")
     if args.trace_episodes < 1 or args.trace_episodes > min(6, args.episodes):
         return error(f"--trace-episodes must be between 1 and {min(6, args.episodes)}, got {args.trace_episodes}")
+    if args.workers < 1:
+        return error(f"--workers must be >= 1, got {args.workers}")
     if len(set(args.policy)) != len(args.policy):
         return error("--policy lists the same policy twice")
     if args.baseline not in args.policy:
@@ -66,6 +69,7 @@ def main(argv: list[str] | None = None) -> int:
         video=args.video,
         trace_episodes=args.trace_episodes,
         figures=not args.no_figures,
+        workers=args.workers,
         progress=None if args.no_progress else progress_printer("episodes"),
         command="python -m eval " + " ".join(argv),
     )

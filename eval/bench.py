@@ -14,6 +14,7 @@ ratios hold on a noisy machine:
   estimators per event;
 * gymnasium's ``InvertedPendulum-v5`` against its own bare ``mj_step`` loop;
 * vector envs (SB3 ``DummyVecEnv`` and ``SubprocVecEnv``), env steps per second per core;
+* the rule-based controller's episodes per second, serially and split over processes;
 * SB3 PPO and SAC training throughput, and the peak resident memory of a PPO run.
 """
 
@@ -164,6 +165,21 @@ def vector_envs(steps: int, n_envs: int) -> dict:
     return out
 
 
+def evaluation(episodes: int, workers: int) -> dict:
+    """The rule-based controller's held-out episodes per second, serially and through the
+    evaluator's batch path (``run_episodes_parallel``: seeds split over processes)."""
+    from eval.episodes import load_policy, run_episodes, run_episodes_parallel
+
+    seeds = list(range(1_000_000, 1_000_000 + episodes))
+    start = time.perf_counter()
+    run_episodes(load_policy("rule-based"), "heldout", seeds)
+    serial = episodes / (time.perf_counter() - start)
+    start = time.perf_counter()
+    run_episodes_parallel("rule-based", "heldout", seeds, workers)
+    parallel = episodes / (time.perf_counter() - start)
+    return {"rule_based_episodes_per_s_serial": serial, f"rule_based_episodes_per_s_{workers}_workers": parallel, "batch_speedup": parallel / serial}
+
+
 TRAIN_SNIPPET = """
 import json, resource, sys, time
 import torch
@@ -222,6 +238,7 @@ def main(argv: list[str] | None = None) -> int:
         ("env_vs_bare", env_sections),
         ("feature_layer", lambda: feature_layer(steps)),
         ("vector_envs", lambda: vector_envs(steps, 2)),
+        ("evaluation", lambda: evaluation(8 if args.quick else 100, 2)),
         ("training", lambda: training(256 if args.quick else 4096, 50 if args.quick else 400)),
     ]
     for name, run in sections:
@@ -250,7 +267,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{section + ': rollout (ms)':<52} {r['rollout_s'] * 1e3:>12.4f}")
     for key, value in report["feature_layer"].items():
         print(f"{key + ' (us)':<52} {value * 1e6:>12.2f}")
-    for key, value in {**report["vector_envs"], **report["training"]}.items():
+    for key, value in {**report["vector_envs"], **report["evaluation"], **report["training"]}.items():
         print(f"{key:<52} {value:>12.1f}" if isinstance(value, float) else f"{key:<52} {value!s:>12}")
     for key, value in report["ratios"].items():
         print(f"{'ratio ' + key:<52} {value:>12.3f}")

@@ -307,3 +307,28 @@ def run_episodes(policy: LoadedPolicy, scenarios: str, seeds, *, progress=None, 
             progress(index + 1, len(seeds), policy.name)
     env.close()
     return rows, traces
+
+
+def _episodes_in_worker(args) -> list[dict]:
+    spec, scenarios, seeds = args
+    rows, _ = run_episodes(load_policy(spec), scenarios, seeds)
+    return rows
+
+
+def run_episodes_parallel(spec: str, scenarios: str, seeds, workers: int, *, progress=None) -> list[dict]:
+    """``run_episodes`` for the policy named ``spec``, the seeds split over ``workers``
+    processes.  An episode depends only on its seed, so the rows equal the serial ones;
+    this is the evaluator's batch path, worth it where Python per step dominates (the
+    rule-based controller streams its estimators sample by sample)."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    seeds = [int(s) for s in seeds]
+    chunks = [chunk.tolist() for chunk in np.array_split(np.array(seeds), min(workers, len(seeds))) if chunk.size]
+    rows: list[dict] = []
+    with ProcessPoolExecutor(max_workers=len(chunks), mp_context=multiprocessing.get_context("spawn")) as pool:
+        for chunk_rows in pool.map(_episodes_in_worker, [(spec, scenarios, chunk) for chunk in chunks]):
+            rows += chunk_rows
+            if progress:
+                progress(len(rows), len(seeds), spec)
+    return rows

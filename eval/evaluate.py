@@ -28,7 +28,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from envs.cli import error, git_commit, package_versions
-from eval.episodes import EPISODE_COLUMNS, PolicyError, load_policy, run_episodes
+from eval.episodes import EPISODE_COLUMNS, PolicyError, load_policy, run_episodes, run_episodes_parallel
 from eval.summary import grouped, paired_comparisons, policy_summary, win_probabilities
 
 DEFAULT_BASELINE = "rule-based"
@@ -85,6 +85,7 @@ def evaluate(
     video: int = 0,
     trace_episodes: int = 3,
     figures: bool = True,
+    workers: int = 1,
     progress=None,
     command: str = "",
 ) -> Evaluation:
@@ -114,7 +115,10 @@ def evaluate(
                 print(f"{spec}: reusing its {len(seeds)} episodes from {cache}")
                 continue
         try:
-            rows, _ = run_episodes(policy, scenarios, seeds, progress=progress)
+            if workers > 1 and len(seeds) > 1:
+                rows = run_episodes_parallel(spec, scenarios, seeds, workers, progress=progress)
+            else:
+                rows, _ = run_episodes(policy, scenarios, seeds, progress=progress)
         except Exception as exc:  # a policy that breaks mid-run must not lose the others
             result.failures[spec] = f"failed during its episodes: {type(exc).__name__}: {exc}"
             error(f"{spec} {result.failures[spec]}")

@@ -16,4 +16,5 @@ def test_bench_quick_writes_every_measurement(tmp_path):
     assert set(report["ratios"]) == {"env_default_to_bare", "env_all_features_to_bare", "inverted_pendulum_v5_to_bare", "feature_layer_share_of_step"}
     assert all(report["training"][k] > 0 for k in ("ppo_train_steps_per_s", "sac_train_steps_per_s", "ppo_peak_rss_mb"))
     assert report["vector_envs"]["dummy_2_env_steps_per_s"] > 0
+    assert report["evaluation"]["rule_based_episodes_per_s_serial"] > 0 and report["evaluation"]["batch_speedup"] > 0
     assert "ratio env_default_to_bare" in result.stdout

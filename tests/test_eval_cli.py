@@ -108,3 +108,11 @@ def test_video_of_an_episode(tmp_path):
     reader = imageio.get_reader(video)
     first = reader.get_data(0)
     assert first.shape[1] == 480 + 480 and reader.count_frames() == 200
+
+
+def test_parallel_workers_give_the_serial_numbers(tmp_path):
+    serial, parallel = tmp_path / "serial", tmp_path / "parallel"
+    assert evaluate(serial, "rule-based", extra=["--no-figures"]).returncode == 0
+    result = evaluate(parallel, "rule-based", extra=["--no-figures", "--workers", "2"])
+    assert result.returncode == 0, result.stderr
+    assert (serial / "episodes.csv").read_text() == (parallel / "episodes.csv").read_text()
