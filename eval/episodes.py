@@ -29,7 +29,10 @@ SAMPLE_RATE_HZ = 1000.0
 REACTION_RISE_N = 0.25  # the motor force must rise this much above its level at the slip onset ...
 REACTION_WINDOW_S = 0.3  # ... within this long to count as a reaction
 DETECTION_WINDOW_S = 0.05  # a Haar declaration this long after an onset detects it
-DETECTION_LEAD_S = 0.002  # ... or this much before (the onset is the 20 um mark, the signal can lead it)
+DETECTION_LEAD_S = 0.002  # ... or this much before it (the sensor can see the sliding run start before 20 um add up)
+# The run's environment options that define what the policy observes and does; every
+# other option (disturbances, rewards, duration) is the evaluator's, the same for all.
+POLICY_ENV_KEYS = ("policy_period_ms", "fsr_history_ms", "max_added_force_n", "sensor_noise")
 
 SCENARIO_COLUMNS = (
     "material",
@@ -49,8 +52,10 @@ METRICS: dict[str, tuple[str, str, bool]] = {
     "crushed": ("", "a pad pressed the wall beyond the material's crush force", False),
     "slip_distance_mm": ("mm", "distance the cup slid past the pads", False),
     "slip_events": ("", "true slip onsets (20 um of sliding after sticking)", False),
-    "detection_latency_ms": ("ms", "true onset to the Haar d1^2 detector's declaration on the FSR stream", False),
-    "reaction_time_ms": ("ms", f"true onset to the motor force rising {REACTION_RISE_N} N (human reflex: 60-90 ms)", False),
+    "detection_latency_ms": ("ms", "true onset to the Haar d1^2 detector's declaration on the FSR stream, over the onsets detected", False),
+    "detected_fraction": ("", "share of true slip onsets the detector declared within 50 ms", True),
+    "reaction_time_ms": ("ms", f"true onset to the motor force rising {REACTION_RISE_N} N, over the onsets reacted to (human reflex: 60-90 ms)", False),
+    "reacted_fraction": ("", f"share of true slip onsets followed by that rise within {int(REACTION_WINDOW_S * 1e3)} ms", True),
     "mean_grip_force_n": ("N", "grip force (axial force on the FSR) over the episode", False),
     "peak_grip_force_n": ("N", "largest grip force", False),
     "safety_margin": ("", "grip over the least force that holds the load, minus 1 (humans keep 0.3-0.4)", False),
@@ -122,8 +127,11 @@ def _load_trained(path: Path) -> LoadedPolicy:
     except Exception as exc:  # a corrupt zip raises many kinds
         raise PolicyError(f"{model_path} is not a loadable {config['algo']} model ({type(exc).__name__})") from None
     features = list(config.get("features", ["fsr_window"]))
-    env_kwargs = dict(config.get("env_kwargs") or {})
-    env_kwargs.pop("scenario", None)  # the evaluator chooses the scenarios
+    trained_on = getattr(model, "prosgrasp_features", None)  # recorded by train.run since it was added
+    if trained_on is not None and list(trained_on) != features:
+        raise PolicyError(f"{model_path} was trained on features {','.join(trained_on)}, but its run folder's config.yml says {','.join(features)}: the model is from another feature set")
+    run_kwargs = dict(config.get("env_kwargs") or {})
+    env_kwargs = {k: v for k, v in run_kwargs.items() if k in POLICY_ENV_KEYS}
     expected = _observation_shape(features, env_kwargs)
     if tuple(model.observation_space.shape) != expected:
         raise PolicyError(
@@ -137,7 +145,7 @@ def _load_trained(path: Path) -> LoadedPolicy:
             with stats.open("rb") as fh:
                 vec_normalize = pickle.load(fh)
             obs_rms, clip, eps = vec_normalize.obs_rms, vec_normalize.clip_obs, vec_normalize.epsilon
-        except (OSError, pickle.UnpicklingError, EOFError, AttributeError):
+        except Exception:  # missing, truncated, or not a pickle of VecNormalize
             raise PolicyError(f"{stats} is missing or corrupt: the policy's observation statistics") from None
         if tuple(obs_rms.mean.shape) != expected:
             raise PolicyError(f"{stats} normalises shape {tuple(obs_rms.mean.shape)}, the model observes {expected}: statistics from another run")
@@ -226,14 +234,16 @@ def _nan_mean(values) -> float:
     return float(np.mean(values)) if len(values) else math.nan
 
 
-def run_episodes(policy: LoadedPolicy, scenarios: str, seeds, *, progress=None, trace_seeds=()) -> tuple[list[dict], dict[int, EpisodeTrace]]:
+def run_episodes(policy: LoadedPolicy, scenarios: str, seeds, *, env_kwargs=None, progress=None, trace_seeds=()) -> tuple[list[dict], dict[int, EpisodeTrace]]:
     """Per-episode metrics of ``policy`` on the scenario set ``scenarios`` for ``seeds``,
-    and the traces of the episodes whose seed is in ``trace_seeds``."""
+    and the traces of the episodes whose seed is in ``trace_seeds``.  ``env_kwargs`` are
+    the evaluation's environment options (disturbances, rewards, duration), the same for
+    every policy; the policy's own observation options come from its run."""
     import gymnasium as gym
 
     import envs
 
-    env = gym.make(envs.ENV_ID, scenario=scenarios, feature_groups=policy.feature_groups, **policy.env_kwargs)
+    env = gym.make(envs.ENV_ID, scenario=scenarios, feature_groups=policy.feature_groups, **{**(env_kwargs or {}), **policy.env_kwargs})
     base = env.unwrapped
     trace_seeds = set(int(s) for s in trace_seeds)
     rows, traces = [], {}
@@ -265,7 +275,7 @@ def run_episodes(policy: LoadedPolicy, scenarios: str, seeds, *, progress=None, 
             n = int(info["samples"])
             for value in base.fsr_history_n[base.fsr_history_ms - n :]:
                 if detector.update(float(value)):
-                    detections.append(sample / SAMPLE_RATE_HZ)
+                    detections.append((sample + 1) / SAMPLE_RATE_HZ)  # the reading exists at the sample's end
                 if keep:
                     fsr.append(float(value))
                     d1sq.append(detector.d1sq)
@@ -288,8 +298,10 @@ def run_episodes(policy: LoadedPolicy, scenarios: str, seeds, *, progress=None, 
             crushed=bool(info["crushed"]),
             slip_distance_mm=info["slip_distance_m"] * 1e3,
             slip_events=len(onsets),
-            detection_latency_ms=_nan_mean(_detection_latencies_ms(onsets, detections)),
-            reaction_time_ms=_nan_mean(_reaction_times_ms(onsets, step_time, motor_n)),
+            detection_latency_ms=_nan_mean(latencies := _detection_latencies_ms(onsets, detections)),
+            detected_fraction=len(latencies) / len(onsets) if onsets else math.nan,
+            reaction_time_ms=_nan_mean(reactions := _reaction_times_ms(onsets, step_time, motor_n)),
+            reacted_fraction=len(reactions) / len(onsets) if onsets else math.nan,
             mean_grip_force_n=float(grip_n.mean()),
             peak_grip_force_n=float(grip_n.max()),
             safety_margin=float(np.mean(grip_n / holding_n - 1.0)),
@@ -310,12 +322,12 @@ def run_episodes(policy: LoadedPolicy, scenarios: str, seeds, *, progress=None, 
 
 
 def _episodes_in_worker(args) -> list[dict]:
-    spec, scenarios, seeds = args
-    rows, _ = run_episodes(load_policy(spec), scenarios, seeds)
+    spec, scenarios, seeds, env_kwargs = args
+    rows, _ = run_episodes(load_policy(spec), scenarios, seeds, env_kwargs=env_kwargs)
     return rows
 
 
-def run_episodes_parallel(spec: str, scenarios: str, seeds, workers: int, *, progress=None) -> list[dict]:
+def run_episodes_parallel(spec: str, scenarios: str, seeds, workers: int, *, env_kwargs=None, progress=None) -> list[dict]:
     """``run_episodes`` for the policy named ``spec``, the seeds split over ``workers``
     processes.  An episode depends only on its seed, so the rows equal the serial ones;
     this is the evaluator's batch path, worth it where Python per step dominates (the
@@ -327,7 +339,7 @@ def run_episodes_parallel(spec: str, scenarios: str, seeds, workers: int, *, pro
     chunks = [chunk.tolist() for chunk in np.array_split(np.array(seeds), min(workers, len(seeds))) if chunk.size]
     rows: list[dict] = []
     with ProcessPoolExecutor(max_workers=len(chunks), mp_context=multiprocessing.get_context("spawn")) as pool:
-        for chunk_rows in pool.map(_episodes_in_worker, [(spec, scenarios, chunk) for chunk in chunks]):
+        for chunk_rows in pool.map(_episodes_in_worker, [(spec, scenarios, chunk, env_kwargs) for chunk in chunks]):
             rows += chunk_rows
             if progress:
                 progress(len(rows), len(seeds), spec)

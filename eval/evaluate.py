@@ -51,7 +51,8 @@ def _fingerprint(spec: str) -> str:
     path = Path(spec)
     parts = [spec]
     if path.exists():
-        files = sorted(p for p in ([path] if path.is_file() else path.glob("*")) if p.is_file() and p.suffix in (".zip", ".pkl", ".yml"))
+        folder = path.parent if path.is_file() else path
+        files = sorted(p for p in folder.glob("*") if p.is_file() and p.suffix in (".zip", ".pkl", ".yml"))
         parts += [f"{p.name}:{p.stat().st_size}:{int(p.stat().st_mtime)}" for p in files]
     return hashlib.sha256("|".join(parts).encode()).hexdigest()[:16]
 
@@ -86,14 +87,18 @@ def evaluate(
     trace_episodes: int = 3,
     figures: bool = True,
     workers: int = 1,
+    env_kwargs: dict | None = None,
     progress=None,
     command: str = "",
 ) -> Evaluation:
-    """Evaluate ``policy_specs`` on ``episodes`` scenarios of ``scenarios`` from seed ``seed``."""
+    """Evaluate ``policy_specs`` on ``episodes`` scenarios of ``scenarios`` from seed ``seed``;
+    ``env_kwargs`` set the evaluation's environment options for every policy."""
+    env_kwargs = dict(env_kwargs or {})
     out.mkdir(parents=True, exist_ok=True)
     (out / "policies").mkdir(exist_ok=True)
     seeds = [seed + i for i in range(episodes)]
     result = Evaluation()
+    code_version = {"git_commit": git_commit(), **package_versions(("prosgrasp", "mujoco", "numpy", "stable-baselines3", "torch"))}
     loaded = {}
     for spec in policy_specs:
         try:
@@ -104,7 +109,8 @@ def evaluate(
             continue
         loaded[spec] = policy
         cache = out / "policies" / f"{_slug(spec)}.json"
-        key = {"spec": spec, "fingerprint": _fingerprint(spec), "scenarios": scenarios, "seeds": [seeds[0], len(seeds)]}
+        # Reused rows must come from the same policy files, options and code.
+        key = {"spec": spec, "fingerprint": _fingerprint(spec), "scenarios": scenarios, "seeds": [seeds[0], len(seeds)], "env_kwargs": env_kwargs, "code": code_version}
         if cache.exists():
             try:
                 cached = json.loads(cache.read_text())
@@ -116,9 +122,9 @@ def evaluate(
                 continue
         try:
             if workers > 1 and len(seeds) > 1:
-                rows = run_episodes_parallel(spec, scenarios, seeds, workers, progress=progress)
+                rows = run_episodes_parallel(spec, scenarios, seeds, workers, env_kwargs=env_kwargs, progress=progress)
             else:
-                rows, _ = run_episodes(policy, scenarios, seeds, progress=progress)
+                rows, _ = run_episodes(policy, scenarios, seeds, env_kwargs=env_kwargs, progress=progress)
         except Exception as exc:  # a policy that breaks mid-run must not lose the others
             result.failures[spec] = f"failed during its episodes: {type(exc).__name__}: {exc}"
             error(f"{spec} {result.failures[spec]}")
@@ -141,23 +147,41 @@ def evaluate(
     _write_csv(out / "groups.csv", group_summaries)
     wins = win_probabilities(result.rows) if result.rows else {}
 
-    figure_files, video_files = [], []
+    figure_files, video_files, output_errors = [], [], {}
     if figures and result.rows:
         from eval import report
 
-        report.plot_metrics(result.summaries, out / "metrics.png")
-        report.plot_tradeoff(result.summaries, group_summaries, out / "tradeoff.png")
-        trace_seeds = _informative_seeds(result.rows, trace_episodes)
-        traces = {name: run_episodes(loaded[name], scenarios, trace_seeds, trace_seeds=trace_seeds)[1] for name in result.rows}
-        report.plot_traces(traces, trace_seeds, out / "traces.png")
-        figure_files = ["traces.png", "metrics.png", "tradeoff.png"]
+        # The tables are written; a figure or a video that fails is recorded, not fatal.
+        plots = {
+            "metrics.png": lambda: report.plot_metrics(result.summaries, out / "metrics.png"),
+            "tradeoff.png": lambda: report.plot_tradeoff(result.summaries, group_summaries, out / "tradeoff.png"),
+        }
+
+        def traces_figure():
+            trace_seeds = _informative_seeds(result.rows, trace_episodes)
+            traces = {name: run_episodes(loaded[name], scenarios, trace_seeds, env_kwargs=env_kwargs, trace_seeds=trace_seeds)[1] for name in result.rows}
+            report.plot_traces(traces, trace_seeds, out / "traces.png")
+
+        plots = {"traces.png": traces_figure, **plots}
+        for name, make in plots.items():
+            try:
+                make()
+                figure_files.append(name)
+            except Exception as exc:
+                output_errors[name] = f"{type(exc).__name__}: {exc}"
+                error(f"{name} not written: {output_errors[name]}")
     if video and result.rows:
         from eval.video import record_episode
 
         for name in result.rows:
             for s in seeds[:video]:
-                path = record_episode(loaded[name], scenarios, s, out / "videos" / f"{_slug(name)}_seed{s}.mp4")
-                video_files.append(str(path.relative_to(out)))
+                target = out / "videos" / f"{_slug(name)}_seed{s}.mp4"
+                try:
+                    record_episode(loaded[name], scenarios, s, target, env_kwargs=env_kwargs)
+                    video_files.append(str(target.relative_to(out)))
+                except Exception as exc:  # no EGL, no ffmpeg: say so, keep the rest
+                    output_errors[str(target.relative_to(out))] = f"{type(exc).__name__}: {exc}"
+                    error(f"{target} not written: {output_errors[str(target.relative_to(out))]}")
 
     meta = {
         "command": command,
@@ -166,7 +190,9 @@ def evaluate(
         "first_seed": seed,
         "baseline": baseline,
         "policies": list(policy_specs),
+        "env_kwargs": env_kwargs,
         "failures": result.failures,
+        "output_errors": output_errors,
         "git_commit": git_commit(),
         "python": platform.python_version(),
         "packages": package_versions(("prosgrasp", "stable-baselines3", "torch", "gymnasium", "mujoco", "numpy")),
@@ -174,13 +200,12 @@ def evaluate(
     (out / "run.json").write_text(json.dumps(meta, indent=2))
     summary = {"meta": meta, "policies": result.summaries, "paired": result.pairs, "win_probability_return": wins, "groups": group_summaries, "group_paired": group_pairs}
     (out / "summary.json").write_text(json.dumps(_json_safe(summary), indent=2))
-    if figures:
-        from eval import report
+    from eval import report
 
-        report.write_markdown(
-            out / "report.md", command=command, meta=meta, summaries=result.summaries, pairs=result.pairs, wins=wins,
-            group_summaries=group_summaries, group_pairs=group_pairs, failures=result.failures, figures=figure_files, videos=video_files,
-        )
+    report.write_markdown(
+        out / "report.md", command=command, meta=meta, summaries=result.summaries, pairs=result.pairs, wins=wins,
+        group_summaries=group_summaries, group_pairs=group_pairs, failures=result.failures, figures=figure_files, videos=video_files,
+    )
     return result
 
 

@@ -19,7 +19,7 @@ from eval.episodes import METRICS, REACTION_RISE_N, EpisodeTrace
 from features import SLIP_THRESHOLD_D1SQ
 
 FIGURE_METRICS = ("dropped", "slip_distance_mm", "mean_grip_force_n", "safety_margin", "reaction_time_ms", "episode_return")
-TABLE_METRICS = ("dropped", "crushed", "slip_distance_mm", "slip_events", "detection_latency_ms", "reaction_time_ms", "mean_grip_force_n", "peak_grip_force_n", "safety_margin", "effort_n", "episode_return")
+TABLE_METRICS = ("dropped", "crushed", "slip_distance_mm", "slip_events", "detection_latency_ms", "detected_fraction", "reaction_time_ms", "reacted_fraction", "mean_grip_force_n", "peak_grip_force_n", "safety_margin", "effort_n", "episode_return")
 
 
 def short_name(name: str) -> str:
@@ -39,9 +39,11 @@ def _fmt(value: float, digits: int = 3) -> str:
 def _cell(summary: dict, metric: str) -> str:
     digits = 1 if metric in ("episode_return", "detection_latency_ms", "reaction_time_ms") else 3
     mean = summary[metric]
-    if not math.isfinite(mean):
+    if mean is None or not math.isfinite(mean):
         return "-"
-    return f"{_fmt(mean, digits)} [{_fmt(summary[f'{metric}_ci_low'], digits)}, {_fmt(summary[f'{metric}_ci_high'], digits)}]"
+    # Rates get the Wilson interval, which stays honest at 0 of n; the rest the bootstrap.
+    low, high = (f"{metric}_wilson_low", f"{metric}_wilson_high") if f"{metric}_wilson_low" in summary else (f"{metric}_ci_low", f"{metric}_ci_high")
+    return f"{_fmt(mean, digits)} [{_fmt(summary[low], digits)}, {_fmt(summary[high], digits)}]"
 
 
 def plot_traces(traces: dict[str, dict[int, EpisodeTrace]], seeds: list[int], path: Path) -> None:
@@ -163,8 +165,9 @@ def write_markdown(path: Path, *, command: str, meta: dict, summaries: dict[str,
         f"Scenario set `{meta['scenarios']}`, {meta['episodes']} episodes per policy on scenario seeds {meta['first_seed']}-{meta['first_seed'] + meta['episodes'] - 1} "
         f"(every policy meets the same scenarios); commit `{meta.get('git_commit')}`; " + ", ".join(f"{k} {v}" for k, v in meta.get("packages", {}).items() if v) + ".",
         "",
-        "Means with 95 % bootstrap intervals over episodes (2000 resamples); rates also with Wilson intervals in `summary.csv`. "
-        f"Reaction time: true slip onset to the motor force rising {REACTION_RISE_N} N, at the policy's step resolution. "
+        "Means with 95 % bootstrap intervals over episodes (2000 resamples); drop and crush rates with Wilson score intervals. "
+        f"Reaction time: true slip onset to the motor force rising {REACTION_RISE_N} N, at the policy's step resolution, averaged over the onsets reacted to "
+        "(`reacted_fraction` says how many); detection latency likewise over the onsets the Haar detector declared (`detected_fraction`). "
         "Safety margin: grip force over the least force that holds the current load, minus 1.",
         "",
     ]

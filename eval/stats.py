@@ -57,8 +57,8 @@ def iqm(values) -> float:
 def bootstrap_ci(values, statistic=np.mean, *, seed: int = 0, n_bootstrap: int = N_BOOTSTRAP, confidence: float = CONFIDENCE) -> tuple[float, float]:
     """Percentile bootstrap interval of ``statistic`` over resamples of ``values``."""
     x = _as_array(values, "values")
-    if x.size == 1:
-        return (float(x[0]), float(x[0]))
+    if x.size < 2:
+        return (math.nan, math.nan)  # one value says nothing about its spread
     rng = np.random.default_rng(seed)
     idx = rng.integers(0, x.size, size=(n_bootstrap, x.size))
     if statistic is np.mean:

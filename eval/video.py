@@ -13,7 +13,7 @@ PLAYBACK_SLOWDOWN = 2  # half speed: a 10 ms policy step becomes one frame at 50
 TRACE_WIDTH_PX = 480
 
 
-def record_episode(policy: LoadedPolicy, scenarios: str, seed: int, path: Path, *, width: int = 480, height: int = 360) -> Path:
+def record_episode(policy: LoadedPolicy, scenarios: str, seed: int, path: Path, *, env_kwargs=None, width: int = 480, height: int = 360) -> Path:
     """Run one episode of ``policy`` on scenario ``seed`` and write it as an MP4."""
     import gymnasium as gym
     import imageio.v2 as imageio
@@ -24,7 +24,7 @@ def record_episode(policy: LoadedPolicy, scenarios: str, seed: int, path: Path, 
 
     import envs
 
-    env = gym.make(envs.ENV_ID, scenario=scenarios, feature_groups=policy.feature_groups, render_mode="rgb_array", width=width, height=height, **policy.env_kwargs)
+    env = gym.make(envs.ENV_ID, scenario=scenarios, feature_groups=policy.feature_groups, render_mode="rgb_array", width=width, height=height, **{**(env_kwargs or {}), **policy.env_kwargs})
     obs, info = env.reset(seed=int(seed))
     policy.reset()
     duration = env.unwrapped.episode_duration_s

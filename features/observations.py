@@ -96,7 +96,8 @@ class FeatureObservation(gym.ObservationWrapper):
 
     def step(self, action):
         obs, reward, terminated, truncated, info = self.env.step(action)
-        self._consume(obs[self.history - self.period : self.history])
+        n = int(info.get("samples", self.period))  # a step that ends the episode may be shorter
+        self._consume(obs[self.history - n : self.history])
         return self.observation(obs), reward, terminated, truncated, info
 
     def _calibrated_stiffness(self, obs: np.ndarray) -> float:

@@ -65,8 +65,10 @@ def test_same_command_same_numbers_and_paired_scenarios(tiny_run, tmp_path):
 def test_a_rerun_reuses_the_policies_already_evaluated(tmp_path):
     out = tmp_path / "e"
     assert evaluate(out, "zero", extra=["--no-figures"]).returncode == 0
+    first = (out / "episodes.csv").read_text()
     again = evaluate(out, "zero", extra=["--no-figures"])
     assert again.returncode == 0 and "reusing" in again.stdout
+    assert (out / "episodes.csv").read_text() == first and (out / "report.md").exists()
 
 
 def test_bad_policies_are_reported_and_the_others_still_written(tiny_run, tmp_path):

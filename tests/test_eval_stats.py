@@ -21,6 +21,7 @@ def test_bootstrap_of_two_values_spans_both():
     # and 97.5th percentiles are 0 and 1.
     assert bootstrap_ci([0.0, 1.0], seed=3) == (0.0, 1.0)
     assert bootstrap_ci([2.5] * 9, seed=3) == (2.5, 2.5)
+    assert all(math.isnan(v) for v in bootstrap_ci([2.5]))  # one value: no interval
 
 
 def test_bootstrap_is_reproducible_and_covers_the_mean():
@@ -66,3 +67,27 @@ def test_pairing_removes_the_scenario_spread():
     low_a, high_a = bootstrap_ci(a, seed=0)
     low_b, high_b = bootstrap_ci(b, seed=0)
     assert low_a < high_b and low_b < high_a
+
+
+def test_reaction_and_detection_times_on_a_hand_made_trace():
+    from eval.episodes import _detection_latencies_ms, _reaction_times_ms
+
+    steps = np.arange(1, 21) * 0.01  # 10 ms policy steps
+    motor = np.full(20, 2.0)
+    motor[8:] = 2.3  # rises 0.3 N at the step ending at 90 ms
+    # Onset at 42 ms: the force before it is 2.0, the first step end with >= 2.25 N is 90 ms.
+    assert _reaction_times_ms([0.042], steps, motor) == [pytest.approx(48.0)]
+    assert _reaction_times_ms([0.095], steps, motor) == []  # already high at the onset: no further rise
+    # Detections within [-2, +50] ms of an onset count; the first one is the latency.
+    assert _detection_latencies_ms([0.100, 0.300], [0.099, 0.103, 0.360]) == [pytest.approx(-1.0)]
+
+
+def test_paired_comparisons_use_only_common_scenarios():
+    from eval.summary import paired_comparisons
+
+    def rows(policy, seeds, ret):
+        return [{"policy": policy, "scenario_seed": s, **{m: 0.0 for m in ("dropped", "crushed", "slip_distance_mm", "slip_events", "detection_latency_ms", "detected_fraction", "reaction_time_ms", "reacted_fraction", "mean_grip_force_n", "peak_grip_force_n", "safety_margin", "effort_n")}, "episode_return": ret(s)} for s in seeds]
+
+    by_policy = {"base": rows("base", [1, 2, 3], lambda s: 10.0 * s), "a": rows("a", [2, 3, 4], lambda s: 10.0 * s + 1.0)}
+    diff = next(r for r in paired_comparisons(by_policy, "base") if r["metric"] == "episode_return")
+    assert diff["n"] == 2 and diff["mean_difference"] == pytest.approx(1.0) and diff["p_improvement"] == 1.0

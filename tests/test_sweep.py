@@ -106,3 +106,27 @@ def test_ray_backend_runs_a_two_trial_sweep(tmp_path):
     assert len(trials) == 2 and all(t["status"] == "done" for t in trials.values())
     assert (out / "ray_results").exists() and (out / "report.md").exists()
     shutil.rmtree(out / "ray_results", ignore_errors=True)
+
+
+def test_every_training_scenario_set_gets_its_own_rows(tmp_path):
+    config = small_config(tmp_path, feature_sets={"fsr_window": ["fsr_window"]}, scenario_sets=["train", "val"])
+    data = yaml.safe_load(config.read_text())
+    data["quick"]["seeds"] = [0]
+    config.write_text(yaml.safe_dump(data))
+    out = tmp_path / "two_sets"
+    result = run(config, "--quick", "--out", out, "--no-progress", "--workers", 2)
+    assert result.returncode == 0, result.stderr
+    with (out / "ablation.csv").open() as fh:
+        table = [r for r in csv.DictReader(fh) if r["metric"] == "episode_return"]
+    assert sorted(r["trained_on"] for r in table) == ["train", "val"]
+    report = (out / "report.md").read_text()
+    assert "trained on `train`" in report and "trained on `val`" in report
+
+
+def test_quick_overrides_merge_into_nested_hyperparameters(tmp_path):
+    from train.sweep import SweepConfig
+
+    quick = SweepConfig.load(ABLATION, quick=True)
+    full = SweepConfig.load(ABLATION)
+    assert quick.hyperparams["sac"]["learning_starts"] == 50  # the quick value ...
+    assert quick.hyperparams["sac"]["buffer_size"] == full.hyperparams["sac"]["buffer_size"]  # ... and the rest kept

@@ -310,6 +310,9 @@ def train(config: TrainConfig, run_dir: Path, *, resume: bool = False, progress:
         kwargs = _sb3_kwargs(config, train_env.action_space.shape[0])
         policy = kwargs.pop("policy", "MlpPolicy")
         model = algo_cls(policy, train_env, seed=config.seed, device="cpu", tensorboard_log=str(run_dir / "tb"), verbose=0, **kwargs)
+        # Saved inside every model file, so an evaluator can tell a model from another
+        # feature set even where the observation sizes agree.
+        model.prosgrasp_features = list(config.features)
     remaining = config.timesteps - start_steps
     _update_run_json(run_dir, status=STATUS_RUNNING, resumed_from=start_steps if resume else None)
     callbacks = _Callbacks.build(config, run_dir, train_env, eval_env, config.timesteps, start_steps, progress)

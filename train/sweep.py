@@ -98,11 +98,17 @@ class SweepConfig:
             if bad:
                 raise ConfigError(f"{path}: quick has unknown keys {', '.join(bad)}")
             for key, value in overrides.items():
-                data[key] = {**data[key], **value} if isinstance(value, dict) and isinstance(data.get(key), dict) and key != "feature_sets" else value
+                data[key] = value if key == "feature_sets" else _merged(data.get(key), value)
         return cls(**data).validate(path)
 
     def validate(self, path: Path) -> "SweepConfig":
         where = str(path)
+        for key, kind in (("name", str), ("feature_sets", dict), ("baseline_feature_set", str), ("algos", list), ("seeds", list), ("scenario_sets", list), ("timesteps", dict), ("hyperparams", dict), ("env_kwargs", dict), ("eval_scenarios", str)):
+            if not isinstance(getattr(self, key), kind):
+                raise ConfigError(f"{where}: {key} must be a {'mapping' if kind is dict else kind.__name__ if kind is str else 'list'}, got {getattr(self, key)!r}")
+        for algo, overrides in self.hyperparams.items():
+            if not isinstance(overrides, dict):
+                raise ConfigError(f"{where}: hyperparams.{algo} must be a mapping of SB3 arguments, got {overrides!r}")
         if not isinstance(self.feature_sets, dict) or not self.feature_sets:
             raise ConfigError(f"{where}: feature_sets must map names to lists of feature groups")
         for name, groups in self.feature_sets.items():
@@ -127,6 +133,9 @@ class SweepConfig:
         for key in ("eval_episodes", "checkpoint_freq"):
             if not isinstance(getattr(self, key), int) or getattr(self, key) < 1:
                 raise ConfigError(f"{where}: {key} must be an integer >= 1")
+        ids = [t["id"] for t in self.trials()]
+        if len(set(ids)) != len(ids):
+            raise ConfigError(f"{where}: feature set names {list(self.feature_sets)} give clashing trial folders; use letters, digits, + and _")
         return self
 
     def trials(self) -> list[dict]:
@@ -153,6 +162,14 @@ class SweepConfig:
             env_kwargs=dict(self.env_kwargs),
             hyperparams={k: v for k, v in hyper.items() if k not in RUN_KEYS},
         ).validate()
+
+
+def _merged(base, override):
+    """``override`` over ``base``, mappings merged at every depth (quick budgets change single
+    hyperparameters and keep the rest)."""
+    if isinstance(base, dict) and isinstance(override, dict):
+        return {**base, **{k: _merged(base.get(k), v) for k, v in override.items()}}
+    return override
 
 
 # -- one trial --------------------------------------------------------------------------
@@ -195,7 +212,7 @@ def run_trial(trial: dict, sweep_dir: str, config: SweepConfig) -> dict:
 
         evaluation = evaluate(
             [str(run_dir)], scenarios=config.eval_scenarios, episodes=config.eval_episodes, seed=config.eval_seed,
-            out=folder / "eval", figures=False, command=f"sweep trial {trial['id']}",
+            out=folder / "eval", figures=False, env_kwargs=config.env_kwargs, command=f"sweep trial {trial['id']}",
         )
         if evaluation.failures:
             raise RuntimeError(next(iter(evaluation.failures.values())))
@@ -243,9 +260,15 @@ def run_local(trials: list[dict], sweep_dir: Path, config: SweepConfig, workers:
             trial = futures[future]
             try:
                 result = future.result()
-            except Exception as exc:  # the worker process itself died
-                result = {**trial, "status": STATUS_FAILED, "error": f"worker died: {type(exc).__name__}: {exc}"}
-                _write_json(sweep_dir / "trials" / trial["id"] / "result.json", result)
+            except Exception as exc:  # a worker died hard (OOM kill, segfault): the pool is broken
+                path = sweep_dir / "trials" / trial["id"] / "result.json"
+                previous = json.loads(path.read_text()) if path.exists() else {}
+                if previous.get("status") == STATUS_DONE:
+                    result = previous  # finished before the pool broke: keep it
+                else:
+                    result = {**trial, "status": STATUS_FAILED, "error": f"worker process died ({type(exc).__name__}); re-run the sweep to resume this trial from its checkpoint"}
+                    path.parent.mkdir(parents=True, exist_ok=True)
+                    _write_json(path, result)
             results.append(result)
             bar.set_postfix(failed=sum(r["status"] == STATUS_FAILED for r in results))
             bar.update()
@@ -305,7 +328,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", type=Path, default=None, help="sweep folder (default: runs/sweeps/<name>)")
     p.add_argument("--backend", choices=("local", "ray"), default="local", help="local processes, or Ray Tune")
     p.add_argument("--address", default=None, help="an existing Ray cluster's address (ray backend; default: start a local one)")
-    p.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="trials run at once")
+    p.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="trials run at once (with --address, set it to the cluster's CPUs)")
     p.add_argument("--quick", action="store_true", help="the config's quick budgets: the whole pipeline in a minute or two")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     args = p.parse_args(argv)

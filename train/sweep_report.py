@@ -31,7 +31,7 @@ def evaluate_baseline(sweep_dir: Path, config) -> None:
     """The rule-based controller on the sweep's evaluation scenarios (once; reused after)."""
     from eval.evaluate import evaluate
 
-    evaluate([BASELINE_POLICY], scenarios=config.eval_scenarios, episodes=config.eval_episodes, seed=config.eval_seed, out=sweep_dir / "baseline", figures=False, command="sweep baseline")
+    evaluate([BASELINE_POLICY], scenarios=config.eval_scenarios, episodes=config.eval_episodes, seed=config.eval_seed, out=sweep_dir / "baseline", figures=False, env_kwargs=config.env_kwargs, command="sweep baseline")
 
 
 def _read_rows(path: Path) -> list[dict]:
@@ -63,25 +63,40 @@ def _interval(values, seed: int) -> tuple[float, float, float]:
     return (float(x.mean()), low, high)
 
 
+def _seed_bootstrap_iqm(per_seed_returns: list[list[float]], seed: int, n_bootstrap: int = 2000) -> tuple[float, float]:
+    """95 % interval of the pooled IQM with whole seeds resampled (the seed is the unit)."""
+    from eval.stats import iqm
+
+    if len(per_seed_returns) < 2:
+        return (math.nan, math.nan)
+    rng = np.random.default_rng(seed)
+    stats = []
+    for _ in range(n_bootstrap):
+        pick = rng.integers(0, len(per_seed_returns), len(per_seed_returns))
+        stats.append(iqm([v for i in pick for v in per_seed_returns[i]]))
+    low, high = np.quantile(stats, [0.025, 0.975])
+    return (float(low), float(high))
+
+
 def _by_scenario(rows) -> dict[int, dict]:
     return {int(r["scenario_seed"]): r for r in rows}
 
 
 def write_report(sweep_dir: Path, config, results: list[dict], *, command: str) -> dict:
     """Aggregate the trials' evaluation rows (see the module docstring)."""
-    # rows[algo][feature_set][training seed] = evaluation rows
-    rows: dict[str, dict[str, dict[int, list[dict]]]] = {}
+    # rows[(algo, training scenario set)][feature_set][training seed] = evaluation rows
+    rows: dict[tuple[str, str], dict[str, dict[int, list[dict]]]] = {}
     for r in results:
         if r["status"] != "done":
             continue
         trial_rows = _read_rows(sweep_dir / "trials" / r["id"] / "eval" / "episodes.csv")
         if trial_rows:
-            rows.setdefault(r["algo"], {}).setdefault(r["feature_set"], {})[int(r["seed"])] = trial_rows
+            rows.setdefault((r["algo"], r["scenarios"]), {}).setdefault(r["feature_set"], {})[int(r["seed"])] = trial_rows
     baseline_rows = _read_rows(sweep_dir / "baseline" / "episodes.csv")
     baseline = {m: _interval([row[m] for row in baseline_rows], seed=0)[0] for m in REPORT_METRICS}
 
     table, paired = [], []
-    for algo, by_fs in rows.items():
+    for (algo, trained_on), by_fs in rows.items():
         for fs_index, fs in enumerate(config.feature_sets):
             if fs not in by_fs:
                 continue
@@ -89,10 +104,12 @@ def write_report(sweep_dir: Path, config, results: list[dict], *, command: str) 
             for m_index, metric in enumerate(REPORT_METRICS):
                 per_seed = _per_seed(by_fs[fs], metric)
                 mean, low, high = _interval(per_seed.values(), seed=fs_index * 100 + m_index)
-                table.append({"algo": algo, "feature_set": fs, "features": "+".join(config.feature_sets[fs]), "seeds": len(seeds), "metric": metric, "mean": mean, "ci_low": low, "ci_high": high, "rule_based": baseline[metric]})
-            all_returns = [row["episode_return"] for s in seeds for row in by_fs[fs][s]]
-            iqm = iqm_ci(all_returns, seed=fs_index)
-            table.append({"algo": algo, "feature_set": fs, "features": "+".join(config.feature_sets[fs]), "seeds": len(seeds), "metric": "episode_return_iqm", "mean": iqm["iqm"], "ci_low": iqm["ci_low"], "ci_high": iqm["ci_high"], "rule_based": math.nan})
+                table.append({"algo": algo, "trained_on": trained_on, "feature_set": fs, "features": "+".join(config.feature_sets[fs]), "seeds": len(seeds), "metric": metric, "mean": mean, "ci_low": low, "ci_high": high, "rule_based": baseline[metric]})
+            # IQM over every (seed, episode) return, its interval from resampled seeds.
+            per_seed_returns = [[row["episode_return"] for row in by_fs[fs][s]] for s in seeds]
+            iqm_value = iqm_ci([v for returns in per_seed_returns for v in returns], seed=fs_index)["iqm"]
+            low, high = _seed_bootstrap_iqm(per_seed_returns, seed=fs_index)
+            table.append({"algo": algo, "trained_on": trained_on, "feature_set": fs, "features": "+".join(config.feature_sets[fs]), "seeds": len(seeds), "metric": "episode_return_iqm", "mean": iqm_value, "ci_low": low, "ci_high": high, "rule_based": math.nan})
             base_fs = config.baseline_feature_set
             if fs == base_fs or base_fs not in by_fs:
                 continue
@@ -108,7 +125,7 @@ def write_report(sweep_dir: Path, config, results: list[dict], *, command: str) 
                         a.append(x[scenario][metric])
                         b.append(y[scenario][metric])
                 p_better = probability_of_improvement(a, b, higher_is_better=METRICS[metric][2]) if a else math.nan
-                paired.append({"algo": algo, "feature_set": fs, "vs": base_fs, "metric": metric, "mean_difference": mean, "ci_low": low, "ci_high": high, "p_improvement": p_better, "seeds": len(common)})
+                paired.append({"algo": algo, "trained_on": trained_on, "feature_set": fs, "vs": base_fs, "metric": metric, "mean_difference": mean, "ci_low": low, "ci_high": high, "p_improvement": p_better, "seeds": len(common)})
 
     _write_csv(sweep_dir / "ablation.csv", table)
     _write_csv(sweep_dir / "ablation_paired.csv", paired)
@@ -153,17 +170,19 @@ def _write_markdown(path: Path, config, results, table, paired, baseline, comman
         f"({', '.join(f'{a}: {config.timesteps[a]} steps' for a in config.algos)}) and is evaluated on {config.eval_episodes} `{config.eval_scenarios}` "
         f"scenarios (seeds {config.eval_seed}-{config.eval_seed + config.eval_episodes - 1}, the same for every trial and for the rule-based controller).",
         "",
-        "Values: the mean over training seeds of each trial's mean over its episodes, with a 95 % bootstrap interval over seeds.",
+        "Values: the mean over training seeds of each trial's mean over its episodes, with a 95 % percentile-bootstrap interval over seeds "
+        "(with 5 seeds such intervals are rough and tend to be narrow; no interval with fewer than 2).",
         "",
     ]
     if failed:
         lines += ["## Failed trials", ""] + [f"- `{r['id']}`: {r.get('error')}" for r in failed] + [""]
-    for algo in config.algos:
-        rows = [t for t in table if t["algo"] == algo]
+    for algo, trained_on in [(a, sc) for a in config.algos for sc in config.scenario_sets]:
+        rows = [t for t in table if t["algo"] == algo and t["trained_on"] == trained_on]
         if not rows:
             continue
         sets = [fs for fs in config.feature_sets if any(t["feature_set"] == fs for t in rows)]
-        lines += [f"## {algo.upper()}", "", "| feature set | seeds | " + " | ".join(REPORT_METRICS) + " |", "|---|---|" + "---|" * len(REPORT_METRICS)]
+        title = algo.upper() + (f", trained on `{trained_on}`" if len(config.scenario_sets) > 1 else "")
+        lines += [f"## {title}", "", "| feature set | seeds | " + " | ".join(REPORT_METRICS) + " |", "|---|---|" + "---|" * len(REPORT_METRICS)]
         for fs in sets:
             cells = []
             for metric in REPORT_METRICS:
@@ -174,7 +193,7 @@ def _write_markdown(path: Path, config, results, table, paired, baseline, comman
             lines.append(f"| `{fs}` | {seeds} | " + " | ".join(cells) + " |")
         lines.append("| rule-based controller | - | " + " | ".join(_fmt(baseline[m], 1 if m in ("episode_return", "reaction_time_ms") else 3) for m in REPORT_METRICS) + " |")
         lines.append("")
-        diffs = [p for p in paired if p["algo"] == algo]
+        diffs = [p for p in paired if p["algo"] == algo and p["trained_on"] == trained_on]
         if diffs:
             lines += [
                 f"What each feature set changes against `{config.baseline_feature_set}` ({algo.upper()}, paired by seed and scenario): mean difference [95 % interval over seeds], P(better).",
@@ -205,19 +224,21 @@ def _plot(path: Path, table, config, baseline) -> None:
     shown = ("episode_return", "dropped", "mean_grip_force_n", "slip_distance_mm")
     fig, axes = plt.subplots(1, len(shown), figsize=(4.2 * len(shown), 4.2))
     sets = list(config.feature_sets)
-    width = 0.8 / max(1, len(config.algos))
+    combos = [(a, sc) for a in config.algos for sc in config.scenario_sets if any(t["algo"] == a and t["trained_on"] == sc for t in table)]
+    width = 0.8 / max(1, len(combos))
     for ax, metric in zip(axes, shown):
-        for k, algo in enumerate(config.algos):
+        for k, (algo, trained_on) in enumerate(combos):
             x, y, lo, hi = [], [], [], []
             for i, fs in enumerate(sets):
-                t = next((t for t in table if t["algo"] == algo and t["feature_set"] == fs and t["metric"] == metric), None)
+                t = next((t for t in table if t["algo"] == algo and t["trained_on"] == trained_on and t["feature_set"] == fs and t["metric"] == metric), None)
                 if t is None or not math.isfinite(t["mean"]):
                     continue
-                x.append(i + (k - (len(config.algos) - 1) / 2) * width)
+                x.append(i + (k - (len(combos) - 1) / 2) * width)
                 y.append(t["mean"])
-                lo.append(t["mean"] - t["ci_low"])
-                hi.append(t["ci_high"] - t["mean"])
-            ax.bar(x, y, width, yerr=[lo, hi], capsize=3, label=algo.upper(), alpha=0.85)
+                lo.append(t["mean"] - t["ci_low"] if math.isfinite(t["ci_low"]) else 0.0)
+                hi.append(t["ci_high"] - t["mean"] if math.isfinite(t["ci_high"]) else 0.0)
+            label = algo.upper() + (f" ({trained_on})" if len(config.scenario_sets) > 1 else "")
+            ax.bar(x, y, width, yerr=[lo, hi], capsize=3, label=label, alpha=0.85)
         if math.isfinite(baseline[metric]):
             ax.axhline(baseline[metric], color="k", ls="--", lw=1, label="rule-based")
         ax.set_xticks(range(len(sets)), sets, rotation=30, ha="right", fontsize=8)
