@@ -263,7 +263,8 @@ class HandSimulator:
         self._model_ptr, self._data_ptr = (m._address, self.data._address) if self.compiled_sample else (0, 0)
         self._force_per_volt_n = self.motor.force_per_volt_n
         self._max_voltage_v = self.motor.max_voltage_v
-        self._sim_state = np.zeros(4)
+        self._sim_state = np.zeros(itf.N_SIM_STATE)
+        self._qpos_scratch = np.zeros(self.model.nq)
         self._onsets_out = np.zeros(4096)  # onsets confirmed within one run_period call
         self.cup: CupParameters | None = None
         self.time_s = 0.0
@@ -415,7 +416,7 @@ class HandSimulator:
         self.time_s += SAMPLE_PERIOD_S
         self._striker_down = striker_force_n > 0
 
-    def run_period(self, command_n: float, striker_n, pour_kg_s, first_sample: int, n_samples: int, fsr, history, history_pos, onsets, crush_limit_n: float, out) -> int:
+    def run_period(self, command_n: float, striker_n, pour_kg_s, pour_speed_m_s: float, first_sample: int, n_samples: int, fsr, history, history_pos, onsets, crush_limit_n: float, out) -> int:
         """Compiled samples (``interface.advance_period``) from ``first_sample`` of the
         schedules ``striker_n``/``pour_kg_s`` until ``out`` counts ``n_samples`` or the
         call stops (returns its reason); the attributes are brought up to date after."""
@@ -424,15 +425,19 @@ class HandSimulator:
         sim_state[1] = self._z_reference
         sim_state[2] = self.slid_total_m
         sim_state[3] = self.drop_m
+        sim_state[4] = self.added_mass_kg
         voltage = command_n / self._force_per_volt_n
         vmax = self._max_voltage_v
         voltage = vmax if voltage > vmax else (-vmax if voltage < -vmax else voltage)
         before = out[itf.OUTP_SAMPLES]
+        m = self.model
         reason = itf.advance_period(
             self._model_ptr, self._data_ptr, self.frame_skip, self._kernel_args, self.data.ctrl, self._motor_actuator, voltage,
-            striker_n, pour_kg_s, first_sample, n_samples, fsr.vector, fsr.state, fsr.noise_block, history, history_pos,
-            onsets.state, self._onsets_out, sim_state, self._cup_qpos + 2, crush_limit_n, DROP_DISTANCE_M, out,
+            striker_n, pour_kg_s, pour_speed_m_s, first_sample, n_samples, fsr.vector, fsr.state, fsr.noise_block, history, history_pos,
+            onsets.state, self._onsets_out, sim_state, self._cup_qpos + 2, crush_limit_n, DROP_DISTANCE_M,
+            m.body_mass, m.body_inertia, self._cup_body, self.cup.mass_kg, CUP_RADIUS_M, CUP_HEIGHT_M, self._qpos_scratch, out,
         )
+        self.added_mass_kg = sim_state[4]
         self.time_s = sim_state[0]
         self.slid_total_m = sim_state[2]
         self.drop_m = sim_state[3]

@@ -231,11 +231,13 @@ def new_pad_arrays(n_pads: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     )
 
 
-def _load_mj_step():
-    """MuJoCo's own ``mj_step`` as a ctypes function, from the library the bindings loaded.
+def _load_mujoco_functions():
+    """MuJoCo's own ``mj_step`` and ``mj_setConst`` as ctypes functions, from the library
+    the bindings loaded (None, None if it cannot be found).
 
-    Calling it from compiled code lets a whole 1 kHz sample (five physics steps, each
-    with the pad forces) run in one call instead of ten Python round trips.
+    Calling them from compiled code lets a whole policy period (each sample's physics
+    steps with the pad forces, and a pour's mass change) run in one call instead of
+    Python round trips.
     """
     import ctypes
     import glob
@@ -246,29 +248,33 @@ def _load_mj_step():
     folder = os.path.dirname(mujoco.__file__)
     candidates = sorted(glob.glob(os.path.join(folder, "libmujoco.so*")) + glob.glob(os.path.join(folder, "libmujoco*.dylib")) + glob.glob(os.path.join(folder, "mujoco.dll")))
     if not candidates:
-        return None
+        return None, None
     try:
         lib = ctypes.CDLL(candidates[0])
     except OSError:
-        return None
-    step = lib.mj_step
-    step.argtypes = [ctypes.c_void_p, ctypes.c_void_p]
-    step.restype = None
-    return step
+        return None, None
+    functions = []
+    for name in ("mj_step", "mj_setConst"):
+        fn = getattr(lib, name)
+        fn.argtypes = [ctypes.c_void_p, ctypes.c_void_p]
+        fn.restype = None
+        functions.append(fn)
+    return tuple(functions)
 
 
 # advance_period's stop reasons and its out vector.
-PERIOD_DONE, PERIOD_TERMINATED, PERIOD_NEED_NOISE, PERIOD_POUR = 0, 1, 2, 3
+PERIOD_DONE, PERIOD_TERMINATED, PERIOD_NEED_NOISE = 0, 1, 2
 (
     OUTP_SAMPLES, OUTP_SLID_SUM, OUTP_GRIP_SUM, OUTP_DROPPED, OUTP_CRUSHED, OUTP_TRUE_FORCE, OUTP_NORMAL_FORCE,
     OUTP_SLIDE_VZ, OUTP_SLID, OUTP_MAX_NORMAL, OUTP_STRIKER, OUTP_N_ONSETS,
 ) = range(12)
 N_OUTP = 12
-# sim_state vector: the simulator's clock and drop bookkeeping.
-SIM_TIME_S, SIM_Z_REFERENCE, SIM_SLID_TOTAL, SIM_DROP_M = range(4)
+# sim_state vector: the simulator's clock, drop bookkeeping and the liquid poured in.
+SIM_TIME_S, SIM_Z_REFERENCE, SIM_SLID_TOTAL, SIM_DROP_M, SIM_ADDED_MASS_KG = range(5)
+N_SIM_STATE = 5
 
 
-_MJ_STEP = _load_mj_step()
+_MJ_STEP, _MJ_SETCONST = _load_mujoco_functions()
 HAVE_COMPILED_SAMPLE = _MJ_STEP is not None
 
 if HAVE_COMPILED_SAMPLE:
@@ -287,9 +293,10 @@ if HAVE_COMPILED_SAMPLE:
     @numba.njit(cache=False, nogil=True)
     def advance_period(
         model_ptr, data_ptr, substeps, kernel_args, ctrl, motor, voltage,
-        striker, pour, first_sample, n_samples,
+        striker, pour, pour_speed_m_s, first_sample, n_samples,
         fsr_params, fsr_state, noise_block, history, history_index,
-        onset_state, onsets_out, sim_state, cup_z_qpos, crush_limit_n, drop_distance_m, out,
+        onset_state, onsets_out, sim_state, cup_z_qpos, crush_limit_n, drop_distance_m,
+        body_mass, body_inertia, cup_body, cup_mass_kg, cup_radius_m, cup_height_m, qpos_scratch, out,
     ):  # pragma: no cover - jitted
         """Up to ``n_samples`` sensor samples of one policy period, in compiled code.
 
@@ -297,9 +304,10 @@ if HAVE_COMPILED_SAMPLE:
         bookkeeping do it in Python: the motor voltage and the striker's force, the
         physics steps with the pad forces, the FSR reading into the doubled ring buffer
         ``history`` (``history_index[0]`` its write position), slip-onset tracking, and the
-        crush and drop checks.  Stops early, before simulating the sample, when a pour
-        needs the cup's mass changed (Python does that sample) or the FSR's noise block
-        is used up (Python draws the next one), and after a sample that ends the episode.
+        crush and drop checks; while liquid is poured in, the cup's mass and inertia grow
+        and ``mj_setConst`` recomputes what depends on them (``HandSimulator._set_cup_mass``).
+        Stops early, before simulating the sample, when the FSR's noise block is used up
+        (Python draws the next one), and after a sample that ends the episode.
         Returns the stop reason; ``out`` holds the totals and the last sample's values.
         """
         qpos, qvel, addr, pads, cup, state, pad_out, xfrc_cup, qfrc, external, acc, dt = kernel_args
@@ -312,13 +320,25 @@ if HAVE_COMPILED_SAMPLE:
             k = first_sample + done
             s_n = striker[k] if k < n_striker else 0.0
             p_rate = pour[k] if k < n_striker else 0.0
-            if p_rate > 0.0:
-                return PERIOD_POUR
             if noise_on and fsr_state[STATE_NOISE_INDEX] >= noise_len:
                 return PERIOD_NEED_NOISE
+            if p_rate > 0.0:
+                sim_state[SIM_ADDED_MASS_KG] += p_rate * 1e-3
+                mass = cup_mass_kg + sim_state[SIM_ADDED_MASS_KG]
+                body_mass[cup_body] = mass
+                i_axial = mass * cup_radius_m * cup_radius_m
+                i_lateral = mass * (cup_radius_m * cup_radius_m / 2 + cup_height_m * cup_height_m / 12)
+                body_inertia[cup_body, 0] = i_lateral
+                body_inertia[cup_body, 1] = i_lateral
+                body_inertia[cup_body, 2] = i_axial
+                for j in range(qpos.shape[0]):  # mj_setConst resets qpos: keep the state
+                    qpos_scratch[j] = qpos[j]
+                _MJ_SETCONST(model_ptr, data_ptr)
+                for j in range(qpos.shape[0]):
+                    qpos[j] = qpos_scratch[j]
             t0 = sim_state[SIM_TIME_S]
             ctrl[motor] = voltage
-            external[0] = 0.0 - s_n - p_rate * 0.0
+            external[0] = 0.0 - s_n - p_rate * pour_speed_m_s
             external[1] = 1.0
             for _ in range(substeps):
                 interface_forces(qpos, qvel, addr, pads, cup, state, pad_out, xfrc_cup, qfrc, external, acc, dt)

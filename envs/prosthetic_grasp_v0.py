@@ -275,17 +275,9 @@ class ProstheticGraspEnv(gym.Env):
         n = self.policy_period_ms
         crush_limit = self.scenario.cup.crush_force_n
         if sim.compiled_sample:
-            # The whole period in one compiled call; Python only draws noise and does the
-            # samples of a pour (they change the cup's mass through mj_setConst).
-            while True:
-                reason = sim.run_period(command_n, self._striker_n, self._pour_rate_kg_s, first, n, self.fsr, self._history, self._history_pos, self._onsets, crush_limit, out)
-                if reason == itf.PERIOD_NEED_NOISE:
-                    self.fsr.refill_noise()
-                elif reason == itf.PERIOD_POUR:
-                    if self._python_sample(command_n, out):
-                        break
-                else:
-                    break
+            # The whole period in one compiled call; Python only draws the sensor's noise.
+            while sim.run_period(command_n, self._striker_n, self._pour_rate_kg_s, self._pour_speed_m_s, first, n, self.fsr, self._history, self._history_pos, self._onsets, crush_limit, out) == itf.PERIOD_NEED_NOISE:
+                self.fsr.refill_noise()
         else:
             for _ in range(n):
                 if self._python_sample(command_n, out):

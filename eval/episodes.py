@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from features import SLIP_THRESHOLD_D1SQ, SlipDetector
+from features import SLIP_THRESHOLD_D1SQ, haar_d1_energy_per_sample, slip_declarations
 from features.streaming import StreamingMassEstimator
 from features.stiffness import stiffness_from_settled_grasp
 
@@ -254,34 +254,17 @@ def run_episodes(policy: LoadedPolicy, scenarios: str, seeds, *, env_kwargs=None
         disturbances = info["disturbances"]
         policy.reset()
         keep = seed in trace_seeds
-        detector = SlipDetector(threshold=SLIP_THRESHOLD_D1SQ, fs_hz=SAMPLE_RATE_HZ)
-        settled = np.array(base.fsr_history_n)
-        mass = None
-        if keep:
-            k_e = stiffness_from_settled_grasp(settled, base.sim.thumb_position_m * 1e3, base.equivalent_stiffness_n_per_m, info["stiffness_n_per_m"])
-            mass = StreamingMassEstimator(SAMPLE_RATE_HZ, k_e)
-        for value in settled:  # the detector has been listening to the settled grasp
-            detector.update(float(value))
-            if mass is not None:
-                mass.update(float(value))
-        fsr, d1sq, mass_kg, detections = [], [], [], []
+        settled = np.array(base.fsr_history_n)  # the sensor has been logging the settled grasp
+        settled_thumb_mm = base.sim.thumb_position_m * 1e3  # the angle sensor, for k_e
+        stream = []  # the episode's FSR samples
         step_t, grip, motor, holding, added = [], [], [], [], []
         total = 0.0
-        sample = 0
         done = False
         while not done:
             x = policy.normalize(obs) if policy.normalize else obs
             obs, reward, terminated, truncated, info = env.step(policy.act(x))
             n = int(info["samples"])
-            for value in base.fsr_history_n[base.fsr_history_ms - n :]:
-                if detector.update(float(value)):
-                    detections.append((sample + 1) / SAMPLE_RATE_HZ)  # the reading exists at the sample's end
-                if keep:
-                    fsr.append(float(value))
-                    d1sq.append(detector.d1sq)
-                    mass.update(float(value))
-                    mass_kg.append(mass.latest.mass_kg if mass.latest is not None else math.nan)
-                sample += 1
+            stream += base.fsr_history_n[base.fsr_history_ms - n :].tolist()
             step_t.append(info["time_s"])
             grip.append(info["true_force_n"])
             motor.append(info["motor_force_n"])
@@ -289,6 +272,11 @@ def run_episodes(policy: LoadedPolicy, scenarios: str, seeds, *, env_kwargs=None
             added.append(abs(info["added_force_n"]))
             total += reward
             done = terminated or truncated
+        # The Haar detector over the settled grasp and the episode, in its batch form; a
+        # declaration is stamped at the end of its sample, when the reading exists.
+        signal = np.concatenate([settled, stream])
+        declared = slip_declarations(signal, SLIP_THRESHOLD_D1SQ, SAMPLE_RATE_HZ)
+        detections = [(i - settled.size + 1) / SAMPLE_RATE_HZ for i in declared.tolist() if i >= settled.size]
         step_time = np.asarray(step_t)
         grip_n, motor_n, holding_n = np.asarray(grip), np.asarray(motor), np.asarray(holding)
         onsets = list(info["slip_onsets_s"])
@@ -311,8 +299,14 @@ def run_episodes(policy: LoadedPolicy, scenarios: str, seeds, *, env_kwargs=None
         )
         rows.append(row)
         if keep:
+            k_e = stiffness_from_settled_grasp(settled, settled_thumb_mm, base.equivalent_stiffness_n_per_m, info["stiffness_n_per_m"])
+            mass = StreamingMassEstimator(SAMPLE_RATE_HZ, k_e)
+            estimates = []
+            for value in signal.tolist():
+                latest = mass.update(value)
+                estimates.append(latest.mass_kg if latest is not None else math.nan)
             traces[seed] = EpisodeTrace(
-                np.asarray(fsr), np.asarray(d1sq), np.asarray(mass_kg), step_time, grip_n, motor_n, holding_n,
+                np.asarray(stream), haar_d1_energy_per_sample(signal)[settled.size :], np.asarray(estimates[settled.size :]), step_time, grip_n, motor_n, holding_n,
                 onsets, detections, disturbances, float(info["true_mass_kg"]),
             )
         if progress:

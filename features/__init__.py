@@ -13,7 +13,9 @@ from features.slip import (
     SlipDetector,
     fit_grip_decline,
     haar_d1_energy,
+    haar_d1_energy_per_sample,
     predict_grip_decline,
+    slip_declarations,
 )
 from features.stiffness import StiffnessEstimate, estimate_stiffness
 from features.streaming import ImpulseOnsetDetector, StreamingMassEstimator
@@ -37,7 +39,9 @@ __all__ = [
     "estimate_stiffness",
     "fit_grip_decline",
     "haar_d1_energy",
+    "haar_d1_energy_per_sample",
     "mass_from_frequency",
     "predict_grip_decline",
+    "slip_declarations",
     "validate_feature_groups",
 ]

@@ -37,6 +37,34 @@ def haar_d1_energy(x) -> np.ndarray:
     return pywt.dwt(even, "haar")[1] ** 2
 
 
+def slip_declarations(x, threshold: float = SLIP_THRESHOLD_D1SQ, fs_hz: float = 1000.0, release_ms: float = DEFAULT_RELEASE_MS) -> np.ndarray:
+    """Sample indices at which ``SlipDetector`` fed ``x`` from its reset declares a slip:
+    the batch form, equal to the streaming one (tested), vectorised over the pairs.
+
+    A pair above ``threshold`` declares when no event is running, i.e. it is the first
+    such pair or at least ``release_ms`` of quiet pairs (and at least one) lie between it
+    and the previous one; the declaration falls on the pair's second sample.
+    """
+    release_samples = int(round(release_ms * 1e-3 * fs_hz))
+    above = np.flatnonzero(haar_d1_energy(x) > threshold)
+    if above.size == 0:
+        return above
+    quiet_pairs = np.diff(above) - 1
+    starts = np.concatenate([[True], (quiet_pairs >= 1) & (2 * quiet_pairs >= release_samples)])
+    return 2 * above[starts] + 1
+
+
+def haar_d1_energy_per_sample(x) -> np.ndarray:
+    """``SlipDetector.d1sq`` after each sample of ``x``: the latest complete pair's energy,
+    held over the next pair's first sample (0 before the first pair)."""
+    values = np.asarray(x, dtype=float).ravel()
+    pairs = haar_d1_energy(values)
+    held = np.zeros(values.size)
+    held[1::2] = pairs
+    held[2::2] = pairs[: held[2::2].size]
+    return held
+
+
 class SlipDetector:
     """Streaming Haar-energy slip detector, O(1) per sample.
 

@@ -124,3 +124,25 @@ def test_detection_rate_false_alarms_and_latency_on_simulated_trials(capsys):
     assert false_alarms == 0
     assert detected >= slips // 2
     assert all(-3 <= lat <= 6 for lat in latencies)
+
+
+def test_batch_declarations_and_d1sq_equal_the_streaming_detector():
+    from features import SlipDetector, haar_d1_energy_per_sample, slip_declarations
+
+    rng = np.random.default_rng(3)
+    streams = [rng.normal(2.0, 0.05, 3001)]  # noise with occasional crossings, odd length
+    bursty = np.full(4000, 2.0)
+    for start in (100, 130, 190, 800, 805, 2500):  # events close together and far apart
+        bursty[start : start + 6] += rng.normal(0.0, 0.4, 6)
+    streams.append(bursty)
+    for release_ms in (0.0, 10.0, 50.0):
+        for x in streams:
+            det = SlipDetector(release_ms=release_ms)
+            declared, held = [], []
+            for i, v in enumerate(x):
+                if det.update(v):
+                    declared.append(i)
+                held.append(det.d1sq)
+            np.testing.assert_array_equal(slip_declarations(x, release_ms=release_ms), declared)
+            np.testing.assert_array_equal(haar_d1_energy_per_sample(x), held)
+            assert len(declared) > 0

@@ -324,8 +324,8 @@ def run_ray(trials: list[dict], sweep_dir: Path, config: SweepConfig, workers: i
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     p = argparse.ArgumentParser(prog="python -m train.sweep", description=__doc__.split("\n\n")[0], epilog="Exit status: 0 every trial done, 1 some failed (the report is written), 2 bad options.", formatter_class=argparse.ArgumentDefaultsHelpFormatter)
-    p.add_argument("config", type=Path, help=f"sweep YAML (SweepConfig's keys); shipped: {', '.join(sorted(str(f) for f in SWEEPS_DIR.glob('*.yml')))}")
-    p.add_argument("--out", type=Path, default=None, help="sweep folder (default: runs/sweeps/<name>)")
+    p.add_argument("config", type=Path, help=f"sweep YAML (SweepConfig's keys); shipped: {', '.join(sorted('train/sweeps/' + f.name for f in SWEEPS_DIR.glob('*.yml')))}")
+    p.add_argument("--out", type=Path, default=None, help="sweep folder; None means runs/sweeps/<the config's name>")
     p.add_argument("--backend", choices=("local", "ray"), default="local", help="local processes, or Ray Tune")
     p.add_argument("--address", default=None, help="an existing Ray cluster's address (ray backend; default: start a local one)")
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="trials run at once (with --address, set it to the cluster's CPUs)")
