@@ -13,6 +13,8 @@ ratios hold on a noisy machine:
 * the feature layer alone: the streaming Haar detector per sample, and the FFT/fit
   estimators per event;
 * gymnasium's ``InvertedPendulum-v5`` against its own bare ``mj_step`` loop;
+* ``heldout`` episodes with every feature group (knocks, slips, pours, resets) against the
+  bare loop from the state they reach: the cost as evaluated, not just a held cup;
 * vector envs (SB3 ``DummyVecEnv`` and ``SubprocVecEnv``), env steps per second per core;
 * the rule-based controller's episodes per second, serially and split over processes;
 * SB3 PPO and SAC training throughput, and the peak resident memory of a PPO run.
@@ -134,7 +136,7 @@ def feature_layer(steps: int) -> dict:
 
     per_sample = _timeit(stream, max(1, steps // 500)) / len(samples)
     window = samples[200:]
-    out = {"slip_detector_per_sample_s": per_sample}
+    out = {"slip_detector_per_sample_s": per_sample, "feature_wrapper_per_step_s": _feature_wrapper_step_s(steps)}
     for method in ("paper", "interpolated", "fit"):
         out[f"estimate_mass_{method}_s"] = _timeit(lambda m=method: estimate_mass(window, 1000.0, 38343.0, method=m), 20)
     return out
@@ -163,6 +165,39 @@ def vector_envs(steps: int, n_envs: int) -> dict:
         out[f"{name}_{n_envs}_env_steps_per_s"] = total / elapsed
         out[f"{name}_{n_envs}_env_steps_per_s_per_core"] = total / elapsed / min(n_envs, os.cpu_count() or 1)
     return out
+
+
+def _feature_wrapper_step_s(steps: int) -> float:
+    """CPU time of the feature layer's own work per env step with every group on: the
+    streaming estimators over the step's samples and the observation, on a held cup."""
+    import gymnasium as gym
+
+    import envs
+    from features import FEATURE_GROUPS, FeatureObservation
+
+    env = gym.make(envs.ENV_ID, feature_groups=list(FEATURE_GROUPS), **HELD)
+    env.reset(seed=0)
+    for _ in range(20):
+        env.step(np.zeros(1, dtype=np.float32))
+    wrapper = env
+    while not isinstance(wrapper, FeatureObservation):
+        wrapper = wrapper.env
+    raw = env.unwrapped._get_obs()
+    h, n = wrapper.history, wrapper.period
+    samples = raw[h - n : h]
+
+    def one():
+        wrapper._consume(samples)
+        wrapper.observation(raw)
+
+    best = float("inf")
+    for _ in range(5):
+        start = time.process_time()
+        for _ in range(steps * 5):
+            one()
+        best = min(best, (time.process_time() - start) / (steps * 5))
+    env.close()
+    return best
 
 
 def evaluation(episodes: int, workers: int) -> dict:
@@ -231,8 +266,10 @@ def main(argv: list[str] | None = None) -> int:
             "prosthetic_grasp_default": gym.make(envs.ENV_ID, **HELD),
             "prosthetic_grasp_all_features": gym.make(envs.ENV_ID, feature_groups=list(FEATURE_GROUPS), **HELD),
             "inverted_pendulum_v5": gym.make("InvertedPendulum-v5"),
+            # Held-out episodes as evaluated: knocks, slips, pours (mj_setConst per sample) and resets.
+            "prosthetic_grasp_heldout_mix": gym.make(envs.ENV_ID, scenario="heldout", feature_groups=list(FEATURE_GROUPS)),
         }
-        return envs_vs_bare(named, {"prosthetic_grasp_default": steps, "prosthetic_grasp_all_features": steps, "inverted_pendulum_v5": steps * 5})
+        return envs_vs_bare(named, {"prosthetic_grasp_default": steps, "prosthetic_grasp_all_features": steps, "inverted_pendulum_v5": steps * 5, "prosthetic_grasp_heldout_mix": steps})
 
     sections = [
         ("env_vs_bare", env_sections),
@@ -255,11 +292,15 @@ def main(argv: list[str] | None = None) -> int:
         "env_default_to_bare": default["ratio_env_to_bare_loop"],
         "env_all_features_to_bare": all_features["ratio_env_to_bare_loop"],
         "inverted_pendulum_v5_to_bare": pendulum["ratio_env_to_bare_loop"],
-        "feature_layer_share_of_step": 1.0 - default["env_step_s"] / all_features["env_step_s"],
+        "env_heldout_mix_all_features_to_bare": report["prosthetic_grasp_heldout_mix"]["ratio_env_to_bare_loop"],
+        # Measured directly (the wrapper's own work per step over the all-features step), and as
+        # the difference of the two env timings, which is noisier.
+        "feature_layer_share_of_step": report["feature_layer"]["feature_wrapper_per_step_s"] / all_features["env_step_s"],
+        "feature_layer_share_by_difference": 1.0 - default["env_step_s"] / all_features["env_step_s"],
     }
     (args.out / "bench.json").write_text(json.dumps(report, indent=2))
     print(f"{'measurement':<52} {'value':>12}")
-    for section in ("prosthetic_grasp_default", "prosthetic_grasp_all_features", "inverted_pendulum_v5"):
+    for section in ("prosthetic_grasp_default", "prosthetic_grasp_all_features", "inverted_pendulum_v5", "prosthetic_grasp_heldout_mix"):
         r = report[section]
         print(f"{section + ': env.step (ms)':<52} {r['env_step_s'] * 1e3:>12.4f}")
         label = f"{section}: bare mj_step x{r['frame_skip']} (ms)"
