@@ -1,7 +1,12 @@
-"""What every prosgrasp command line shares: one-line errors and output folders."""
+"""What every prosgrasp command line shares: one-line errors, output folders and the files
+written into them (atomically: a killed run never leaves half a file)."""
 
 from __future__ import annotations
 
+import csv
+import json
+import math
+import os
 import sys
 from pathlib import Path
 
@@ -66,3 +71,37 @@ def package_versions(names) -> dict:
         except metadata.PackageNotFoundError:
             versions[name] = None
     return versions
+
+
+def json_safe(value):
+    """``value`` with non-finite floats as None and numpy scalars as Python numbers, at any
+    depth, so it is valid JSON (a metric that does not apply is NaN)."""
+    if isinstance(value, dict):
+        return {str(k): json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [json_safe(v) for v in value]
+    if hasattr(value, "item") and not isinstance(value, (str, bytes)):
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def write_json_atomic(path: Path, data) -> None:
+    """Write ``data`` as indented JSON through a temporary file and a rename."""
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    tmp.write_text(json.dumps(data, indent=2))
+    os.replace(tmp, path)
+
+
+def write_csv_atomic(path: Path, rows: list[dict], columns=None) -> None:
+    """Write ``rows`` as CSV (``columns``, default the first row's keys; extra keys are
+    left out) through a temporary file and a rename."""
+    columns = list(columns or (rows[0].keys() if rows else []))
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    with tmp.open("w", newline="") as fh:
+        if columns:  # no rows and no columns: an empty file
+            writer = csv.DictWriter(fh, columns, extrasaction="ignore")
+            writer.writeheader()
+            writer.writerows(rows)
+    os.replace(tmp, path)

@@ -116,8 +116,6 @@ def fsr_read(params, state, noise_block, force_n, dt_s):  # pragma: no cover - j
 class FSR402:
     """Stateful sensor: ``reset(rng)`` at the start of a trial, then ``read(force_n)`` per sample."""
 
-    NOISE_BLOCK = _NOISE_BLOCK
-
     def __init__(self, params: FSRParameters | None = None, *, noise: bool = True) -> None:
         self.noise = noise
         self.state = np.zeros(3)
@@ -135,10 +133,6 @@ class FSR402:
              params.drift_n_per_s, 1.0 if (self.noise and params.noise_n > 0.0) else 0.0, params.full_scale_n / max_code, max_code],
             dtype=np.float64,
         )
-
-    @property
-    def noise_on(self) -> bool:
-        return self.vector[_P_NOISE_ON] != 0.0
 
     def reset(self, rng: np.random.Generator, params: FSRParameters | None = None) -> None:
         if params is not None:

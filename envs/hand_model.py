@@ -389,9 +389,7 @@ class HandSimulator:
         if pour_rate_kg_s > 0.0:
             self.added_mass_kg += pour_rate_kg_s * SAMPLE_PERIOD_S
             self._set_cup_mass(self.cup.mass_kg + self.added_mass_kg)
-        voltage = grasp_command_n / self.motor.force_per_volt_n
-        vmax = self.motor.max_voltage_v
-        d.ctrl[self._motor_actuator] = min(vmax, max(-vmax, voltage))
+        d.ctrl[self._motor_actuator] = self._voltage(grasp_command_n)
         external = self._external
         external[0] = support_n - striker_force_n - pour_rate_kg_s * pour_speed_m_s
         external[1] = 1.0  # first physics step of the sample: the kernel clears acc
@@ -416,6 +414,11 @@ class HandSimulator:
         self.time_s += SAMPLE_PERIOD_S
         self._striker_down = striker_force_n > 0
 
+    def _voltage(self, command_n: float) -> float:
+        """Armature voltage for a commanded grasp force: the stall relation, clipped to the supply."""
+        vmax = self._max_voltage_v
+        return min(vmax, max(-vmax, command_n / self._force_per_volt_n))
+
     def run_period(self, command_n: float, striker_n, pour_kg_s, pour_speed_m_s: float, first_sample: int, n_samples: int, fsr, history, history_pos, onsets, crush_limit_n: float, out) -> int:
         """Compiled samples (``interface.advance_period``) from ``first_sample`` of the
         schedules ``striker_n``/``pour_kg_s`` until ``out`` counts ``n_samples`` or the
@@ -426,9 +429,7 @@ class HandSimulator:
         sim_state[2] = self.slid_total_m
         sim_state[3] = self.drop_m
         sim_state[4] = self.added_mass_kg
-        voltage = command_n / self._force_per_volt_n
-        vmax = self._max_voltage_v
-        voltage = vmax if voltage > vmax else (-vmax if voltage < -vmax else voltage)
+        voltage = self._voltage(command_n)
         before = out[itf.OUTP_SAMPLES]
         m = self.model
         reason = itf.advance_period(

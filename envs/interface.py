@@ -340,9 +340,7 @@ if HAVE_COMPILED_SAMPLE:
             ctrl[motor] = voltage
             external[0] = 0.0 - s_n - p_rate * pour_speed_m_s
             external[1] = 1.0
-            for _ in range(substeps):
-                interface_forces(qpos, qvel, addr, pads, cup, state, pad_out, xfrc_cup, qfrc, external, acc, dt)
-                _MJ_STEP(model_ptr, data_ptr)
+            advance_sample(model_ptr, data_ptr, substeps, qpos, qvel, addr, pads, cup, state, pad_out, xfrc_cup, qfrc, external, acc, dt)
             true_force = max(0.0, acc[ACC_THUMB_AXIS_FORCE] / substeps)
             slid = acc[ACC_MAX_SLIDE_STEP] * substeps
             sim_state[SIM_SLID_TOTAL] += slid

@@ -261,7 +261,7 @@ class ProstheticGraspEnv(gym.Env):
         # The grasp is static by now; the sensor has been logging it for a while.
         for _ in range(self.fsr_history_ms):
             self._push_sample(self.fsr.read(self.sim.true_force_n))
-        info = self._scenario_info()
+        info = self._scenario_info(self.sim.cup_mass_kg)
         info["disturbances"] = [imp.as_event() for imp in self._impulses] + ([self._pour.as_event()] if self._pour else [])
         return self._get_obs(), info
 
@@ -299,12 +299,8 @@ class ProstheticGraspEnv(gym.Env):
         holding_n = self._holding_n
         reward, reward_info = self._get_rew(totals[itf.OUTP_SLID_SUM], totals[itf.OUTP_GRIP_SUM] / samples, holding_n, added_n)
         terminated = self._dropped or self._crushed
-        cup = self.scenario.cup
         info = {
-            "material": cup.material,
-            "true_mass_kg": mass_kg,
-            "stiffness_n_per_m": cup.stiffness_n_per_m,
-            "desired_force_n": self.scenario.desired_force_n,
+            **self._scenario_info(mass_kg),
             **reward_info,
             "holding_force_n": holding_n,
             "true_force_n": sim.true_force_n,
@@ -455,11 +451,11 @@ class ProstheticGraspEnv(gym.Env):
             self._events_at.setdefault(int(math.floor(start / SAMPLE_PERIOD_S)), []).append(event)
         self._sample_index = 0
 
-    def _scenario_info(self) -> dict:
+    def _scenario_info(self, mass_kg: float) -> dict:
         cup = self.scenario.cup
         return {
             "material": cup.material,
-            "true_mass_kg": self.sim.cup_mass_kg,
+            "true_mass_kg": mass_kg,
             "stiffness_n_per_m": cup.stiffness_n_per_m,
             "desired_force_n": self.scenario.desired_force_n,
         }

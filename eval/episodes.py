@@ -79,10 +79,8 @@ class LoadedPolicy:
     env_kwargs: dict = field(default_factory=dict)  # the run's own environment options
 
 
-def load_policy(spec: str, env_factory=None) -> LoadedPolicy:
-    """Resolve a policy name or path (see the module docstring).  ``env_factory(None)``
-    builds an environment for controllers that read its constants (default: the
-    evaluator's own)."""
+def load_policy(spec: str) -> LoadedPolicy:
+    """Resolve a policy name or path (see the module docstring)."""
     if spec == "zero":
         return LoadedPolicy("zero", lambda obs: np.zeros(1, dtype=np.float32), lambda: None, None, None)
     if spec == "rule-based":
@@ -92,7 +90,7 @@ def load_policy(spec: str, env_factory=None) -> LoadedPolicy:
 
         import envs
 
-        env = env_factory(None) if env_factory else gym.make(envs.ENV_ID)
+        env = gym.make(envs.ENV_ID)
         controller = RuleBasedController.for_env(env)
         env.close()
         return LoadedPolicy("rule-based", lambda obs: controller.predict(obs)[0], controller.reset, None, None)

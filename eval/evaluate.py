@@ -18,16 +18,14 @@ the others are still evaluated and written.
 
 from __future__ import annotations
 
-import csv
 import hashlib
 import json
-import math
 import platform
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from envs.cli import error, git_commit, package_versions
+from envs.cli import error, git_commit, json_safe, package_versions, write_csv_atomic
 from eval.episodes import EPISODE_COLUMNS, PolicyError, load_policy, run_episodes, run_episodes_parallel
 from eval.summary import grouped, paired_comparisons, policy_summary, win_probabilities
 
@@ -57,24 +55,6 @@ def _fingerprint(spec: str) -> str:
     return hashlib.sha256("|".join(parts).encode()).hexdigest()[:16]
 
 
-def _clean(value):
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    if hasattr(value, "item"):
-        return _clean(value.item())
-    return value
-
-
-def _write_csv(path: Path, rows: list[dict], columns=None) -> None:
-    columns = list(columns or (rows[0].keys() if rows else []))
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    with tmp.open("w", newline="") as fh:
-        writer = csv.DictWriter(fh, columns, extrasaction="ignore")
-        writer.writeheader()
-        writer.writerows(rows)
-    tmp.replace(path)
-
-
 def evaluate(
     policy_specs: list[str],
     *,
@@ -98,7 +78,9 @@ def evaluate(
     (out / "policies").mkdir(exist_ok=True)
     seeds = [seed + i for i in range(episodes)]
     result = Evaluation()
-    code_version = {"git_commit": git_commit(), **package_versions(("prosgrasp", "mujoco", "numpy", "stable-baselines3", "torch"))}
+    commit = git_commit()
+    packages = package_versions(("prosgrasp", "stable-baselines3", "torch", "gymnasium", "mujoco", "numpy"))
+    code_version = {"git_commit": commit, **packages}
     loaded = {}
     for spec in policy_specs:
         try:
@@ -129,22 +111,22 @@ def evaluate(
             result.failures[spec] = f"failed during its episodes: {type(exc).__name__}: {exc}"
             error(f"{spec} {result.failures[spec]}")
             continue
-        rows = [{k: _clean(v) for k, v in r.items()} for r in rows]
+        rows = json_safe(rows)
         result.rows[spec] = rows
         tmp = cache.with_suffix(".tmp")
         tmp.write_text(json.dumps({"key": key, "rows": rows}))
         tmp.replace(cache)
 
     all_rows = [r for rows in result.rows.values() for r in rows]
-    _write_csv(out / "episodes.csv", all_rows, EPISODE_COLUMNS)
+    write_csv_atomic(out / "episodes.csv", all_rows, EPISODE_COLUMNS)
     _write_parquet(out / "episodes.parquet", all_rows)
     for name, rows in result.rows.items():
         result.summaries[name] = policy_summary(rows, seed=seed)
-    _write_csv(out / "summary.csv", [{"policy": n, **s} for n, s in result.summaries.items()])
+    write_csv_atomic(out / "summary.csv", [{"policy": n, **s} for n, s in result.summaries.items()])
     result.pairs = paired_comparisons(result.rows, baseline, seed=seed)
     group_summaries, group_pairs = grouped(result.rows, baseline, seed=seed)
-    _write_csv(out / "paired.csv", [{"group_by": "all", "group": "all", **r} for r in result.pairs] + group_pairs)
-    _write_csv(out / "groups.csv", group_summaries)
+    write_csv_atomic(out / "paired.csv", [{"group_by": "all", "group": "all", **r} for r in result.pairs] + group_pairs)
+    write_csv_atomic(out / "groups.csv", group_summaries)
     wins = win_probabilities(result.rows) if result.rows else {}
 
     figure_files, video_files, output_errors = [], [], {}
@@ -193,13 +175,13 @@ def evaluate(
         "env_kwargs": env_kwargs,
         "failures": result.failures,
         "output_errors": output_errors,
-        "git_commit": git_commit(),
+        "git_commit": commit,
         "python": platform.python_version(),
-        "packages": package_versions(("prosgrasp", "stable-baselines3", "torch", "gymnasium", "mujoco", "numpy")),
+        "packages": packages,
     }
     (out / "run.json").write_text(json.dumps(meta, indent=2))
     summary = {"meta": meta, "policies": result.summaries, "paired": result.pairs, "win_probability_return": wins, "groups": group_summaries, "group_paired": group_pairs}
-    (out / "summary.json").write_text(json.dumps(_json_safe(summary), indent=2))
+    (out / "summary.json").write_text(json.dumps(json_safe(summary), indent=2))
     from eval import report
 
     report.write_markdown(
@@ -217,14 +199,6 @@ def _informative_seeds(rows_by_policy: dict[str, list[dict]], count: int) -> lis
             per_seed.setdefault(int(r["scenario_seed"]), []).append(20.0 if r["dropped"] else float(r["slip_distance_mm"]))
     spread = sorted(per_seed, key=lambda s: (-(max(per_seed[s]) - min(per_seed[s])), s))
     return sorted(spread[:count])
-
-
-def _json_safe(value):
-    if isinstance(value, dict):
-        return {str(k): _json_safe(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_json_safe(v) for v in value]
-    return _clean(value)
 
 
 def _write_parquet(path: Path, rows: list[dict]) -> None:

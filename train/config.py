@@ -95,15 +95,21 @@ class TrainConfig:
         return cls(**values)
 
 
+def read_yaml(path: Path, what: str = ""):
+    """The YAML file ``path``, or a one-line ``ConfigError`` naming it (``what`` says what
+    kind of file it is)."""
+    try:
+        return yaml.safe_load(path.read_text())
+    except OSError as exc:
+        raise ConfigError(f"cannot read {what}{path}: {exc.strerror}") from None
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"{path} is not valid YAML: {str(exc).splitlines()[0]}") from None
+
+
 def load_hyperparams(algo: str, path: Path | None = None) -> dict:
     """The ``ProstheticGrasp-v0`` entry of ``<algo>.yml`` (or of ``path``)."""
     path = path or HYPERPARAMS_DIR / f"{algo}.yml"
-    try:
-        data = yaml.safe_load(path.read_text())
-    except OSError as exc:
-        raise ConfigError(f"cannot read {path}: {exc.strerror}") from None
-    except yaml.YAMLError as exc:
-        raise ConfigError(f"{path} is not valid YAML: {str(exc).splitlines()[0]}") from None
+    data = read_yaml(path)
     if not isinstance(data, dict) or ENV_ID not in data or not isinstance(data[ENV_ID], dict):
         raise ConfigError(f"{path} has no mapping for {ENV_ID}")
     return dict(data[ENV_ID])

@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from envs.cli import git_commit, package_versions
+from envs.cli import git_commit, package_versions, write_json_atomic
 from train.config import ENV_ID, RUN_KEYS, ConfigError, TrainConfig, build_policy_kwargs, check_finite_numbers
 
 KEEP_CHECKPOINTS = 2  # the newest checkpoints kept on disk
@@ -82,12 +82,6 @@ def _sb3_kwargs(config: TrainConfig, n_actions: int) -> dict:
             raise ConfigError("hyperparams action_noise must be {type: normal, sigma: <number>}")
         kwargs["action_noise"] = NormalActionNoise(np.zeros(n_actions), np.full(n_actions, float(noise["sigma"])))
     return kwargs
-
-
-def _write_json_atomic(path: Path, data: dict) -> None:
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    tmp.write_text(json.dumps(data, indent=2))
-    os.replace(tmp, path)
 
 
 def _rng_state() -> dict:
@@ -244,7 +238,7 @@ def _update_run_json(run_dir: Path, **changes) -> None:
     path = run_dir / "run.json"
     data = json.loads(path.read_text()) if path.exists() else {}
     data.update(changes)
-    _write_json_atomic(path, data)
+    write_json_atomic(path, data)
 
 
 def prepare_run_dir(run_dir: Path, config: TrainConfig, argv: list[str]) -> None:
@@ -255,7 +249,7 @@ def prepare_run_dir(run_dir: Path, config: TrainConfig, argv: list[str]) -> None
     except OSError as exc:
         raise ConfigError(f"cannot create --out {run_dir}: {exc.strerror}") from None
     (run_dir / "config.yml").write_text(yaml.safe_dump(config.to_dict(), sort_keys=False))
-    _write_json_atomic(
+    write_json_atomic(
         run_dir / "run.json",
         {
             "command": " ".join(["python -m train", *argv]),

@@ -34,10 +34,10 @@ from pathlib import Path
 
 import yaml
 
-from envs.cli import USAGE_ERROR, error, make_out_dir
+from envs.cli import USAGE_ERROR, error, json_safe, make_out_dir, write_json_atomic
 from envs.scenarios import SCENARIO_SETS
 from features.observations import validate_feature_groups
-from train.config import ALGOS, RUN_KEYS, ConfigError, TrainConfig, load_hyperparams
+from train.config import ALGOS, RUN_KEYS, ConfigError, TrainConfig, load_hyperparams, read_yaml
 
 SWEEPS_DIR = Path(__file__).with_name("sweeps")
 STATUS_DONE, STATUS_FAILED = "done", "failed"
@@ -80,12 +80,7 @@ class SweepConfig:
 
     @classmethod
     def load(cls, path: Path, *, quick: bool = False) -> "SweepConfig":
-        try:
-            data = yaml.safe_load(path.read_text())
-        except OSError as exc:
-            raise ConfigError(f"cannot read sweep config {path}: {exc.strerror}") from None
-        except yaml.YAMLError as exc:
-            raise ConfigError(f"{path} is not valid YAML: {str(exc).splitlines()[0]}") from None
+        data = read_yaml(path, "sweep config ")
         if not isinstance(data, dict):
             raise ConfigError(f"{path} must be a mapping of sweep settings")
         known = {f.name for f in dataclasses.fields(cls)}
@@ -175,12 +170,6 @@ def _merged(base, override):
 # -- one trial --------------------------------------------------------------------------
 
 
-def _write_json(path: Path, data: dict) -> None:
-    tmp = path.with_suffix(".tmp")
-    tmp.write_text(json.dumps(data, indent=2))
-    tmp.replace(path)
-
-
 def run_trial(trial: dict, sweep_dir: str, config: SweepConfig) -> dict:
     """Train and evaluate one grid point (or skip it if done); never raises."""
     from train.run import latest_checkpoint, prepare_run_dir, train
@@ -221,20 +210,8 @@ def run_trial(trial: dict, sweep_dir: str, config: SweepConfig) -> dict:
         (folder / "error.log").write_text(traceback.format_exc())
         message = f"{type(exc).__name__}: {exc}".splitlines()[0]
         result = {**trial, "status": STATUS_FAILED, "error": message, "seconds": time.perf_counter() - started}
-    _write_json(result_path, _json_safe(result))
+    write_json_atomic(result_path, json_safe(result))
     return result
-
-
-def _json_safe(value):
-    import math
-
-    if isinstance(value, dict):
-        return {k: _json_safe(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_json_safe(v) for v in value]
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value
 
 
 def _trial_in_subprocess(args):
@@ -268,7 +245,7 @@ def run_local(trials: list[dict], sweep_dir: Path, config: SweepConfig, workers:
                 else:
                     result = {**trial, "status": STATUS_FAILED, "error": f"worker process died ({type(exc).__name__}); re-run the sweep to resume this trial from its checkpoint"}
                     path.parent.mkdir(parents=True, exist_ok=True)
-                    _write_json(path, result)
+                    write_json_atomic(path, result)
             results.append(result)
             bar.set_postfix(failed=sum(r["status"] == STATUS_FAILED for r in results))
             bar.update()

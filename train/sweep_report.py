@@ -20,8 +20,9 @@ from pathlib import Path
 
 import numpy as np
 
+from envs.cli import write_csv_atomic
 from eval.episodes import METRICS
-from eval.stats import bootstrap_ci, iqm_ci, probability_of_improvement
+from eval.stats import finite, iqm_ci, mean_ci, probability_of_improvement
 
 REPORT_METRICS = ("episode_return", "dropped", "slip_distance_mm", "mean_grip_force_n", "safety_margin", "reaction_time_ms")
 BASELINE_POLICY = "rule-based"
@@ -49,18 +50,14 @@ def _read_rows(path: Path) -> list[dict]:
 def _per_seed(rows_by_seed: dict[int, list[dict]], metric: str) -> dict[int, float]:
     out = {}
     for seed, rows in rows_by_seed.items():
-        values = np.array([r[metric] for r in rows], dtype=float)
-        values = values[np.isfinite(values)]
+        values = finite([r[metric] for r in rows])
         out[seed] = float(values.mean()) if values.size else math.nan
     return out
 
 
 def _interval(values, seed: int) -> tuple[float, float, float]:
-    x = np.array([v for v in values if math.isfinite(v)], dtype=float)
-    if x.size == 0:
-        return (math.nan, math.nan, math.nan)
-    low, high = bootstrap_ci(x, seed=seed)
-    return (float(x.mean()), low, high)
+    stats = mean_ci(list(values), seed=seed)
+    return (stats["mean"], stats["ci_low"], stats["ci_high"])
 
 
 def _seed_bootstrap_iqm(per_seed_returns: list[list[float]], seed: int, n_bootstrap: int = 2000) -> tuple[float, float]:
@@ -127,9 +124,9 @@ def write_report(sweep_dir: Path, config, results: list[dict], *, command: str) 
                 p_better = probability_of_improvement(a, b, higher_is_better=METRICS[metric][2]) if a else math.nan
                 paired.append({"algo": algo, "trained_on": trained_on, "feature_set": fs, "vs": base_fs, "metric": metric, "mean_difference": mean, "ci_low": low, "ci_high": high, "p_improvement": p_better, "seeds": len(common)})
 
-    _write_csv(sweep_dir / "ablation.csv", table)
-    _write_csv(sweep_dir / "ablation_paired.csv", paired)
-    _write_csv(sweep_dir / "trials.csv", [_trial_row(r) for r in results])
+    write_csv_atomic(sweep_dir / "ablation.csv", table)
+    write_csv_atomic(sweep_dir / "ablation_paired.csv", paired)
+    write_csv_atomic(sweep_dir / "trials.csv", [_trial_row(r) for r in results])
     if table:
         _plot(sweep_dir / "ablation.png", table, config, baseline)
     _write_markdown(sweep_dir / "report.md", config, results, table, paired, baseline, command)
@@ -143,14 +140,6 @@ def _trial_row(r: dict) -> dict:
         "error": r.get("error", ""), "seconds": r.get("seconds"), "episode_return": s.get("episode_return"), "drop_rate": s.get("dropped"),
         "mean_grip_force_n": s.get("mean_grip_force_n"), "slip_distance_mm": s.get("slip_distance_mm"),
     }
-
-
-def _write_csv(path: Path, rows: list[dict]) -> None:
-    with path.open("w", newline="") as fh:
-        if rows:
-            writer = csv.DictWriter(fh, list(rows[0]))
-            writer.writeheader()
-            writer.writerows(rows)
 
 
 def _fmt(v, digits=3) -> str:
