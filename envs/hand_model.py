@@ -35,11 +35,12 @@ GRAVITY_M_S2 = 9.81
 
 CUP_RADIUS_M = 0.035  # cup radius at the pads' height (the cup's centre of mass)
 CUP_HEIGHT_M = 0.100  # cup height; the pads sit at mid-height
-CUP_TAPER_DEG = 6.0  # wall half-angle: real cups widen towards the rim
+CUP_TAPER_DEG = 0.0  # wall half-angle at the pads
 FINGER_Z_OFFSET_M = 0.012  # index above, middle finger below the thumb, +-12 mm, opposite it
 SHEAR_TO_NORMAL = 0.5  # silicone layer: shear stiffness over normal stiffness
 KELVIN_VOIGT_TAU_S = 1e-4  # silicone damping time constant: c = k * tau
-STRIBECK_VELOCITY_M_S = 2e-3  # sliding speed at which friction falls to kinetic
+STRIBECK_VELOCITY_M_S = 1e-3  # sliding speed at which friction falls to kinetic
+FSR_TILT_DEG = 15.0  # the FSR's axis, tilted up from the grasp axis
 
 HANDOVER_S = 0.05  # the experimenter lets go of the cup over this time ...
 SETTLE_S = 0.10  # ... and the grasp settles for this long before t = 0
@@ -109,12 +110,14 @@ class CupMaterial:
     static_friction: float  # mu_s
     kinetic_friction: float  # mu_k
     crush_force_n: float  # normal pad force at which the wall buckles (inf: never)
+    texture_wavelength_m: float = 4e-5  # spacing of the wall's asperities along the sliding path (m)
+    friction_ripple: float = 0.0  # relative dip of the friction coefficient between asperities
 
 
 MATERIALS: dict[str, CupMaterial] = {
-    "metal": CupMaterial("metal", 107117.0, 1.8, 1.4, math.inf),
-    "plastic": CupMaterial("plastic", 38343.0, 1.1, 0.85, 25.0),
-    "paper": CupMaterial("paper", 9738.0, 1.2, 0.9, 8.0),
+    "metal": CupMaterial("metal", 107117.0, 2.6, 2.4, math.inf, 4e-5, 0.8),
+    "plastic": CupMaterial("plastic", 38343.0, 1.5, 1.38, 25.0, 4e-5, 0.8),
+    "paper": CupMaterial("paper", 9738.0, 1.6, 1.47, 8.0, 3e-5, 0.9),
 }
 
 CUP_RGBA = {"metal": (0.62, 0.63, 0.66, 1.0), "plastic": (0.25, 0.55, 0.85, 0.85), "paper": (0.93, 0.91, 0.84, 1.0)}
@@ -134,6 +137,8 @@ class CupParameters:
     kinetic_friction: float
     crush_force_n: float
     taper_deg: float = CUP_TAPER_DEG
+    texture_wavelength_m: float = 4e-5
+    friction_ripple: float = 0.0
 
     @classmethod
     def from_material(cls, material: str, mass_kg: float, **overrides: float) -> "CupParameters":
@@ -147,6 +152,8 @@ class CupParameters:
             static_friction=m.static_friction,
             kinetic_friction=m.kinetic_friction,
             crush_force_n=m.crush_force_n,
+            texture_wavelength_m=m.texture_wavelength_m,
+            friction_ripple=m.friction_ripple,
         )
         params = dataclasses.replace(params, **overrides)
         params.validate()
@@ -158,11 +165,14 @@ class CupParameters:
         _check_range("static_friction", self.static_friction, 0.01, 5.0, "")
         _check_range("kinetic_friction", self.kinetic_friction, 0.01, self.static_friction, "(at most mu_s)")
         _check_range("taper_deg", self.taper_deg, *TAPER_RANGE_DEG, "deg")
+        _check_range("texture_wavelength_m", self.texture_wavelength_m, 1e-6, 1e-2, "m")
+        _check_range("friction_ripple", self.friction_ripple, 0.0, 0.95, "")
         if not self.crush_force_n > 0:
             raise ValueError(f"crush_force_n must be > 0 N (inf for never), got {self.crush_force_n}")
 
     def holding_force_n(self, load_kg: float | None = None) -> float:
-        """Least thumb grasp force (along the FSR axis) that holds ``load_kg`` statically.
+        """Least grasp force (the thumb's squeeze along the grasp axis) that holds ``load_kg``
+        statically.
 
         Per side the wall takes ``F_N*(sin a + mu_s cos a)`` upwards while the thumb's
         axial force is ``F_N*(cos a - mu_s sin a)``; two sides carry the weight.
@@ -293,6 +303,9 @@ class HandSimulator:
             p[itf.PAD_MU_STATIC] = cup.static_friction
             p[itf.PAD_MU_KINETIC] = cup.kinetic_friction
             p[itf.PAD_STRIBECK_V] = STRIBECK_VELOCITY_M_S
+            p[itf.PAD_SENSOR_TILT] = math.radians(FSR_TILT_DEG) if i == 0 else 0.0
+            p[itf.PAD_TEXTURE_WAVELENGTH] = cup.texture_wavelength_m
+            p[itf.PAD_FRICTION_RIPPLE] = cup.friction_ripple
 
     def _set_cup_mass(self, mass_kg: float) -> None:
         m = self.model

@@ -49,12 +49,16 @@ PAD_C_TANGENT = 7  # shear damping (N*s/m)
 PAD_MU_STATIC = 8  # static friction coefficient
 PAD_MU_KINETIC = 9  # kinetic friction coefficient
 PAD_STRIBECK_V = 10  # Stribeck velocity (m/s)
-N_PAD_PARAMS = 11
+PAD_SENSOR_TILT = 11  # the sensor's axis, tilted up from the horizontal grasp axis (rad)
+PAD_TEXTURE_WAVELENGTH = 12  # wall texture: spacing of its asperities along the sliding path (m)
+PAD_FRICTION_RIPPLE = 13  # wall texture: relative dip of the friction coefficient between asperities
+N_PAD_PARAMS = 14
 
 # Columns of the per-pad state array (carried between physics steps).
 STATE_BRISTLE_X, STATE_BRISTLE_Y, STATE_BRISTLE_Z = 0, 1, 2  # bristle stretch, world (m)
 STATE_SLIDE_SPEED = 3  # sliding speed at the last step (m/s); 0 while stuck
-N_PAD_STATE = 4
+STATE_SLID_PATH = 4  # distance slid along the wall since the pad touched it (m): the texture's phase
+N_PAD_STATE = 5
 
 # Columns of the per-pad output array (rewritten every physics step).
 OUT_NORMAL_FORCE = 0  # F_N on the cup wall (N)
@@ -173,7 +177,11 @@ def interface_forces(qpos, qvel, addr, pads, cup, state, out, xfrc_cup, qfrc, ex
         mu_k = pads[i, PAD_MU_KINETIC]
         v_s = pads[i, PAD_STRIBECK_V]
         slide_prev = state[i, STATE_SLIDE_SPEED] / v_s
-        limit = (mu_k + (mu_s - mu_k) * math.exp(-slide_prev * slide_prev)) * f_n
+        # Sliding carries the pad over the wall's texture: friction dips between asperities
+        # (zero phase where the pad came to rest, so a stuck pad sees the plain law).
+        texture_phase = 2.0 * math.pi * state[i, STATE_SLID_PATH] / pads[i, PAD_TEXTURE_WAVELENGTH]
+        ripple = 1.0 - pads[i, PAD_FRICTION_RIPPLE] * math.sin(texture_phase)
+        limit = (mu_k + (mu_s - mu_k) * math.exp(-slide_prev * slide_prev)) * ripple * f_n
         b_len = math.sqrt(b_x * b_x + b_y * b_y + b_z * b_z)
         t_speed = math.sqrt(tx * tx + ty * ty + tz * tz)
         if k_t * b_len > limit:
@@ -182,6 +190,7 @@ def interface_forces(qpos, qvel, addr, pads, cup, state, out, xfrc_cup, qfrc, ex
             b_x, b_y, b_z = b_x * scale, b_y * scale, b_z * scale
             ft_x, ft_y, ft_z = k_t * b_x, k_t * b_y, k_t * b_z
             state[i, STATE_SLIDE_SPEED] = t_speed
+            state[i, STATE_SLID_PATH] += t_speed * dt
             out[i, OUT_SLIDING] = 1.0
             out[i, OUT_SLIDE_STEP] = t_speed * dt
             out[i, OUT_SLIDE_VZ] = tz
@@ -214,7 +223,9 @@ def interface_forces(qpos, qvel, addr, pads, cup, state, out, xfrc_cup, qfrc, ex
         if f_n > acc[ACC_MAX_NORMAL_FORCE]:
             acc[ACC_MAX_NORMAL_FORCE] = f_n
         out[i, OUT_TANGENT_FORCE] = math.sqrt(ft_x * ft_x + ft_y * ft_y + ft_z * ft_z)
-        out[i, OUT_AXIS_FORCE] = (fx * hx + fy * hy) / h_len
+        # The FSR lies on the thumb's pulp, which faces the cup tilted up from the grasp axis.
+        tilt = pads[i, PAD_SENSOR_TILT]
+        out[i, OUT_AXIS_FORCE] = math.cos(tilt) * (fx * hx + fy * hy) / h_len + math.sin(tilt) * fz
         out[i, OUT_IN_CONTACT] = 1.0
     qfrc[addr[3]] = thumb_force
     acc[ACC_THUMB_AXIS_FORCE] += out[0, OUT_AXIS_FORCE]

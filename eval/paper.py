@@ -55,7 +55,7 @@ SLIP_OBJECTS = (  # slip paper, Table I
 SLIP_DISTURBANCES_N = (1.0, 2.0, 3.0, 4.0)  # slip paper, Table II
 # The slip paper grasps with "the grasping force of human hand, pre-measured": a light,
 # human grasp.  Here: this factor over the least force that holds the cup statically.
-SLIP_GRASP_FACTOR = 1.2
+SLIP_GRASP_FACTOR = 1.12
 SLIP_TRIAL_S = 0.5
 DECLINE_WINDOW_S = 0.1  # dF = pre-knock level minus the lowest reading this long after the slip onset
 PRE_KNOCK_S = 0.05  # the pre-knock level is the mean over this long before the knock
