@@ -19,10 +19,13 @@ What it does, per policy step, from the FSR samples in the observation only:
    ``safety_margin = 1.35`` (people keep 30-40 % above the least holding force) are the
    defaults.  The estimate needs the object's k_e, which the weight paper measures with
    the FSR and the finger's angle sensor by a squeeze.  The controller does the same from
-   the observation: the grasp's force over the thumb's travel (travel is measured from
-   where the pads meet the cup) is the axial stiffness of the two pads in series, turned
-   into k_e with the hand's pad geometry (``envs.hand_model.equivalent_stiffness_from_axial``,
-   nominal taper).  ``stiffness_n_per_m`` fixes k_e instead.  Before the first knock there
+   the observation: the settled grasp's motor force (the squeeze along the grasp axis)
+   over the thumb's travel (measured from where the pads meet the cup) is the axial
+   stiffness of the two pads in series, turned into k_e with the hand's pad geometry
+   (``ProstheticGraspEnv.equivalent_stiffness_n_per_m``, nominal taper).  The FSR itself
+   is not used for this: its axis is tilted up under the cup, so its settled reading also
+   carries part of the weight (``envs.hand_model.FSR_TILT_DEG``), which is not
+   proportional to the travel.  ``stiffness_n_per_m`` fixes k_e instead.  Before the first knock there
    is no estimate and no reference term.
 
 The action is ``reference term + slip term``, in newtons, clipped to
@@ -179,4 +182,4 @@ class RuleBasedController:
         if self.stiffness_n_per_m is not None:
             return self.stiffness_n_per_m
         h = self.fsr_history_ms
-        return stiffness_from_settled_grasp(row[:h], row[h + 2], ProstheticGraspEnv.equivalent_stiffness_n_per_m, DEFAULT_STIFFNESS_N_PER_M)
+        return stiffness_from_settled_grasp(row[h + 1], row[h + 2], ProstheticGraspEnv.equivalent_stiffness_n_per_m, DEFAULT_STIFFNESS_N_PER_M)

@@ -12,6 +12,28 @@ mass that rings on the pad compliance is the cup's own: ``m_eff = mass_kg``.  It
 vertical natural frequency is ``sqrt(2*k_e/m)/(2*pi)``, two sides of vertical
 stiffness ``k_e`` each; with the silicone's Kelvin-Voigt damping the ringing is
 slightly damped (``zeta = omega*tau_kv/2``, about 0.03 at 100 Hz).
+
+Calibration against the papers (``python -m eval.paper``)
+----------------------------------------------------------
+The physical parameters below were tuned, by re-running both papers' protocols on the
+simulator and never by touching the signals the estimators read, so that:
+
+* the cup wall is straight at the pads (``CUP_TAPER_DEG = 0``).  A tapered cup that slips
+  down wedges tighter in the hand and the reading rises, then relaxes as the motor yields,
+  a slow swing that swamps the ring in the weight paper's plain FFT (worst group 14232 %);
+  the rigs' cups are read as straight-walled where the fingers hold them;
+* the FSR's axis is tilted up 15 deg (``FSR_TILT_DEG``), so the sensor carries the wall
+  friction (``sin 15 = 0.26`` of it).  The ring then reaches the sensor without a taper;
+  the settled reading is ``0.97`` of the squeeze plus ``0.26`` of the thumb side's share
+  of the weight;
+* the friction holds every Table I object at its lowest grasp force even while sliding
+  (``mu_k`` times that force exceeds half the weight), so a slip stops and the cup rings:
+  ``mu_s / mu_k`` = 2.6 / 2.4 (metal), 1.5 / 1.38 (plastic), 1.6 / 1.47 (paper), with
+  ``v_s = 1 mm/s``;
+* the wall's texture (``texture_wavelength_m``, ``friction_ripple`` per material: 40 um and
+  0.8 for metal and plastic, 30 um and 0.9 for the rougher paper) makes a sliding pad's
+  friction, and so the reading, vibrate at ``v/wavelength`` (hundreds of Hz at the slips'
+  10-50 mm/s), which is what the level-1 Haar energy sees.
 """
 
 from __future__ import annotations
@@ -40,7 +62,7 @@ FINGER_Z_OFFSET_M = 0.012  # index above, middle finger below the thumb, +-12 mm
 SHEAR_TO_NORMAL = 0.5  # silicone layer: shear stiffness over normal stiffness
 KELVIN_VOIGT_TAU_S = 1e-4  # silicone damping time constant: c = k * tau
 STRIBECK_VELOCITY_M_S = 1e-3  # sliding speed at which friction falls to kinetic
-FSR_TILT_DEG = 15.0  # the FSR's axis, tilted up from the grasp axis
+FSR_TILT_DEG = 15.0  # the FSR's axis (flat on the pulp), tilted up from the grasp axis
 
 HANDOVER_S = 0.05  # the experimenter lets go of the cup over this time ...
 SETTLE_S = 0.10  # ... and the grasp settles for this long before t = 0
@@ -98,11 +120,14 @@ class MotorParameters:
 
 @dataclass(frozen=True)
 class CupMaterial:
-    """A cup material: the paper's equivalent stiffness and the silicone-on-material friction.
+    """A cup material: the paper's equivalent stiffness, the silicone-on-material friction
+    and the wall's texture.
 
-    Friction coefficients are chosen so every Table I object is held, with margin, at the
-    lowest grasp force the weight paper used for it (metal a: 0.42 kg at 1 N).  They are
-    high for silicone because the papers' grasp force is the thumb FSR's reading only.
+    Friction coefficients are chosen so every Table I object is held at the lowest grasp
+    force the weight paper used for it (metal a: 0.42 kg at 1 N), kinetic friction
+    included, so that a slip stops.  They are high for silicone because the papers' grasp
+    force is the thumb's squeeze only.  The texture is calibrated against the slip paper
+    (see the module's calibration notes).
     """
 
     name: str
@@ -185,7 +210,8 @@ class CupParameters:
 
 
 def equivalent_stiffness_from_axial(axial_stiffness_n_per_m: float, taper_deg: float = CUP_TAPER_DEG) -> float:
-    """Equivalent vertical stiffness per side, k_e, from a squeeze's axial stiffness.
+    """Equivalent vertical stiffness per side, k_e, from a squeeze's axial stiffness (the
+    motor's force along the grasp axis over the thumb's travel).
 
     Squeezing moves the thumb along its axis against both sides in series; each side's
     axial stiffness is ``k_n cos^2 a + k_t sin^2 a`` and its vertical one

@@ -24,10 +24,20 @@ Per pad
   slides, with the Stribeck law ``mu(v) = mu_k + (mu_s - mu_k) * exp(-(v/v_s)**2)``
   evaluated at the pad's *sliding* speed (zero while stuck), so static friction exceeds
   kinetic.
-* Because the wall is inclined, the cup's vertical motion loads the pad both normally
-  and in shear; with ``k_n != k_t`` that changes the force along the thumb's axis, which
-  is what the FSR (flat on the thumb) carries.  That is the only path by which the cup's
-  vertical ringing reaches the sensor.
+* The wall has a texture, asperities ``PAD_TEXTURE_WAVELENGTH`` apart, between which the
+  friction limit dips by up to ``PAD_FRICTION_RIPPLE`` of itself; the pad's place on it is
+  the distance it has slid since it touched the wall.  A stuck pad stays where it is on
+  the texture (its holding capacity depends on where it came to rest), and a sliding one
+  runs over it, so the friction, and what the FSR reads of it, vibrates at
+  ``v/wavelength`` only while the cup slips: this is where the slip's vibration comes
+  from.  While the cup sticks the friction force is set by equilibrium, not by the
+  texture, so a slip leaves no lasting offset.
+* The FSR lies flat on the thumb's pulp, which faces the cup tilted up from the grasp
+  axis by ``PAD_SENSOR_TILT`` (beta), so it carries the pad's force along that tilted
+  axis: ``H cos(beta) + f sin(beta)`` for the squeeze H along the grasp axis and the wall
+  friction f (upwards on the cup).  That is how the cup's vertical ringing and the
+  friction's changes while it slips reach the sensor.  On a tapered wall (half-angle a)
+  the normal load adds its own share, ``N cos(beta - a) + f sin(beta - a)``.
 
 The kernel is compiled with numba because it runs once per physics step (5 kHz).
 """
@@ -177,8 +187,8 @@ def interface_forces(qpos, qvel, addr, pads, cup, state, out, xfrc_cup, qfrc, ex
         mu_k = pads[i, PAD_MU_KINETIC]
         v_s = pads[i, PAD_STRIBECK_V]
         slide_prev = state[i, STATE_SLIDE_SPEED] / v_s
-        # Sliding carries the pad over the wall's texture: friction dips between asperities
-        # (zero phase where the pad came to rest, so a stuck pad sees the plain law).
+        # The friction limit, static and kinetic, dips between the wall's asperities; the
+        # pad's place on the texture is the distance it has slid since it touched the wall.
         texture_phase = 2.0 * math.pi * state[i, STATE_SLID_PATH] / pads[i, PAD_TEXTURE_WAVELENGTH]
         ripple = 1.0 - pads[i, PAD_FRICTION_RIPPLE] * math.sin(texture_phase)
         limit = (mu_k + (mu_s - mu_k) * math.exp(-slide_prev * slide_prev)) * ripple * f_n

@@ -345,8 +345,9 @@ class ProstheticGraspEnv(gym.Env):
 
     @staticmethod
     def equivalent_stiffness_n_per_m(axial_stiffness_n_per_m: float) -> float:
-        """The hand's squeeze calibration: k_e from the pads' axial stiffness (force over
-        thumb travel), with the hand's pad geometry and the nominal cup taper."""
+        """The hand's squeeze calibration: k_e from the pads' axial stiffness (the motor's
+        force along the grasp axis over thumb travel), with the hand's pad geometry and the
+        nominal cup taper.  The motor's force has no tilt (unlike the FSR's axis)."""
         return equivalent_stiffness_from_axial(axial_stiffness_n_per_m)
 
     # -- pieces -------------------------------------------------------------------------

@@ -67,7 +67,7 @@ class ScenarioSet:
     mass_kg: dict[str, tuple[Interval, ...]]  # per material
     stiffness_scale: tuple[Interval, ...] = ((1.0, 1.0),)  # multiplies the material's k_e
     friction_scale: Interval = (1.0, 1.0)  # multiplies mu_s and mu_k
-    taper_deg: Interval = (6.0, 6.0)
+    taper_deg: Interval = (0.0, 0.0)
     force_margin: Interval = (1.3, 2.0)  # desired force over the least holding force
     noise_n: Interval = (0.005, 0.005)
     gain_error: Interval = (0.0, 0.0)
@@ -121,7 +121,7 @@ def _uniform_union(rng: np.random.Generator, intervals: tuple[Interval, ...]) ->
 # What train and heldout both randomise beyond mass and stiffness.
 _RANDOMISED_FRICTION_TAPER_SENSOR = dict(
     friction_scale=(0.85, 1.15),
-    taper_deg=(4.0, 8.0),
+    taper_deg=(0.0, 3.0),
     noise_n=(0.003, 0.008),
     gain_error=(-0.05, 0.05),
     hysteresis_n=(0.0, 0.02),

@@ -171,7 +171,7 @@ def simulate_trial(
 class SqueezeCalibration:
     """A squeeze test and the equivalent stiffness it implies."""
 
-    axial_stiffness_n_per_m: float  # slope of the FSR force over the thumb's travel
+    axial_stiffness_n_per_m: float  # the squeeze along the grasp axis over the thumb's travel (the FSR's slope over cos(tilt))
     stiffness_n_per_m: float  # the equivalent (vertical, per side) stiffness k_e it implies
     r_squared: float
     record: TrialRecord
@@ -195,7 +195,7 @@ def squeeze_calibration(
     """
     from features.stiffness import estimate_stiffness
 
-    from envs.hand_model import equivalent_stiffness_from_axial
+    from envs.hand_model import FSR_TILT_DEG, equivalent_stiffness_from_axial
 
     low, high = force_range_n
     if not GRASP_FORCE_RANGE_N[0] <= low < high <= GRASP_FORCE_RANGE_N[1]:
@@ -204,5 +204,8 @@ def squeeze_calibration(
     record = simulate_trial(material, mass_kg, np.linspace(low, high, n), 0.0, duration_s=duration_s, seed=seed, noise=noise, cup_overrides=cup_overrides)
     # The first tenth lags the ramp while the thumb gets moving; fit the rest.
     fit = estimate_stiffness(record.fsr_n[n // 10 :], record.thumb_position_m[n // 10 :])
+    # The FSR's axis is tilted up from the grasp axis, so it carries cos(tilt) of the squeeze
+    # (the friction share it also carries is the weight's, which a squeeze does not change).
+    axial = fit.stiffness_n_per_m / math.cos(math.radians(FSR_TILT_DEG))
     taper = record.params["cup"]["taper_deg"]
-    return SqueezeCalibration(fit.stiffness_n_per_m, equivalent_stiffness_from_axial(fit.stiffness_n_per_m, taper), fit.r_squared, record)
+    return SqueezeCalibration(axial, equivalent_stiffness_from_axial(axial, taper), fit.r_squared, record)

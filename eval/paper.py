@@ -500,6 +500,7 @@ def summarize(weight_table, slip) -> dict:
             "d1sq_grows": all(b >= a for a, b in zip(d1, d1[1:])),
             "decline_grows": None not in df and all(b >= a for a, b in zip(df, df[1:])),
         }
+    printed = read_csv("slip_experiments.csv")
     return {
         "weight_worst_rel_error_pct": {m: round(v, 3) for m, v in worst.items()},
         "slip_trials": len(slip["trials"]),
@@ -510,7 +511,27 @@ def summarize(weight_table, slip) -> dict:
         "no_slip_trials_that_slipped": sum(1 for r in slip["no_slip"] if r["slipped"]),
         "no_slip_trials_crossing_threshold": no_slip_cross,
         "table_iii_shape": shape,
+        # Rank correlation with the disturbing force over the slipped trials, simulated and printed.
+        "table_iii_trend": {
+            "simulated": {
+                "d1sq_max": _spearman([t["disturbing_force_n"] for t in slipped], [t["d1sq_max"] for t in slipped]),
+                "delta_f_n": _spearman([t["disturbing_force_n"] for t in slipped if t["delta_f_n"] is not None], [t["delta_f_n"] for t in slipped if t["delta_f_n"] is not None]),
+            },
+            "paper": {
+                "d1sq_max": _spearman([float(r["disturbing_force_N"]) for r in printed], [float(r["d1sq_max"]) for r in printed]),
+                "delta_f_n": _spearman([float(r["disturbing_force_N"]) for r in printed], [float(r["grip_force_decline_N"]) for r in printed]),
+            },
+        },
     }
+
+
+def _spearman(x, y) -> float | None:
+    """Spearman's rank correlation (None for fewer than three pairs)."""
+    if len(x) < 3:
+        return None
+    from scipy.stats import spearmanr
+
+    return round(float(spearmanr(x, y).statistic), 3)
 
 
 def main(argv: list[str] | None = None) -> int:

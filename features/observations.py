@@ -19,7 +19,7 @@ Layout, in this order (groups not chosen are left out; the motor block is always
 With ``["fsr_window"]`` alone the observation equals the unwrapped environment's.  The
 mass estimate needs the object's equivalent stiffness k_e.  By default the wrapper
 calibrates it at each reset as the weight paper does with a squeeze: the settled grasp's
-FSR force over the thumb's travel (both in the observation) is the pads' axial stiffness,
+motor force over the thumb's travel (both in the observation) is the pads' axial stiffness,
 which the environment's ``equivalent_stiffness_n_per_m`` turns into k_e with the hand's
 pad geometry.  ``stiffness_n_per_m`` fixes k_e instead.
 """
@@ -105,7 +105,7 @@ class FeatureObservation(gym.ObservationWrapper):
         if self.stiffness_n_per_m is not None:
             return float(self.stiffness_n_per_m)
         convert = getattr(self.env.unwrapped, "equivalent_stiffness_n_per_m", None)
-        return stiffness_from_settled_grasp(obs[: self.history], obs[self.history + 2], convert, DEFAULT_STIFFNESS_N_PER_M)
+        return stiffness_from_settled_grasp(obs[self.history + 1], obs[self.history + 2], convert, DEFAULT_STIFFNESS_N_PER_M)
 
     def _consume(self, samples: np.ndarray) -> None:
         declared = False

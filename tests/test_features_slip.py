@@ -122,8 +122,11 @@ def test_detection_rate_false_alarms_and_latency_on_simulated_trials(capsys):
             f"false alarms on load/unload ramps: {false_alarms}"
         )
     assert false_alarms == 0
-    assert detected >= slips // 2
-    assert all(-3 <= lat <= 6 for lat in latencies)
+    # The wall texture makes slips vibrate: nearly all are declared, typically within the
+    # slip paper's 1-6 ms; a slow micro-slip can take a few ms more.
+    assert detected >= 0.9 * slips
+    assert np.median(latencies) <= 6
+    assert all(-3 <= lat <= 10 for lat in latencies)
 
 
 def test_batch_declarations_and_d1sq_equal_the_streaming_detector():
