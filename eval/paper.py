@@ -470,19 +470,31 @@ def write_report(out: Path, weight_trials, weight_table, slip, info, figures, el
 
 DEPARTURES = """## Where the simulation departs from the rig
 
-- **The FSR rises when the cup slips.** In the model the thumb pad wedges onto the wider part of the
-  tapered cup as it slides, so the reading goes up; the paper reports a decline. The "decline" here is
-  therefore the trough of the ringing that follows the knock, measured from the pre-knock level, and it
-  is present without a slip too, so the paper's criterion ΔF > 0 ⇔ slip does not hold in simulation.
-- **d1² measures the knock as much as the slip.** The knock makes the cup ring on the pads whether or not
-  it slips; a knock that slips and one that does not produce similar d1² when they are of similar size.
-  The slip paper's separation (≤ 0.002 without slip, ≥ 0.01 with) holds here for pure loading/unloading
-  and for small knocks on a firm grasp, not for every knock.
-- **Soft cups ring weakly on the FSR.** The ringing reaches the sensor through the pads' compliance, which
-  scales with k_e; the paper cup's FSR signal is about ten times weaker than the metal cup's, where the
-  rig measured similar d1² for all three materials.
-- **Detection time** is counted from the true onset of sliding (20 µm past the pads); the knock's own
-  ringing often crosses the threshold within a sample or two of it, hence 0-2 ms rather than the rig's 1-6 ms.
+The physics was calibrated against these protocols (the parameter set and its reasons are in
+`envs/hand_model.py`, "Calibration against the papers"); what it still does not reproduce:
+
+- **ΔF does not grow with the disturbing force** (rank correlation with F_d about 0.07 here, 0.94 in
+  Table III). While a cup slips the FSR dips because the wall friction it carries falls between the
+  wall's asperities; any slip reaches the deepest dip, so the decline is set by the friction the pad
+  was carrying (it scales with the cup's weight), not by the knock. In a Coulomb-Stribeck contact the
+  friction cannot fall further without the cup running away, and a decline that deepens with the
+  slide needs the normal force to fall as the cup moves down, which this hand does not do (a tapered
+  cup wedges tighter and the reading rises instead).
+- **d1² grows with the disturbing force only loosely** (rank correlation about 0.46 here, 0.93 in the
+  paper). The texture's vibration is at v/wavelength, and the light paper cup slides so fast at 3-4 N
+  that it rises past what the 1 kHz sampling (an average over each 1 ms) can see: its d1² falls with
+  F_d and its slip is declared 15-37 ms after the onset, against the rig's 1-6 ms.
+- **Slow micro-slips can be missed.** A 1 N knock on the 0.265 kg paper cup slides it for about 3 ms;
+  the level-1 Haar transform sees the friction's step only when it falls inside one of its sample
+  pairs. With seed 0 that is the one missed slip of 36; with seeds 1-3, 33-35 of 36 are declared.
+- **The threshold is close for a stiff, light cup.** A 1 N knock that does not slip the 0.22 kg metal
+  cup rings at about 157 Hz, which the tilted FSR reads; its d1² is 0.009 with seed 0 and crosses 0.01
+  (0.011) in one no-slip trial with each of seeds 1-3.
+- **The FSR's reading includes part of the weight.** Its axis is tilted 15 deg up under the cup, so at
+  rest it reads 0.97 of the squeeze plus 0.26 of the thumb side's share of the weight: a 1 N squeeze on
+  the 0.42 kg cup reads 1.5 N. The papers' grasp forces are applied here as the squeeze.
+- **Detection time** is counted from the true onset of sliding (20 µm past the pads); the paper counts
+  from its own judgement of the onset.
 """
 
 
