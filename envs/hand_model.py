@@ -234,7 +234,8 @@ class HandSimulator:
 
     Call :meth:`configure` with a cup, :meth:`grasp` with a grasp force, then
     :meth:`step` with the commanded grasp force and the striker's force.  After each step
-    the attributes ``true_force_n`` (axial force on the thumb's FSR), ``normal_force_n``
+    the attributes ``true_force_n`` (the load along the thumb FSR's tilted axis),
+    ``grasp_force_n`` (the thumb's squeeze along the grasp axis: the grip), ``normal_force_n``
     (thumb pad normal force on the wall), ``slide_velocity_m_s`` (cup's vertical sliding
     velocity past the pads, negative downwards), ``slid_m`` (distance slid this sample)
     and ``drop_m`` (how far the cup has moved down since the grasp settled) hold the
@@ -396,6 +397,7 @@ class HandSimulator:
 
     def _reset_outputs(self) -> None:
         self.true_force_n = 0.0
+        self.grasp_force_n = 0.0
         self.normal_force_n = 0.0
         self.slide_velocity_m_s = 0.0
         self.slid_m = 0.0
@@ -444,6 +446,7 @@ class HandSimulator:
         # anti-alias filter are slower than the physics step).
         n = self.frame_skip
         self.true_force_n = max(0.0, acc[itf.ACC_THUMB_AXIS_FORCE] / n)
+        self.grasp_force_n = acc[itf.ACC_THUMB_GRASP_FORCE] / n
         self.normal_force_n = acc[itf.ACC_THUMB_NORMAL_FORCE] / n
         self.slide_velocity_m_s = acc[itf.ACC_THUMB_SLIDE_VZ] / n
         self.slid_m = acc[itf.ACC_MAX_SLIDE_STEP] * n
@@ -483,6 +486,7 @@ class HandSimulator:
         self.drop_m = sim_state[3]
         if out[itf.OUTP_SAMPLES] > before:
             self.true_force_n = out[itf.OUTP_TRUE_FORCE]
+            self.grasp_force_n = out[itf.OUTP_GRASP_FORCE]
             self.normal_force_n = out[itf.OUTP_NORMAL_FORCE]
             self.slide_velocity_m_s = out[itf.OUTP_SLIDE_VZ]
             self.slid_m = out[itf.OUTP_SLID]

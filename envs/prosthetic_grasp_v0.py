@@ -75,7 +75,7 @@ class ProstheticGraspEnv(gym.Env):
     |---|---|
     | ``hold`` | ``+hold_reward`` while the cup is held |
     | ``slip`` | ``-slip_weight * s/(s + slip_scale_mm)``, s = distance slid this step (mm) |
-    | ``excess`` | ``-excess_force_weight * x/(x + 1)``, x = (grip - holding force)/holding force, grip above it |
+    | ``excess`` | ``-excess_force_weight * x/(x + 1)``, x = (grip - holding force)/holding force, grip above it (grip: the thumb's squeeze, averaged over the step) |
     | ``effort`` | ``-effort_weight * (a/max_added_force_n)^2`` |
     | ``drop`` | ``-drop_penalty`` on the step the cup is dropped |
     | ``crush`` | ``-crush_penalty`` on the step the cup is crushed |
@@ -97,7 +97,10 @@ class ProstheticGraspEnv(gym.Env):
     ## Information
 
     ``true_mass_kg``, ``material``, ``stiffness_n_per_m``, ``desired_force_n``,
-    ``holding_force_n``, ``true_force_n`` (axial force on the FSR), ``normal_force_n``
+    ``holding_force_n``, ``true_force_n`` (the load along the FSR's axis, tilted 15 deg up from
+    the grasp axis: what the sensor reads before its own errors), ``grip_force_n`` (the
+    thumb's squeeze along the grasp axis, which the reward and the evaluator call the
+    grip), ``normal_force_n``
     (thumb pad normal force), ``motor_force_n``, ``added_force_n`` (the clipped action),
     ``samples`` (sensor samples simulated this step), ``slip_velocity_m_s``, ``slip_distance_m`` (total),
     ``slip_onset_s`` (first, or None), ``slip_onsets_s``, ``disturbance_events`` (started
@@ -304,6 +307,7 @@ class ProstheticGraspEnv(gym.Env):
             **reward_info,
             "holding_force_n": holding_n,
             "true_force_n": sim.true_force_n,
+            "grip_force_n": sim.grasp_force_n,
             "normal_force_n": sim.normal_force_n,
             "motor_force_n": sim.motor_force_n,
             "added_force_n": added_n,
@@ -399,7 +403,7 @@ class ProstheticGraspEnv(gym.Env):
         self._onsets.update(sim.slid_m, t0)
         out[itf.OUTP_SAMPLES] += 1
         out[itf.OUTP_SLID_SUM] += sim.slid_m
-        out[itf.OUTP_GRIP_SUM] += sim.true_force_n
+        out[itf.OUTP_GRIP_SUM] += sim.grasp_force_n
         if sim.max_pad_normal_force_n > self.scenario.cup.crush_force_n:
             out[itf.OUTP_CRUSHED] = 1.0
         if sim.dropped:

@@ -56,7 +56,7 @@ METRICS: dict[str, tuple[str, str, bool]] = {
     "detected_fraction": ("", "share of true slip onsets the detector declared within 50 ms", True),
     "reaction_time_ms": ("ms", f"true onset to the motor force rising {REACTION_RISE_N} N, over the onsets reacted to (human reflex: 60-90 ms)", False),
     "reacted_fraction": ("", f"share of true slip onsets followed by that rise within {int(REACTION_WINDOW_S * 1e3)} ms", True),
-    "mean_grip_force_n": ("N", "grip force (axial force on the FSR) over the episode", False),
+    "mean_grip_force_n": ("N", "grip force (the thumb's squeeze along the grasp axis) over the episode", False),
     "peak_grip_force_n": ("N", "largest grip force", False),
     "safety_margin": ("", "grip over the least force that holds the load, minus 1 (humans keep 0.3-0.4)", False),
     "effort_n": ("N", "mean |added force| the policy asked for", False),
@@ -264,7 +264,7 @@ def run_episodes(policy: LoadedPolicy, scenarios: str, seeds, *, env_kwargs=None
             n = int(info["samples"])
             stream += base.fsr_history_n[base.fsr_history_ms - n :].tolist()
             step_t.append(info["time_s"])
-            grip.append(info["true_force_n"])
+            grip.append(info["grip_force_n"])
             motor.append(info["motor_force_n"])
             holding.append(info["holding_force_n"])
             added.append(abs(info["added_force_n"]))

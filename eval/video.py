@@ -55,7 +55,7 @@ def record_episode(policy: LoadedPolicy, scenarios: str, seed: int, path: Path, 
             obs, _, terminated, truncated, info = env.step(policy.act(x))
             done = terminated or truncated
             times.append(info["time_s"])
-            grip.append(info["true_force_n"])
+            grip.append(info["grip_force_n"])
             hold.append(info["holding_force_n"])
             grip_line.set_data(times, grip)
             hold_line.set_data(times, hold)

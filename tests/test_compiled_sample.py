@@ -19,10 +19,10 @@ def test_compiled_and_python_stepping_agree_exactly(material, mass, grasp, knock
         rows = []
         for k in range(400):
             sim.step(grasp, knock if 200 <= k < 205 else 0.0, pour_rate_kg_s=0.1 if k > 300 else 0.0)
-            rows.append((sim.true_force_n, sim.normal_force_n, sim.slid_m, sim.drop_m, sim.max_pad_normal_force_n, sim.thumb_position_m))
+            rows.append((sim.true_force_n, sim.grasp_force_n, sim.normal_force_n, sim.slid_m, sim.drop_m, sim.max_pad_normal_force_n, sim.thumb_position_m))
         traces.append(np.array(rows))
     np.testing.assert_array_equal(traces[0], traces[1])
-    assert traces[0][:, 2].max() > 0  # the knock made it slide: the comparison covers sliding
+    assert traces[0][:, 3].max() > 0  # the knock made it slide: the comparison covers sliding
 
 
 @pytest.mark.skipif(not interface.HAVE_COMPILED_SAMPLE, reason="MuJoCo's shared library was not found")
@@ -49,7 +49,7 @@ def test_compiled_policy_period_equals_the_python_sample_loop():
                 done = False
                 while not done:
                     obs, reward, terminated, truncated, info = env.step(rng.uniform(*actions, 1).astype(np.float32))
-                    rows.append(np.concatenate([obs, [reward, info["true_force_n"], info["slip_distance_m"], info["samples"], len(info["slip_onsets_s"]), info["time_s"]]]))
+                    rows.append(np.concatenate([obs, [reward, info["true_force_n"], info["grip_force_n"], info["slip_distance_m"], info["samples"], len(info["slip_onsets_s"]), info["time_s"]]]))
                     done = terminated or truncated
                 drops += bool(info["dropped"])
             env.close()

@@ -70,7 +70,7 @@ def test_reward_terms_sum_to_reward_and_info_has_ground_truth(env):
         terms = {k: v for k, v in info.items() if k.startswith("reward_")}
         assert set(terms) == {"reward_hold", "reward_slip", "reward_excess", "reward_effort", "reward_drop", "reward_crush"}
         assert reward == pytest.approx(sum(terms.values()))
-    for key in ("true_mass_kg", "material", "true_force_n", "slip_velocity_m_s", "slip_distance_m", "slip_onset_s", "disturbance_events", "holding_force_n"):
+    for key in ("true_mass_kg", "material", "true_force_n", "grip_force_n", "slip_velocity_m_s", "slip_distance_m", "slip_onset_s", "disturbance_events", "holding_force_n"):
         assert key in info
 
 

@@ -179,7 +179,7 @@ class _Callbacks:
                 for info, done in zip(self.locals["infos"], self.locals["dones"]):
                     self._count += 1
                     for key, value in info.items():
-                        if key.startswith("reward_") or key == "true_force_n":
+                        if key.startswith("reward_") or key == "grip_force_n":
                             self._sums[key] = self._sums.get(key, 0.0) + float(value)
                     if done:
                         self._episodes["n"] += 1
@@ -188,7 +188,7 @@ class _Callbacks:
                         self._episodes["slipped"] += info.get("slip_onset_s") is not None
                 if self._count >= 1000:
                     for key, total in self._sums.items():
-                        self.logger.record(f"grasp/{'grip_force_n' if key == 'true_force_n' else key}", total / self._count)
+                        self.logger.record(f"grasp/{key}", total / self._count)
                     if self._episodes["n"]:
                         for key in ("dropped", "crushed", "slipped"):
                             self.logger.record(f"grasp/{key}_rate", self._episodes[key] / self._episodes["n"])

@@ -8,7 +8,7 @@ for tag,kw,seed,act in [("default",{},3,0.0),("paper_drop",{"scenario":"paper"},
     while not done:
         a=np.array([act+rng.uniform(-1,1)],np.float32)
         obs,r,te,tr,info=env.step(a); done=te or tr
-        O.append(obs); R.append(r); I.append([info["true_force_n"], info["normal_force_n"], info["slip_velocity_m_s"], info["slip_distance_m"], info["true_mass_kg"], float(info["dropped"]), float(info["crushed"]), info["time_s"], len(info["slip_onsets_s"]), len(info["disturbance_events"])])
+        O.append(obs); R.append(r); I.append([info["true_force_n"], info["grip_force_n"], info["normal_force_n"], info["slip_velocity_m_s"], info["slip_distance_m"], info["true_mass_kg"], float(info["dropped"]), float(info["crushed"]), info["time_s"], len(info["slip_onsets_s"]), len(info["disturbance_events"])])
     out[tag+"_obs"]=np.array(O); out[tag+"_rew"]=np.array(R); out[tag+"_info"]=np.array(I)
     print(tag, len(R), info["dropped"], info["crushed"], len(info["slip_onsets_s"]))
 np.savez_compressed(sys.argv[1], **out)
