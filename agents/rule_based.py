@@ -1,6 +1,7 @@
 """The papers' rule-based grip controller, as a policy with SB3's ``predict`` signature.
 
-What it does, per policy step, from the FSR samples in the observation only:
+What it does, per policy step, from the observation only (the FSR samples; the motor force
+and the thumb's travel for k_e):
 
 1. **Slip reflex (slip paper).** Every new sample goes through a streaming level-1 Haar
    detector (``features.SlipDetector``, threshold 0.01).  When a slip is declared, the
@@ -33,7 +34,7 @@ The action is ``reference term + slip term``, in newtons, clipped to
 
 It reads the raw ``ProstheticGrasp-v0`` observation (or ``feature_groups=["fsr_window"]``,
 the same layout): the FSR history first (``fsr_history_ms`` values, oldest first), then
-the desired force.  Each call consumes the newest ``policy_period_ms`` samples; at an
+the desired force, the motor force and the thumb's travel (mm).  Each call consumes the newest ``policy_period_ms`` samples; at an
 episode's first call (``episode_start`` true, or after ``reset()``) it consumes the whole
 history, the settled grasp.
 """
@@ -80,7 +81,7 @@ class RuleBasedController:
     slip_threshold: d1^2 that declares a slip (N^2).
     a1, a2: eq. 7's coefficients.
     stiffness_n_per_m: k_e for the weight estimate (N/m); None calibrates it per episode
-        from the grasp (force over thumb travel), as the weight paper's squeeze test.
+        from the grasp (motor force over thumb travel), as the weight paper's squeeze test.
     mass_method: ``features.MASS_METHODS`` entry; ``paper`` is the published FFT peak.
     friction_coefficient, safety_margin: of the reference force ``margin*m*g/(2*mu)``.
     max_added_force_n: the environment's action bound (N).

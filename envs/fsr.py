@@ -1,7 +1,8 @@
 """FSR 402 on the thumb pad, read by a 16-bit acquisition card at 1 kHz.
 
-The sensor turns the true axial force through the thumb pad into the reading a rig would
-log, in newtons after the rig's linear calibration:
+The sensor turns the true load along its axis (the thumb pad's force along the FSR's
+tilted axis) into the reading a rig would log, in newtons after the rig's linear
+calibration:
 
 1. below the actuation force the polymer barely conducts, so the reading fades in
    quadratically (continuous, no step at the threshold);

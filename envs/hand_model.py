@@ -20,20 +20,23 @@ simulator and never by touching the signals the estimators read, so that:
 
 * the cup wall is straight at the pads (``CUP_TAPER_DEG = 0``).  A tapered cup that slips
   down wedges tighter in the hand and the reading rises, then relaxes as the motor yields,
-  a slow swing that swamps the ring in the weight paper's plain FFT (worst group 14232 %);
+  a slow swing that swamps the ring in the weight paper's plain FFT (with the previous
+  parameters, a 6 deg taper and lower friction: worst group 14232 %);
   the rigs' cups are read as straight-walled where the fingers hold them;
 * the FSR's axis is tilted up 15 deg (``FSR_TILT_DEG``), so the sensor carries the wall
   friction (``sin 15 = 0.26`` of it).  The ring then reaches the sensor without a taper;
   the settled reading is ``0.97`` of the squeeze plus ``0.26`` of the thumb side's share
   of the weight;
 * the friction holds every Table I object at its lowest grasp force even while sliding
-  (``mu_k`` times that force exceeds half the weight), so a slip stops and the cup rings:
+  (``mu_k`` times that force exceeds half the weight by 13-43 %, on average over the
+  texture), so a slip stops and the cup rings:
   ``mu_s / mu_k`` = 2.6 / 2.4 (metal), 1.5 / 1.38 (plastic), 1.6 / 1.47 (paper), with
   ``v_s = 1 mm/s``;
 * the wall's texture (``texture_wavelength_m``, ``friction_ripple`` per material: 40 um and
-  0.8 for metal and plastic, 30 um and 0.9 for the rougher paper) makes a sliding pad's
-  friction, and so the reading, vibrate at ``v/wavelength`` (hundreds of Hz at the slips'
-  10-50 mm/s), which is what the level-1 Haar energy sees.
+  0.8 for metal and plastic, 30 um and 0.9 for the rougher paper) modulates a sliding
+  pad's friction, and so the reading, at ``v/wavelength`` (0.25-1.7 kHz at the slips'
+  10-50 mm/s; the FSR's 1 ms average keeps the lower part), which is what the level-1
+  Haar energy sees.
 """
 
 from __future__ import annotations
@@ -136,7 +139,7 @@ class CupMaterial:
     kinetic_friction: float  # mu_k
     crush_force_n: float  # normal pad force at which the wall buckles (inf: never)
     texture_wavelength_m: float = 4e-5  # spacing of the wall's asperities along the sliding path (m)
-    friction_ripple: float = 0.0  # relative dip of the friction coefficient between asperities
+    friction_ripple: float = 0.0  # relative swing of the friction limit over the texture (+- around nominal)
 
 
 MATERIALS: dict[str, CupMaterial] = {

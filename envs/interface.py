@@ -15,7 +15,8 @@ the load through the pad, whatever the dynamics make of it.
 
 Per pad
 -------
-* The cup is a truncated cone (radius ``r0`` at its centre of mass, half-angle alpha).
+* The cup is a truncated cone (radius ``r0`` at its centre of mass, half-angle alpha; 0 by
+  default, a straight wall).
   The pad is a point fixed to the thumb or to a finger; its penetration into the cone
   along the wall normal compresses the silicone: ``F_N = k_n*delta + c_n*d(delta)/dt``,
   never pulling.
@@ -24,8 +25,9 @@ Per pad
   slides, with the Stribeck law ``mu(v) = mu_k + (mu_s - mu_k) * exp(-(v/v_s)**2)``
   evaluated at the pad's *sliding* speed (zero while stuck), so static friction exceeds
   kinetic.
-* The wall has a texture, asperities ``PAD_TEXTURE_WAVELENGTH`` apart, between which the
-  friction limit dips by up to ``PAD_FRICTION_RIPPLE`` of itself; the pad's place on it is
+* The wall has a texture, asperities ``PAD_TEXTURE_WAVELENGTH`` apart: the friction limit
+  is modulated by ``1 - PAD_FRICTION_RIPPLE * sin(2 pi path / wavelength)`` (down between
+  asperities, up on them, nominal on average); the pad's place on it, ``path``, is
   the distance it has slid since it touched the wall.  A stuck pad stays where it is on
   the texture (its holding capacity depends on where it came to rest), and a sliding one
   runs over it, so the friction, and what the FSR reads of it, vibrates at

@@ -37,7 +37,7 @@ class ProstheticGraspEnv(gym.Env):
     ## Description
 
     A single-DOF, three-fingered prosthetic hand (thumb against two fingers, one DC motor)
-    holds a tapered cup.  The user's EMG decoder asks for a grasp force $F_d$; the policy
+    holds a cup (straight-walled at the pads by default).  The user's EMG decoder asks for a grasp force $F_d$; the policy
     adds a force on top of it to keep the cup from slipping when a striker knocks it on
     the rim or liquid is poured in, without squeezing harder than the load needs.  The
     hand's only touch sense is an FSR 402 on the thumb pad, sampled at 1 kHz.  The

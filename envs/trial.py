@@ -33,7 +33,7 @@ class TrialRecord:
 
     time_s: np.ndarray  # sample times (s), first sample at 1 ms
     fsr_n: np.ndarray  # FSR reading as the rig logs it (N)
-    true_force_n: np.ndarray  # true axial force through the thumb pad onto the FSR (N)
+    true_force_n: np.ndarray  # true load along the thumb FSR's (tilted) axis (N)
     slip_velocity_m_s: np.ndarray  # cup's vertical sliding velocity past the thumb pad (m/s), < 0 down
     object_drop_m: np.ndarray  # how far the cup has moved down since the grasp settled (m)
     commanded_force_n: np.ndarray  # grasp force asked of the motor (N)

@@ -27,7 +27,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from envs.hand_model import GRAVITY_M_S2, CupParameters
+from envs.hand_model import GRAVITY_M_S2, MATERIALS, CupParameters
 from envs.scenarios import PAPER_OBJECTS
 from envs.trial import simulate_trial
 from features import estimate_mass, haar_d1_energy
@@ -149,7 +149,7 @@ MUJOCO_CONTACT_XML = """
 
 def mujoco_contact_creep() -> list[dict]:
     """The metal cup of group a held with MuJoCo's own friction at 1.2x the force that holds it."""
-    mass, mu = 0.42, 1.8
+    mass, mu = 0.42, MATERIALS["metal"].static_friction
     squeeze_n = 1.2 * mass * GRAVITY_M_S2 / (2 * mu)
     rows = []
     for cone, impratio, noslip in (("pyramidal", 1, 0), ("elliptic", 10, 0), ("elliptic", 10, 10)):

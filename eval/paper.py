@@ -481,9 +481,10 @@ The physics was calibrated against these protocols (the parameter set and its re
   slide needs the normal force to fall as the cup moves down, which this hand does not do (a tapered
   cup wedges tighter and the reading rises instead).
 - **d1² grows with the disturbing force only loosely** (rank correlation about 0.46 here, 0.93 in the
-  paper). The texture's vibration is at v/wavelength, and the light paper cup slides so fast at 3-4 N
-  that it rises past what the 1 kHz sampling (an average over each 1 ms) can see: its d1² falls with
-  F_d and its slip is declared 15-37 ms after the onset, against the rig's 1-6 ms.
+  paper). The texture's vibration is at v/wavelength, and the light 0.105 kg paper cup slides so fast
+  that much of it is above what the 1 kHz sampling (an average over each 1 ms) can see: its d1² falls
+  with F_d (0.020 to 0.010) and its slips are declared 15 ms (1-2 N) to 33-37 ms (3-4 N) after the
+  onset, against the rig's 1-6 ms.
 - **Slow micro-slips can be missed.** A 1 N knock on the 0.265 kg paper cup slides it for about 3 ms;
   the level-1 Haar transform sees the friction's step only when it falls inside one of its sample
   pairs. With seed 0 that is the one missed slip of 36; with seeds 1-3, 33-35 of 36 are declared.

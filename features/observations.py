@@ -3,7 +3,8 @@
 ``FeatureObservation`` wraps ``ProstheticGrasp-v0`` (``gym.make(..., feature_groups=[...])``
 does it for you).  Each policy step it feeds every new FSR sample of the period, taken from
 the environment's own observation, through the streaming estimators, so features come
-from the sensor stream alone; only ``true_mass`` reads the simulator (an oracle).
+from the observation alone (the sensor stream, and the motor force and thumb travel for
+k_e); only ``true_mass`` reads the simulator (an oracle).
 
 Layout, in this order (groups not chosen are left out; the motor block is always there):
 

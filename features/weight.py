@@ -16,7 +16,7 @@ Three ways to read the frequency, listed in ``MASS_METHODS``:
     log-magnitudes of the three bins around it.  Still the damped frequency.
 ``fit``
     A least-squares fit of ``exp(-s*t)*(a*cos(w*t) + b*sin(w*t)) + c0 + c1*t + c2*exp(-r*t)``
-    (the last term: the grasp relaxing after a slip); the linear coefficients are solved
+    (the last term: a baseline relaxing after a slip, as a tapered cup's wedge does); the linear coefficients are solved
     exactly for each ``(s, w, r)`` (variable projection) and ``(s, w, r)`` by damped
     Gauss-Newton from the best of a grid over the three largest interpolated peaks, with
     ``w`` kept between 15 Hz and Nyquist and ``r`` between 1 and 500 1/s.  It returns the damping
@@ -180,7 +180,7 @@ def _interpolated_peak(segment: np.ndarray, fs_hz: float) -> tuple[float, float]
     return freqs[0], quality
 
 
-RELAXATION_RATES_PER_S = (5.0, 20.0, 60.0)  # starting rates of the grasp's relaxation after a slip
+RELAXATION_RATES_PER_S = (5.0, 20.0, 60.0)  # starting rates of the baseline's relaxation after a slip
 RELAXATION_RATE_BOUNDS_PER_S = (1.0, 500.0)
 
 
@@ -189,7 +189,7 @@ def _projection(segment: np.ndarray, t: np.ndarray, params: np.ndarray) -> tuple
 
     ``params`` = (ring decay rate, ring angular frequency, baseline relaxation rate); the
     basis is the decaying cosine and sine, an offset, a drift and a decaying exponential
-    (the grasp relaxing after a slip).
+    (a baseline relaxing after a slip).
     """
     decay, omega, relax = params
     envelope = np.exp(-decay * t)
