@@ -10,6 +10,9 @@ ratios hold on a noisy machine:
   step, and ``mujoco.rollout`` over the same steps;
 * ``env.step`` with the default observation and with every feature group on (CPU time,
   interleaved with the bare loops in the same rounds);
+* the physics in parts, per control step of a held cup: the Python ``mj_step`` loop, the
+  same ``mj_step`` calls from compiled code, the pad kernel alone, and both compiled
+  together (what ``env.step`` runs), so the kernel's cost is visible;
 * the feature layer alone: the streaming Haar detector per sample, and the FFT/fit
   estimators per event;
 * gymnasium's ``InvertedPendulum-v5`` against its own bare ``mj_step`` loop;
@@ -120,6 +123,69 @@ def envs_vs_bare(named_envs: dict, steps: dict, rounds: int = 5) -> dict:
             "ratio_env_to_bare_loop": min(r["loop"]) / min(r["step"]),
         }
     return out
+
+
+def physics_parts(steps: int, rounds: int = 5) -> dict:
+    """Per control step of a held cup (CPU seconds): the bare Python ``mj_step`` loop, the
+    same ``mj_step`` calls from numba, the pad kernel alone, and kernel plus ``mj_step``
+    compiled together as ``env.step`` runs them; interleaved in the same rounds."""
+    import mujoco
+    import numba
+
+    from envs import interface as itf
+    from envs.hand_model import CupParameters, HandSimulator
+
+    import gymnasium as gym
+
+    import envs
+
+    n = gym.make(envs.ENV_ID).unwrapped.frame_skip  # substeps per control step, as the env sections
+    sim = HandSimulator()
+    if not sim.compiled_sample:
+        return {"available": False}
+    sim.configure(CupParameters.from_material("metal", 0.42))
+    sim.grasp(2.0)
+    m, d = sim.model, sim.data
+    args = sim._kernel_args
+    mj_step_c = itf._MJ_STEP
+    kernel = itf.interface_forces
+
+    @numba.njit(cache=False)
+    def mj_steps_compiled(model_ptr, data_ptr, count):  # pragma: no cover - jitted
+        for _ in range(count):
+            mj_step_c(model_ptr, data_ptr)
+
+    @numba.njit(cache=False)
+    def kernel_only(count, qpos, qvel, addr, pads, cup, state, out, xfrc_cup, qfrc, external, acc, dt):  # pragma: no cover - jitted
+        for _ in range(count):
+            kernel(qpos, qvel, addr, pads, cup, state, out, xfrc_cup, qfrc, external, acc, dt)
+
+    def python_loop():
+        for _ in range(n):
+            mujoco.mj_step(m, d)
+
+    parts = {
+        "python_mj_step_loop_s": python_loop,
+        "compiled_mj_step_loop_s": lambda: mj_steps_compiled(m._address, d._address, n),
+        "pad_kernel_s": lambda: kernel_only(n, *args),
+        "compiled_kernel_and_mj_step_s": lambda: itf.advance_sample(m._address, d._address, n, *args),
+    }
+    for fn in parts.values():
+        fn()  # compile
+    state = (d.qpos.copy(), d.qvel.copy(), d.act.copy())
+    totals = dict.fromkeys(parts, 0.0)
+    per_round = max(1, steps // rounds)
+    for _ in range(rounds):
+        for name, fn in parts.items():
+            d.qpos[:], d.qvel[:], d.act[:] = state
+            start = time.process_time()
+            for _ in range(per_round):
+                fn()
+            totals[name] += time.process_time() - start
+    result = {name: total / (per_round * rounds) for name, total in totals.items()}
+    result["substeps"] = n
+    result["compiled_physics_to_bare"] = result["python_mj_step_loop_s"] / result["compiled_kernel_and_mj_step_s"]
+    return result
 
 
 def feature_layer(steps: int) -> dict:
@@ -273,6 +339,7 @@ def main(argv: list[str] | None = None) -> int:
 
     sections = [
         ("env_vs_bare", env_sections),
+        ("physics_parts", lambda: physics_parts(steps)),
         ("feature_layer", lambda: feature_layer(steps)),
         ("vector_envs", lambda: vector_envs(steps, 2)),
         ("evaluation", lambda: evaluation(8 if args.quick else 100, 2)),
@@ -293,6 +360,7 @@ def main(argv: list[str] | None = None) -> int:
         "env_all_features_to_bare": all_features["ratio_env_to_bare_loop"],
         "inverted_pendulum_v5_to_bare": pendulum["ratio_env_to_bare_loop"],
         "env_heldout_mix_all_features_to_bare": report["prosthetic_grasp_heldout_mix"]["ratio_env_to_bare_loop"],
+        "compiled_physics_to_bare": report["physics_parts"].get("compiled_physics_to_bare", float("nan")),
         # Measured directly (the wrapper's own work per step over the all-features step), and as
         # the difference of the two env timings, which is noisier.
         "feature_layer_share_of_step": report["feature_layer"]["feature_wrapper_per_step_s"] / all_features["env_step_s"],
@@ -306,6 +374,9 @@ def main(argv: list[str] | None = None) -> int:
         label = f"{section}: bare mj_step x{r['frame_skip']} (ms)"
         print(f"{label:<52} {r['mj_step_loop_s'] * 1e3:>12.4f}")
         print(f"{section + ': rollout (ms)':<52} {r['rollout_s'] * 1e3:>12.4f}")
+    for key, value in report["physics_parts"].items():
+        if key.endswith("_s"):
+            print(f"{'physics: ' + key[:-2] + ' (us)':<52} {value * 1e6:>12.2f}")
     for key, value in report["feature_layer"].items():
         print(f"{key + ' (us)':<52} {value * 1e6:>12.2f}")
     for key, value in {**report["vector_envs"], **report["evaluation"], **report["training"]}.items():
