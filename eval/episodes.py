@@ -253,7 +253,10 @@ def run_episodes(policy: LoadedPolicy, scenarios: str, seeds, *, env_kwargs=None
         policy.reset()
         keep = seed in trace_seeds
         settled = np.array(base.fsr_history_n)  # the sensor has been logging the settled grasp
-        settled_thumb_mm = base.sim.thumb_position_m * 1e3  # the angle sensor, for k_e
+        # k_e as the feature wrapper and the controller get it: the settled squeeze (the
+        # motor's force; the tilted FSR also carries part of the weight) over the thumb's travel.
+        settled_motor_n = base.sim.motor_force_n
+        settled_thumb_mm = base.sim.thumb_position_m * 1e3  # the angle sensor
         stream = []  # the episode's FSR samples
         step_t, grip, motor, holding, added = [], [], [], [], []
         total = 0.0
@@ -297,7 +300,7 @@ def run_episodes(policy: LoadedPolicy, scenarios: str, seeds, *, env_kwargs=None
         )
         rows.append(row)
         if keep:
-            k_e = stiffness_from_settled_grasp(settled, settled_thumb_mm, base.equivalent_stiffness_n_per_m, info["stiffness_n_per_m"])
+            k_e = stiffness_from_settled_grasp(settled_motor_n, settled_thumb_mm, base.equivalent_stiffness_n_per_m, info["stiffness_n_per_m"])
             mass = StreamingMassEstimator(SAMPLE_RATE_HZ, k_e)
             estimates = []
             for value in signal.tolist():
