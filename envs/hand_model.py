@@ -65,6 +65,7 @@ FINGER_Z_OFFSET_M = 0.012  # index above, middle finger below the thumb, +-12 mm
 SHEAR_TO_NORMAL = 0.5  # silicone layer: shear stiffness over normal stiffness
 KELVIN_VOIGT_TAU_S = 1e-4  # silicone damping time constant: c = k * tau
 STRIBECK_VELOCITY_M_S = 1e-3  # sliding speed at which friction falls to kinetic
+TEXTURE_WAVELENGTH_M = 4e-5  # the wall texture's asperity spacing, unless a material says otherwise
 FSR_TILT_DEG = 15.0  # the FSR's axis (flat on the pulp), tilted up from the grasp axis
 
 HANDOVER_S = 0.05  # the experimenter lets go of the cup over this time ...
@@ -138,14 +139,14 @@ class CupMaterial:
     static_friction: float  # mu_s
     kinetic_friction: float  # mu_k
     crush_force_n: float  # normal pad force at which the wall buckles (inf: never)
-    texture_wavelength_m: float = 4e-5  # spacing of the wall's asperities along the sliding path (m)
+    texture_wavelength_m: float = TEXTURE_WAVELENGTH_M  # spacing of the wall's asperities along the sliding path (m)
     friction_ripple: float = 0.0  # relative swing of the friction limit over the texture (+- around nominal)
 
 
 MATERIALS: dict[str, CupMaterial] = {
-    "metal": CupMaterial("metal", 107117.0, 2.6, 2.4, math.inf, 4e-5, 0.8),
-    "plastic": CupMaterial("plastic", 38343.0, 1.5, 1.38, 25.0, 4e-5, 0.8),
-    "paper": CupMaterial("paper", 9738.0, 1.6, 1.47, 8.0, 3e-5, 0.9),
+    "metal": CupMaterial("metal", 107117.0, 2.6, 2.4, math.inf, friction_ripple=0.8),
+    "plastic": CupMaterial("plastic", 38343.0, 1.5, 1.38, 25.0, friction_ripple=0.8),
+    "paper": CupMaterial("paper", 9738.0, 1.6, 1.47, 8.0, texture_wavelength_m=3e-5, friction_ripple=0.9),
 }
 
 CUP_RGBA = {"metal": (0.62, 0.63, 0.66, 1.0), "plastic": (0.25, 0.55, 0.85, 0.85), "paper": (0.93, 0.91, 0.84, 1.0)}
@@ -165,7 +166,7 @@ class CupParameters:
     kinetic_friction: float
     crush_force_n: float
     taper_deg: float = CUP_TAPER_DEG
-    texture_wavelength_m: float = 4e-5
+    texture_wavelength_m: float = TEXTURE_WAVELENGTH_M
     friction_ripple: float = 0.0
 
     @classmethod
@@ -238,7 +239,7 @@ class HandSimulator:
     Call :meth:`configure` with a cup, :meth:`grasp` with a grasp force, then
     :meth:`step` with the commanded grasp force and the striker's force.  After each step
     the attributes ``true_force_n`` (the load along the thumb FSR's tilted axis),
-    ``grasp_force_n`` (the thumb's squeeze along the grasp axis: the grip), ``normal_force_n``
+    ``grip_force_n`` (the thumb's squeeze along the grasp axis: the grip), ``normal_force_n``
     (thumb pad normal force on the wall), ``slide_velocity_m_s`` (cup's vertical sliding
     velocity past the pads, negative downwards), ``slid_m`` (distance slid this sample)
     and ``drop_m`` (how far the cup has moved down since the grasp settled) hold the
@@ -400,7 +401,7 @@ class HandSimulator:
 
     def _reset_outputs(self) -> None:
         self.true_force_n = 0.0
-        self.grasp_force_n = 0.0
+        self.grip_force_n = 0.0
         self.normal_force_n = 0.0
         self.slide_velocity_m_s = 0.0
         self.slid_m = 0.0
@@ -449,7 +450,7 @@ class HandSimulator:
         # anti-alias filter are slower than the physics step).
         n = self.frame_skip
         self.true_force_n = max(0.0, acc[itf.ACC_THUMB_AXIS_FORCE] / n)
-        self.grasp_force_n = acc[itf.ACC_THUMB_GRASP_FORCE] / n
+        self.grip_force_n = acc[itf.ACC_THUMB_GRIP_FORCE] / n
         self.normal_force_n = acc[itf.ACC_THUMB_NORMAL_FORCE] / n
         self.slide_velocity_m_s = acc[itf.ACC_THUMB_SLIDE_VZ] / n
         self.slid_m = acc[itf.ACC_MAX_SLIDE_STEP] * n
@@ -489,7 +490,7 @@ class HandSimulator:
         self.drop_m = sim_state[3]
         if out[itf.OUTP_SAMPLES] > before:
             self.true_force_n = out[itf.OUTP_TRUE_FORCE]
-            self.grasp_force_n = out[itf.OUTP_GRASP_FORCE]
+            self.grip_force_n = out[itf.OUTP_GRIP_FORCE]
             self.normal_force_n = out[itf.OUTP_NORMAL_FORCE]
             self.slide_velocity_m_s = out[itf.OUTP_SLIDE_VZ]
             self.slid_m = out[itf.OUTP_SLID]

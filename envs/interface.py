@@ -80,7 +80,7 @@ OUT_SLIDE_STEP = 3  # distance slid during this step (m)
 OUT_AXIS_FORCE = 4  # force along the pad's sensor axis (the grasp axis tilted by PAD_SENSOR_TILT): what its FSR carries (N)
 OUT_IN_CONTACT = 5  # 1.0 if the pad touches the wall
 OUT_SLIDE_VZ = 6  # vertical sliding velocity of the cup past the pad (m/s), <0 downwards
-OUT_GRASP_FORCE = 7  # force along the grasp axis: the pad's squeeze (N)
+OUT_GRIP_FORCE = 7  # force along the grasp axis: the pad's squeeze (N)
 N_PAD_OUT = 8
 
 # Per-sample accumulator (summed over a sample's physics steps; reset by the caller).
@@ -89,7 +89,7 @@ ACC_THUMB_NORMAL_FORCE = 1  # sum of the thumb pad's normal force (N)
 ACC_MAX_SLIDE_STEP = 2  # largest distance any pad slid in one physics step (m)
 ACC_THUMB_SLIDE_VZ = 3  # sum of the thumb pad's vertical sliding velocity (m/s)
 ACC_MAX_NORMAL_FORCE = 4  # largest normal force on any pad (N)
-ACC_THUMB_GRASP_FORCE = 5  # sum of the thumb pad's squeeze along the grasp axis (N)
+ACC_THUMB_GRIP_FORCE = 5  # sum of the thumb pad's squeeze along the grasp axis (N)
 N_ACC = 6
 
 # Cup geometry vector.
@@ -238,16 +238,16 @@ def interface_forces(qpos, qvel, addr, pads, cup, state, out, xfrc_cup, qfrc, ex
             acc[ACC_MAX_NORMAL_FORCE] = f_n
         out[i, OUT_TANGENT_FORCE] = math.sqrt(ft_x * ft_x + ft_y * ft_y + ft_z * ft_z)
         # The FSR lies on the thumb's pulp, which faces the cup tilted up from the grasp axis.
-        grasp_force = (fx * hx + fy * hy) / h_len
+        grip_force = (fx * hx + fy * hy) / h_len
         tilt = pads[i, PAD_SENSOR_TILT]
-        out[i, OUT_GRASP_FORCE] = grasp_force
-        out[i, OUT_AXIS_FORCE] = math.cos(tilt) * grasp_force + math.sin(tilt) * fz
+        out[i, OUT_GRIP_FORCE] = grip_force
+        out[i, OUT_AXIS_FORCE] = math.cos(tilt) * grip_force + math.sin(tilt) * fz
         out[i, OUT_IN_CONTACT] = 1.0
     qfrc[addr[3]] = thumb_force
     acc[ACC_THUMB_AXIS_FORCE] += out[0, OUT_AXIS_FORCE]
     acc[ACC_THUMB_NORMAL_FORCE] += out[0, OUT_NORMAL_FORCE]
     acc[ACC_THUMB_SLIDE_VZ] += out[0, OUT_SLIDE_VZ]
-    acc[ACC_THUMB_GRASP_FORCE] += out[0, OUT_GRASP_FORCE]
+    acc[ACC_THUMB_GRIP_FORCE] += out[0, OUT_GRIP_FORCE]
 
 
 def new_pad_arrays(n_pads: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -294,7 +294,7 @@ def _load_mujoco_functions():
 PERIOD_DONE, PERIOD_TERMINATED, PERIOD_NEED_NOISE = 0, 1, 2
 (
     OUTP_SAMPLES, OUTP_SLID_SUM, OUTP_GRIP_SUM, OUTP_DROPPED, OUTP_CRUSHED, OUTP_TRUE_FORCE, OUTP_NORMAL_FORCE,
-    OUTP_SLIDE_VZ, OUTP_SLID, OUTP_MAX_NORMAL, OUTP_STRIKER, OUTP_N_ONSETS, OUTP_GRASP_FORCE,
+    OUTP_SLIDE_VZ, OUTP_SLID, OUTP_MAX_NORMAL, OUTP_STRIKER, OUTP_N_ONSETS, OUTP_GRIP_FORCE,
 ) = range(13)
 N_OUTP = 13
 # sim_state vector: the simulator's clock, drop bookkeeping and the liquid poured in.
@@ -385,12 +385,12 @@ if HAVE_COMPILED_SAMPLE:
                 onsets_out[int(out[OUTP_N_ONSETS])] = onset
                 out[OUTP_N_ONSETS] += 1
             out[OUTP_SLID_SUM] += slid
-            grasp_force = acc[ACC_THUMB_GRASP_FORCE] / substeps
-            out[OUTP_GRIP_SUM] += grasp_force
+            grip_force = acc[ACC_THUMB_GRIP_FORCE] / substeps
+            out[OUTP_GRIP_SUM] += grip_force
             done += 1
             out[OUTP_SAMPLES] = done
             out[OUTP_TRUE_FORCE] = true_force
-            out[OUTP_GRASP_FORCE] = grasp_force
+            out[OUTP_GRIP_FORCE] = grip_force
             out[OUTP_NORMAL_FORCE] = acc[ACC_THUMB_NORMAL_FORCE] / substeps
             out[OUTP_SLIDE_VZ] = acc[ACC_THUMB_SLIDE_VZ] / substeps
             out[OUTP_SLID] = slid

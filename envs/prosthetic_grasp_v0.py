@@ -307,7 +307,7 @@ class ProstheticGraspEnv(gym.Env):
             **reward_info,
             "holding_force_n": holding_n,
             "true_force_n": sim.true_force_n,
-            "grip_force_n": sim.grasp_force_n,
+            "grip_force_n": sim.grip_force_n,
             "normal_force_n": sim.normal_force_n,
             "motor_force_n": sim.motor_force_n,
             "added_force_n": added_n,
@@ -403,7 +403,7 @@ class ProstheticGraspEnv(gym.Env):
         self._onsets.update(sim.slid_m, t0)
         out[itf.OUTP_SAMPLES] += 1
         out[itf.OUTP_SLID_SUM] += sim.slid_m
-        out[itf.OUTP_GRIP_SUM] += sim.grasp_force_n
+        out[itf.OUTP_GRIP_SUM] += sim.grip_force_n
         if sim.max_pad_normal_force_n > self.scenario.cup.crush_force_n:
             out[itf.OUTP_CRUSHED] = 1.0
         if sim.dropped:

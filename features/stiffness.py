@@ -5,8 +5,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-
 from features.linefit import fit_line
 
 
@@ -18,13 +16,13 @@ class StiffnessEstimate:
     n: int
 
 
-def stiffness_from_settled_grasp(grasp_force_n, thumb_travel_mm: float, axial_to_equivalent, fallback_n_per_m: float) -> float:
+def stiffness_from_settled_grasp(grasp_force_n: float, thumb_travel_mm: float, axial_to_equivalent, fallback_n_per_m: float) -> float:
     """k_e from a settled grasp, as the weight paper's squeeze: the grasp force along the
-    thumb's axis (the motor's force; a value or samples, averaged) over the thumb's travel
+    thumb's axis (the motor's force) over the thumb's travel
     (measured from where the pads meet the object) is the pads' axial stiffness, which
     ``axial_to_equivalent`` (the hand's pad geometry) turns into k_e.  ``fallback_n_per_m``
     when there is no converter or too little force or travel to divide."""
-    force_n = float(np.mean(grasp_force_n))
+    force_n = float(grasp_force_n)
     travel_m = float(thumb_travel_mm) * 1e-3
     if axial_to_equivalent is None or not (force_n > 0.05 and travel_m > 1e-7):
         return fallback_n_per_m

@@ -19,7 +19,7 @@ def test_compiled_and_python_stepping_agree_exactly(material, mass, grasp, knock
         rows = []
         for k in range(400):
             sim.step(grasp, knock if 200 <= k < 205 else 0.0, pour_rate_kg_s=0.1 if k > 300 else 0.0)
-            rows.append((sim.true_force_n, sim.grasp_force_n, sim.normal_force_n, sim.slid_m, sim.drop_m, sim.max_pad_normal_force_n, sim.thumb_position_m))
+            rows.append((sim.true_force_n, sim.grip_force_n, sim.normal_force_n, sim.slid_m, sim.drop_m, sim.max_pad_normal_force_n, sim.thumb_position_m))
         traces.append(np.array(rows))
     np.testing.assert_array_equal(traces[0], traces[1])
     assert traces[0][:, 3].max() > 0  # the knock made it slide: the comparison covers sliding
