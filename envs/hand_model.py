@@ -283,11 +283,15 @@ class HandSimulator:
         self.pads[0, itf.PAD_ON_THUMB] = 1.0
         self._cup_geometry = np.array([CUP_RADIUS_M, math.tan(math.radians(CUP_TAPER_DEG)), CUP_HEIGHT_M / 2])
         self._xfrc_cup = self.data.xfrc_applied[self._cup_body]
+        # Views into MuJoCo's buffers, made once: each attribute access on MjData/MjModel
+        # builds a new numpy view (about half a microsecond), and the step reads several.
+        self._qpos, self._qvel, self._ctrl, self._actuator_force = self.data.qpos, self.data.qvel, self.data.ctrl, self.data.actuator_force
+        self._body_mass, self._body_inertia = m.body_mass, m.body_inertia
         self._acc = np.zeros(itf.N_ACC)
         self._external = np.zeros(2)  # [upward external force on the cup (N), clear-acc flag]
         self._kernel_args = (
-            self.data.qpos,
-            self.data.qvel,
+            self._qpos,
+            self._qvel,
             self._addr,
             self.pads,
             self._cup_geometry,
@@ -334,7 +338,9 @@ class HandSimulator:
             p[itf.PAD_MU_STATIC] = cup.static_friction
             p[itf.PAD_MU_KINETIC] = cup.kinetic_friction
             p[itf.PAD_STRIBECK_V] = STRIBECK_VELOCITY_M_S
-            p[itf.PAD_SENSOR_TILT] = math.radians(FSR_TILT_DEG) if i == 0 else 0.0
+            tilt = math.radians(FSR_TILT_DEG) if i == 0 else 0.0  # only the thumb carries an FSR
+            p[itf.PAD_SENSOR_COS] = math.cos(tilt)
+            p[itf.PAD_SENSOR_SIN] = math.sin(tilt)
             p[itf.PAD_TEXTURE_WAVELENGTH] = cup.texture_wavelength_m
             p[itf.PAD_FRICTION_RIPPLE] = cup.friction_ripple
 
@@ -477,28 +483,27 @@ class HandSimulator:
         sim_state[4] = self.added_mass_kg
         voltage = self._voltage(command_n)
         before = out[itf.OUTP_SAMPLES]
-        m = self.model
         reason = itf.advance_period(
-            self._model_ptr, self._data_ptr, self.frame_skip, self._kernel_args, self.data.ctrl, self._motor_actuator, voltage,
+            self._model_ptr, self._data_ptr, self.frame_skip, self._kernel_args, self._ctrl, self._motor_actuator, voltage,
             striker_n, pour_kg_s, pour_speed_m_s, first_sample, n_samples, fsr.vector, fsr.state, fsr.noise_block, history, history_pos,
             onsets.state, self._onsets_out, sim_state, self._cup_qpos + 2, crush_limit_n, DROP_DISTANCE_M,
-            m.body_mass, m.body_inertia, self._cup_body, self.cup.mass_kg, CUP_RADIUS_M, CUP_HEIGHT_M, self._qpos_scratch, out,
+            self._body_mass, self._body_inertia, self._cup_body, self.cup.mass_kg, CUP_RADIUS_M, CUP_HEIGHT_M, self._qpos_scratch, out,
         )
-        self.added_mass_kg = sim_state[4]
-        self.time_s = sim_state[0]
-        self.slid_total_m = sim_state[2]
-        self.drop_m = sim_state[3]
-        if out[itf.OUTP_SAMPLES] > before:
-            self.true_force_n = out[itf.OUTP_TRUE_FORCE]
-            self.grip_force_n = out[itf.OUTP_GRIP_FORCE]
-            self.normal_force_n = out[itf.OUTP_NORMAL_FORCE]
-            self.slide_velocity_m_s = out[itf.OUTP_SLIDE_VZ]
-            self.slid_m = out[itf.OUTP_SLID]
-            self.max_pad_normal_force_n = out[itf.OUTP_MAX_NORMAL]
-            self._striker_down = out[itf.OUTP_STRIKER] > 0
-        for j in range(int(out[itf.OUTP_N_ONSETS])):
-            onsets.onsets_s.append(float(self._onsets_out[j]))
-        out[itf.OUTP_N_ONSETS] = 0.0
+        # One conversion each to Python floats: cheaper than item reads, and plain floats after.
+        self.time_s, _, self.slid_total_m, self.drop_m, self.added_mass_kg = sim_state.tolist()
+        values = out.tolist()
+        if values[itf.OUTP_SAMPLES] > before:
+            self.true_force_n = values[itf.OUTP_TRUE_FORCE]
+            self.grip_force_n = values[itf.OUTP_GRIP_FORCE]
+            self.normal_force_n = values[itf.OUTP_NORMAL_FORCE]
+            self.slide_velocity_m_s = values[itf.OUTP_SLIDE_VZ]
+            self.slid_m = values[itf.OUTP_SLID]
+            self.max_pad_normal_force_n = values[itf.OUTP_MAX_NORMAL]
+            self._striker_down = values[itf.OUTP_STRIKER] > 0
+        n_onsets = int(values[itf.OUTP_N_ONSETS])
+        if n_onsets:
+            onsets.onsets_s.extend(self._onsets_out[:n_onsets].tolist())
+            out[itf.OUTP_N_ONSETS] = 0.0
         return reason
 
     def sync_visuals(self) -> None:
@@ -508,19 +513,19 @@ class HandSimulator:
 
     @property
     def motor_force_n(self) -> float:
-        return float(self.data.actuator_force[self._motor_actuator])
+        return float(self._actuator_force[self._motor_actuator])
 
     @property
     def thumb_position_m(self) -> float:
-        return float(self.data.qpos[self._thumb_qpos])
+        return float(self._qpos[self._thumb_qpos])
 
     @property
     def thumb_velocity_m_s(self) -> float:
-        return float(self.data.qvel[self._thumb_dof])
+        return float(self._qvel[self._thumb_dof])
 
     @property
     def cup_mass_kg(self) -> float:
-        return float(self.model.body_mass[self._cup_body])
+        return float(self._body_mass[self._cup_body])
 
     @property
     def dropped(self) -> bool:

@@ -35,7 +35,7 @@ Per pad
   from.  While the cup sticks the friction force is set by equilibrium, not by the
   texture, so a slip leaves no lasting offset.
 * The FSR lies flat on the thumb's pulp, which faces the cup tilted up from the grasp
-  axis by ``PAD_SENSOR_TILT`` (beta), so it carries the pad's force along that tilted
+  axis by beta (``PAD_SENSOR_COS``/``PAD_SENSOR_SIN`` hold its cosine and sine), so it carries the pad's force along that tilted
   axis: ``H cos(beta) + f sin(beta)`` for the squeeze H along the grasp axis and the wall
   friction f (upwards on the cup).  That is how the cup's vertical ringing and the
   friction's changes while it slips reach the sensor.  On a tapered wall (half-angle a)
@@ -61,10 +61,14 @@ PAD_C_TANGENT = 7  # shear damping (N*s/m)
 PAD_MU_STATIC = 8  # static friction coefficient
 PAD_MU_KINETIC = 9  # kinetic friction coefficient
 PAD_STRIBECK_V = 10  # Stribeck velocity (m/s)
-PAD_SENSOR_TILT = 11  # the sensor's axis, tilted up from the horizontal grasp axis (rad)
-PAD_TEXTURE_WAVELENGTH = 12  # wall texture: spacing of its asperities along the sliding path (m)
-PAD_FRICTION_RIPPLE = 13  # wall texture: relative dip of the friction coefficient between asperities
-N_PAD_PARAMS = 14
+# The sensor's axis is tilted up from the horizontal grasp axis by beta; the kernel takes
+# cos(beta) and sin(beta), not beta, because it runs 5000 times a second (a sixth of its
+# time went on computing them).
+PAD_SENSOR_COS = 11  # cos(beta)
+PAD_SENSOR_SIN = 12  # sin(beta)
+PAD_TEXTURE_WAVELENGTH = 13  # wall texture: spacing of its asperities along the sliding path (m)
+PAD_FRICTION_RIPPLE = 14  # wall texture: relative dip of the friction coefficient between asperities
+N_PAD_PARAMS = 15
 
 # Columns of the per-pad state array (carried between physics steps).
 STATE_BRISTLE_X, STATE_BRISTLE_Y, STATE_BRISTLE_Z = 0, 1, 2  # bristle stretch, world (m)
@@ -77,7 +81,7 @@ OUT_NORMAL_FORCE = 0  # F_N on the cup wall (N)
 OUT_TANGENT_FORCE = 1  # |F_t| (N)
 OUT_SLIDING = 2  # 1.0 while the bristle is saturated and the pad slides
 OUT_SLIDE_STEP = 3  # distance slid during this step (m)
-OUT_AXIS_FORCE = 4  # force along the pad's sensor axis (the grasp axis tilted by PAD_SENSOR_TILT): what its FSR carries (N)
+OUT_AXIS_FORCE = 4  # force along the pad's sensor axis (the grasp axis tilted by beta): what its FSR carries (N)
 OUT_IN_CONTACT = 5  # 1.0 if the pad touches the wall
 OUT_SLIDE_VZ = 6  # vertical sliding velocity of the cup past the pad (m/s), <0 downwards
 OUT_GRIP_FORCE = 7  # force along the grasp axis: the pad's squeeze (N)
@@ -239,9 +243,8 @@ def interface_forces(qpos, qvel, addr, pads, cup, state, out, xfrc_cup, qfrc, ex
         out[i, OUT_TANGENT_FORCE] = math.sqrt(ft_x * ft_x + ft_y * ft_y + ft_z * ft_z)
         # The FSR lies on the thumb's pulp, which faces the cup tilted up from the grasp axis.
         grip_force = (fx * hx + fy * hy) / h_len
-        tilt = pads[i, PAD_SENSOR_TILT]
         out[i, OUT_GRIP_FORCE] = grip_force
-        out[i, OUT_AXIS_FORCE] = math.cos(tilt) * grip_force + math.sin(tilt) * fz
+        out[i, OUT_AXIS_FORCE] = pads[i, PAD_SENSOR_COS] * grip_force + pads[i, PAD_SENSOR_SIN] * fz
         out[i, OUT_IN_CONTACT] = 1.0
     qfrc[addr[3]] = thumb_force
     acc[ACC_THUMB_AXIS_FORCE] += out[0, OUT_AXIS_FORCE]

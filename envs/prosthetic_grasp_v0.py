@@ -291,9 +291,10 @@ class ProstheticGraspEnv(gym.Env):
         self._dropped = totals[itf.OUTP_DROPPED] != 0.0
         self._crushed = totals[itf.OUTP_CRUSHED] != 0.0
         events: list[dict] = []
-        for k in range(first, min(first + samples, len(self._striker_n))):
-            if k in self._events_at:
-                events.extend(self._events_at[k])
+        schedule, end = self._event_schedule, first + samples
+        while self._next_event < len(schedule) and schedule[self._next_event][0] < end:
+            events.append(schedule[self._next_event][1])
+            self._next_event += 1
         self._last_action_n = added_n
         mass_kg = sim.cup_mass_kg
         if mass_kg != self._holding_for_mass_kg:  # it changes only while liquid is poured in
@@ -370,16 +371,15 @@ class ProstheticGraspEnv(gym.Env):
 
     def _get_rew(self, slid_m: float, grip_n: float, holding_n: float, added_n: float) -> tuple[float, dict]:
         held = not (self._dropped or self._crushed)
-        excess = max(0.0, grip_n - holding_n) / holding_n if holding_n > 0 else 0.0
-        terms = {
-            "reward_hold": self.hold_reward if held else 0.0,
-            "reward_slip": -self.slip_weight * saturating_cost(slid_m * 1e3, self.slip_scale_mm),
-            "reward_excess": -self.excess_force_weight * saturating_cost(excess, 1.0),
-            "reward_effort": -self.effort_weight * (added_n / self.max_added_force_n) ** 2,
-            "reward_drop": -self.drop_penalty if self._dropped else 0.0,
-            "reward_crush": -self.crush_penalty if self._crushed else 0.0,
-        }
-        return float(sum(terms.values())), terms
+        excess_ratio = max(0.0, grip_n - holding_n) / holding_n if holding_n > 0 else 0.0
+        hold = self.hold_reward if held else 0.0
+        slip = -self.slip_weight * saturating_cost(slid_m * 1e3, self.slip_scale_mm)
+        excess = -self.excess_force_weight * saturating_cost(excess_ratio, 1.0)
+        effort = -self.effort_weight * (added_n / self.max_added_force_n) ** 2
+        drop = -self.drop_penalty if self._dropped else 0.0
+        crush = -self.crush_penalty if self._crushed else 0.0
+        terms = {"reward_hold": hold, "reward_slip": slip, "reward_excess": excess, "reward_effort": effort, "reward_drop": drop, "reward_crush": crush}
+        return float(hold + slip + excess + effort + drop + crush), terms
 
     def _push_sample(self, value: float) -> None:
         h = self.fsr_history_ms
@@ -411,10 +411,13 @@ class ProstheticGraspEnv(gym.Env):
         return out[itf.OUTP_CRUSHED] != 0.0 or out[itf.OUTP_DROPPED] != 0.0
 
     def _validated_action(self, action) -> float:
-        a = np.asarray(action, dtype=np.float64).reshape(-1)
-        if a.shape != (1,):
-            raise ValueError(f"action must have shape (1,) (added grasp force in N), got shape {np.shape(action)}")
-        value = float(a[0])
+        if type(action) is np.ndarray and action.shape == (1,):  # what SB3 and the evaluator pass
+            value = float(action[0])
+        else:
+            a = np.asarray(action, dtype=np.float64).reshape(-1)
+            if a.shape != (1,):
+                raise ValueError(f"action must have shape (1,) (added grasp force in N), got shape {np.shape(action)}")
+            value = float(a[0])
         if not math.isfinite(value):
             raise ValueError(f"action must be a finite added grasp force in N, got {value!r}")
         return min(self.max_added_force_n, max(-self.max_added_force_n, value))
@@ -450,10 +453,14 @@ class ProstheticGraspEnv(gym.Env):
         self._pour_speed_m_s = self._pour.speed_m_s if self._pour else 0.0
         self._striker_n = np.array(self._striker_n)  # arrays, for the compiled sample loop
         self._pour_rate_kg_s = np.array(self._pour_rate_kg_s)
-        self._events_at: dict[int, list[dict]] = {}
+        # Each event with the sample it starts in, in order; a step reports those its samples
+        # reached (a cursor, so the step does not search).
+        self._event_schedule: list[tuple[int, dict]] = []
         for event in [imp.as_event() for imp in self._impulses] + ([self._pour.as_event()] if self._pour else []):
             start = event["time_s"] if event["kind"] == "impulse" else event["start_s"]
-            self._events_at.setdefault(int(math.floor(start / SAMPLE_PERIOD_S)), []).append(event)
+            self._event_schedule.append((int(math.floor(start / SAMPLE_PERIOD_S)), event))
+        self._event_schedule.sort(key=lambda item: item[0])
+        self._next_event = 0
         self._sample_index = 0
 
     def _scenario_info(self, mass_kg: float) -> dict:

@@ -85,6 +85,13 @@ class FeatureObservation(gym.ObservationWrapper):
         size = N_MOTOR + sum(GROUP_SIZES.get(g, self.history) for g in self.feature_groups)
         self.observation_space = spaces.Box(-np.inf, np.inf, (size,), np.float32)
         self._obs = np.zeros(size, dtype=np.float32)
+        # The layout, decided once (the step only fills it in).
+        groups = self.feature_groups
+        self._with_window = "fsr_window" in groups
+        self._with_weight, self._with_slip = "weight_fft" in groups, "slip_dwt" in groups
+        self._with_decline, self._with_true_mass = "grip_decline" in groups, "true_mass" in groups
+        self._extra_start = (self.history if self._with_window else 0) + N_MOTOR
+        self._decline_for_d1sq, self._decline_n = 0.0, 0.0
         self._slip_this_step = False
 
     def reset(self, **kwargs):
@@ -109,40 +116,39 @@ class FeatureObservation(gym.ObservationWrapper):
         return stiffness_from_settled_grasp(obs[self.history + 1], obs[self.history + 2], convert, DEFAULT_STIFFNESS_N_PER_M)
 
     def _consume(self, samples: np.ndarray) -> None:
-        declared = False
-        slip, mass = self.slip.update, self.mass.update
-        for value in samples.tolist():  # Python floats: the per-sample updates are scalar code
-            declared |= slip(value)
-            mass(value)
-        self._slip_this_step = declared
+        values = samples.tolist()  # Python floats: the streaming updates are scalar code
+        self._slip_this_step = self.slip.update_block(values) > 0
+        self.mass.update_block(values)
 
     def observation(self, obs: np.ndarray) -> np.ndarray:
         out = self._obs
         h = self.history
-        groups = self.feature_groups
         # The FSR window and the motor entries are contiguous in the raw observation.
-        if "fsr_window" in groups:
+        if self._with_window:
             out[: h + N_MOTOR] = obs[: h + N_MOTOR]
-            i = h + N_MOTOR
         else:
             out[:N_MOTOR] = obs[h : h + N_MOTOR]
-            i = N_MOTOR
-        extra = []  # the scalar features, written in one assignment
-        if "weight_fft" in groups:
+        if self._extra_start < len(out):
+            out[self._extra_start :] = self._scalar_features()  # one assignment for all of them
+        return out.copy()
+
+    def _scalar_features(self) -> list[float]:
+        extra: list[float] = []
+        if self._with_weight:
             est = self.mass.latest
             if est is None or not math.isfinite(est.mass_kg):
                 extra += (0.0, 0.0, 0.0, 0.0)
             else:
                 extra += (1.0, est.mass_kg, est.frequency_hz, est.quality)
-        if "slip_dwt" in groups or "grip_decline" in groups:
-            slip = self.slip
-            if "slip_dwt" in groups:
-                extra += (slip.d1sq, slip.event_d1sq_max, float(self._slip_this_step), float(slip.in_event))
-            if "grip_decline" in groups:
-                d1max = slip.event_d1sq_max
-                extra.append(max(0.0, predict_grip_decline(d1max)) if d1max > 0 else 0.0)
-        if "true_mass" in groups:
+        slip = self.slip
+        if self._with_slip:
+            extra += (slip.d1sq, slip.event_d1sq_max, float(self._slip_this_step), float(slip.in_event))
+        if self._with_decline:
+            d1max = slip.event_d1sq_max
+            if d1max != self._decline_for_d1sq:  # it changes only during a slip event
+                self._decline_for_d1sq = d1max
+                self._decline_n = max(0.0, predict_grip_decline(d1max)) if d1max > 0 else 0.0
+            extra.append(self._decline_n)
+        if self._with_true_mass:
             extra.append(self.env.unwrapped.sim.cup_mass_kg)
-        if extra:
-            out[i:] = extra
-        return out.copy()
+        return extra

@@ -112,30 +112,48 @@ class SlipDetector:
         self._quiet_samples = 0
 
     def update(self, sample_n: float) -> bool:
-        self.sample_index += 1
-        if self._first_of_pair is None:
-            self._first_of_pair = float(sample_n)
-            self.new_pair = False
-            return False
-        d = _HAAR_H0 * self._first_of_pair + _HAAR_H1 * float(sample_n)
-        self._first_of_pair = None
-        self.d1sq = d * d
-        self.new_pair = True
-        if self.d1sq > self.threshold:
-            self._quiet_samples = 0
-            if not self.in_event:
-                self.in_event = True
-                self.event_d1sq_max = self.d1sq
-                self.slip_count += 1
-                self.onset_time_s = self.time_s
-                return True
-            self.event_d1sq_max = max(self.event_d1sq_max, self.d1sq)
-            return False
-        if self.in_event:
-            self._quiet_samples += 2
-            if self._quiet_samples >= self.release_samples:
-                self.in_event = False
-        return False
+        """Feed one sample (N); True if a slip is declared on it."""
+        return self.update_block((sample_n,)) > 0
+
+    def update_block(self, samples) -> int:
+        """Feed ``samples`` (N) in order, exactly as ``update`` on each; returns how many
+        slips were declared among them.  Attributes describe the state after the last one.
+
+        The loop works on local variables: per-sample attribute traffic was most of the
+        detector's cost in the environment's observation wrapper.
+        """
+        threshold, release = self.threshold, self.release_samples
+        index, first, d1sq, new_pair = self.sample_index, self._first_of_pair, self.d1sq, self.new_pair
+        in_event, event_max, quiet = self.in_event, self.event_d1sq_max, self._quiet_samples
+        declared, declared_at = 0, None
+        for sample_n in samples:
+            index += 1
+            if first is None:
+                first = float(sample_n)
+                new_pair = False
+                continue
+            d = _HAAR_H0 * first + _HAAR_H1 * float(sample_n)
+            first = None
+            d1sq = d * d
+            new_pair = True
+            if d1sq > threshold:
+                quiet = 0
+                if not in_event:
+                    in_event, event_max = True, d1sq
+                    declared += 1
+                    declared_at = index
+                elif d1sq > event_max:
+                    event_max = d1sq
+            elif in_event:
+                quiet += 2
+                if quiet >= release:
+                    in_event = False
+        self.sample_index, self._first_of_pair, self.d1sq, self.new_pair = index, first, d1sq, new_pair
+        self.in_event, self.event_d1sq_max, self._quiet_samples = in_event, event_max, quiet
+        if declared:
+            self.slip_count += declared
+            self.onset_time_s = self.start_time_s + declared_at / self.fs_hz
+        return declared
 
     @property
     def time_s(self) -> float:

@@ -59,25 +59,38 @@ class ImpulseOnsetDetector:
         self._hold = 0
 
     def update(self, sample_n: float) -> bool:
-        self.sample_index += 1
-        x = float(sample_n)
-        slot = self.sample_index % JUMP_LAG_SAMPLES
-        lagged = self._past[slot]
-        self._past[slot] = x
-        if self.sample_index < JUMP_LAG_SAMPLES:
-            return False
-        step = abs(x - lagged)
-        if self._hold > 0:
-            self._hold -= 1
-            return False
-        threshold = self.jump_factor * self._noise
-        if self._warm >= 8 and step > (threshold if threshold > self.min_jump_n else self.min_jump_n):
-            self.onset_index = self.sample_index - JUMP_LAG_SAMPLES
-            self._hold = self.refractory_samples
-            return True
-        self._warm += 1
-        self._noise += (step - self._noise) * (self._alpha if self._warm > 8 else 1.0 / self._warm)
-        return False
+        """Feed one sample (N); True if an impulse starts at it."""
+        return bool(self.update_block((sample_n,)))
+
+    def update_block(self, samples) -> list[int]:
+        """Feed ``samples`` (N) in order, exactly as ``update`` on each; returns the
+        positions within ``samples`` that ``update`` would have flagged.  ``onset_index``
+        is the last onset's.  The loop works on local variables (see ``SlipDetector``)."""
+        index, past, noise, warm, hold = self.sample_index, self._past, self._noise, self._warm, self._hold
+        factor, min_jump, alpha, refractory = self.jump_factor, self.min_jump_n, self._alpha, self.refractory_samples
+        flagged: list[int] = []
+        for position, sample_n in enumerate(samples):
+            index += 1
+            x = float(sample_n)
+            slot = index % JUMP_LAG_SAMPLES
+            lagged = past[slot]
+            past[slot] = x
+            if index < JUMP_LAG_SAMPLES:
+                continue
+            step = abs(x - lagged)
+            if hold > 0:
+                hold -= 1
+                continue
+            threshold = factor * noise
+            if warm >= 8 and step > (threshold if threshold > min_jump else min_jump):
+                self.onset_index = index - JUMP_LAG_SAMPLES
+                hold = refractory
+                flagged.append(position)
+                continue
+            warm += 1
+            noise += (step - noise) * (alpha if warm > 8 else 1.0 / warm)
+        self.sample_index, self._noise, self._warm, self._hold = index, noise, warm, hold
+        return flagged
 
 
 class StreamingMassEstimator:
@@ -116,36 +129,56 @@ class StreamingMassEstimator:
         self.latest_onset_index: int | None = None
         self.n_estimates = 0
         self._filled: int | None = None  # samples collected since the onset; None when idle
-        self._recent = [0.0] * JUMP_LAG_SAMPLES  # the samples the onset detector looks back over
-        self._count = 0
+        self._tail = [0.0] * JUMP_LAG_SAMPLES  # the last samples fed, oldest first: a window's start
 
     @property
     def collecting(self) -> bool:
         return self._filled is not None
 
     def update(self, sample_n: float) -> MassEstimate | None:
-        x = float(sample_n)
-        if self.onset.update(x):
-            # The onset lies JUMP_LAG_SAMPLES back: the window starts there.
-            for j in range(JUMP_LAG_SAMPLES):
-                self._buffer[j] = self._recent[(self._count + j) % JUMP_LAG_SAMPLES]
-            self._filled = JUMP_LAG_SAMPLES
-            self._pending_onset = self.onset.onset_index
-        self._recent[self._count % JUMP_LAG_SAMPLES] = x
-        self._count += 1
-        if self._filled is not None:
-            self._buffer[self._filled] = x
-            self._filled += 1
-            if self._filled == len(self._buffer):
-                self.latest = estimate_mass(
-                    self._buffer,
-                    self.fs_hz,
-                    self.stiffness_n_per_m,
-                    method=self.method,
-                    skip_samples=self.skip_samples,
-                    window_samples=self.window_samples,
-                )
-                self.latest_onset_index = self._pending_onset
-                self.n_estimates += 1
-                self._filled = None
+        """Feed one sample (N); returns the latest estimate (None before the first)."""
+        return self.update_block((sample_n,))
+
+    def update_block(self, samples) -> MassEstimate | None:
+        """Feed ``samples`` (N) in order, exactly as ``update`` on each; returns the
+        latest estimate.  Samples are collected in slices between the impulse onsets."""
+        values = samples if type(samples) is list else [float(x) for x in samples]
+        flagged = self.onset.update_block(values)
+        # The JUMP_LAG_SAMPLES samples before this block, oldest first, then the block: a
+        # window that starts at an onset begins JUMP_LAG_SAMPLES before the flagged sample.
+        extended = self._tail + values
+        if flagged or self._filled is not None:
+            n = len(values)
+            last_index = self.onset.sample_index  # the index of values[-1]
+            start = 0
+            for position in flagged:
+                self._collect(values, start, position)
+                self._buffer[:JUMP_LAG_SAMPLES] = extended[position : position + JUMP_LAG_SAMPLES]
+                self._filled = JUMP_LAG_SAMPLES
+                self._pending_onset = last_index - (n - 1 - position) - JUMP_LAG_SAMPLES
+                start = position
+            self._collect(values, start, n)
+        self._tail = extended[-JUMP_LAG_SAMPLES:]
         return self.latest
+
+    def _collect(self, values: list[float], start: int, stop: int) -> None:
+        """Append ``values[start:stop]`` to the window being collected, if any; estimate
+        when it is full (later values wait for the next onset)."""
+        if self._filled is None or start >= stop:
+            return
+        size = len(self._buffer)
+        take = min(stop - start, size - self._filled)
+        self._buffer[self._filled : self._filled + take] = values[start : start + take]
+        self._filled += take
+        if self._filled == size:
+            self.latest = estimate_mass(
+                self._buffer,
+                self.fs_hz,
+                self.stiffness_n_per_m,
+                method=self.method,
+                skip_samples=self.skip_samples,
+                window_samples=self.window_samples,
+            )
+            self.latest_onset_index = self._pending_onset
+            self.n_estimates += 1
+            self._filled = None
