@@ -311,6 +311,11 @@ class HandSimulator:
         self._sim_state = np.zeros(itf.N_SIM_STATE)
         self._qpos_scratch = np.zeros(self.model.nq)
         self._onsets_out = np.zeros(4096)  # onsets confirmed within one run_period call
+        # advance_period's leading arguments, which never change: built once, not per period.
+        self._period_constants = (
+            self._model_ptr, self._data_ptr, self.frame_skip, self._kernel_args, self._ctrl, self._motor_actuator, self._onsets_out, self._sim_state,
+            self._cup_qpos + 2, DROP_DISTANCE_M, self._body_mass, self._body_inertia, self._cup_body, CUP_RADIUS_M, CUP_HEIGHT_M, self._qpos_scratch,
+        )
         self.cup: CupParameters | None = None
         self.time_s = 0.0
         self.added_mass_kg = 0.0
@@ -484,10 +489,8 @@ class HandSimulator:
         voltage = self._voltage(command_n)
         before = out[itf.OUTP_SAMPLES]
         reason = itf.advance_period(
-            self._model_ptr, self._data_ptr, self.frame_skip, self._kernel_args, self._ctrl, self._motor_actuator, voltage,
-            striker_n, pour_kg_s, pour_speed_m_s, first_sample, n_samples, fsr.vector, fsr.state, fsr.noise_block, history, history_pos,
-            onsets.state, self._onsets_out, sim_state, self._cup_qpos + 2, crush_limit_n, DROP_DISTANCE_M,
-            self._body_mass, self._body_inertia, self._cup_body, self.cup.mass_kg, CUP_RADIUS_M, CUP_HEIGHT_M, self._qpos_scratch, out,
+            *self._period_constants, self.cup.mass_kg, striker_n, pour_kg_s, pour_speed_m_s, fsr.vector, fsr.state, fsr.noise_block,
+            history, history_pos, onsets.state, crush_limit_n, voltage, first_sample, n_samples, out,
         )
         # One conversion each to Python floats: cheaper than item reads, and plain floats after.
         self.time_s, _, self.slid_total_m, self.drop_m, self.added_mass_kg = sim_state.tolist()

@@ -100,7 +100,7 @@ N_ACC = 6
 CUP_RADIUS_M, CUP_TAN_TAPER, CUP_HALF_HEIGHT_M = 0, 1, 2
 
 
-@numba.njit(cache=True, fastmath=False, nogil=True)
+@numba.njit(cache=True, fastmath=False, nogil=True, inline="always")
 def interface_forces(qpos, qvel, addr, pads, cup, state, out, xfrc_cup, qfrc, external, acc, dt):  # pragma: no cover - jitted
     """Compute every pad's force for one physics step and apply it.
 
@@ -263,34 +263,32 @@ def new_pad_arrays(n_pads: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 def _load_mujoco_functions():
-    """MuJoCo's own ``mj_step`` and ``mj_setConst`` as ctypes functions, from the library
-    the bindings loaded (None, None if it cannot be found).
+    """MuJoCo's own ``mj_step`` and ``mj_setConst`` for compiled code, from the library the
+    bindings loaded (None, None if it cannot be found).
 
     Calling them from compiled code lets a whole policy period (each sample's physics
     steps with the pad forces, and a pour's mass change) run in one call instead of
-    Python round trips.
+    Python round trips.  They are bound by symbol name (numba's ``ExternalFunction``,
+    resolved in the library loaded here), not as ctypes pointers, so the compiled period
+    loop can be cached on disk like the kernel: compiling it took about a second per
+    process.  Model and data are passed as their addresses (``MjModel._address``).
     """
-    import ctypes
     import glob
     import os
 
     import mujoco
+    from llvmlite import binding
 
     folder = os.path.dirname(mujoco.__file__)
     candidates = sorted(glob.glob(os.path.join(folder, "libmujoco.so*")) + glob.glob(os.path.join(folder, "libmujoco*.dylib")) + glob.glob(os.path.join(folder, "mujoco.dll")))
     if not candidates:
         return None, None
     try:
-        lib = ctypes.CDLL(candidates[0])
-    except OSError:
+        binding.load_library_permanently(candidates[0])
+    except RuntimeError:
         return None, None
-    functions = []
-    for name in ("mj_step", "mj_setConst"):
-        fn = getattr(lib, name)
-        fn.argtypes = [ctypes.c_void_p, ctypes.c_void_p]
-        fn.restype = None
-        functions.append(fn)
-    return tuple(functions)
+    signature = numba.types.void(numba.types.intp, numba.types.intp)
+    return numba.types.ExternalFunction("mj_step", signature), numba.types.ExternalFunction("mj_setConst", signature)
 
 
 # advance_period's stop reasons and its out vector.
@@ -312,24 +310,24 @@ if HAVE_COMPILED_SAMPLE:
     from envs.disturbances import onset_update
     from envs.fsr import STATE_NOISE_INDEX, fsr_read
 
-    # Not cached: numba cannot cache code that holds a ctypes pointer; it compiles in
-    # about half a second per process.
-    @numba.njit(cache=False, nogil=True)
+    @numba.njit(cache=True, nogil=True)
     def advance_sample(model_ptr, data_ptr, substeps, qpos, qvel, addr, pads, cup, state, out, xfrc_cup, qfrc, external, acc, dt):  # pragma: no cover - jitted
         """``substeps`` physics steps, each with the pad forces, entirely in compiled code."""
         for _ in range(substeps):
             interface_forces(qpos, qvel, addr, pads, cup, state, out, xfrc_cup, qfrc, external, acc, dt)
             _MJ_STEP(model_ptr, data_ptr)
 
-    @numba.njit(cache=False, nogil=True)
+    @numba.njit(cache=True, nogil=True)
     def advance_period(
-        model_ptr, data_ptr, substeps, kernel_args, ctrl, motor, voltage,
-        striker, pour, pour_speed_m_s, first_sample, n_samples,
-        fsr_params, fsr_state, noise_block, history, history_index,
-        onset_state, onsets_out, sim_state, cup_z_qpos, crush_limit_n, drop_distance_m,
-        body_mass, body_inertia, cup_body, cup_mass_kg, cup_radius_m, cup_height_m, qpos_scratch, out,
+        model_ptr, data_ptr, substeps, kernel_args, ctrl, motor, onsets_out, sim_state, cup_z_qpos, drop_distance_m,
+        body_mass, body_inertia, cup_body, cup_radius_m, cup_height_m, qpos_scratch,
+        cup_mass_kg, striker, pour, pour_speed_m_s, fsr_params, fsr_state, noise_block, history, history_index,
+        onset_state, crush_limit_n, voltage, first_sample, n_samples, out,
     ):  # pragma: no cover - jitted
         """Up to ``n_samples`` sensor samples of one policy period, in compiled code.
+
+        The arguments run from the simulator's constants (``HandSimulator`` passes them as
+        one prebuilt tuple) through the cup's and the episode's to the period's own.
 
         Per sample, exactly as ``HandSimulator.step`` then the environment's sample
         bookkeeping do it in Python: the motor voltage and the striker's force, the

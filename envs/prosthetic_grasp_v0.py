@@ -362,11 +362,8 @@ class ProstheticGraspEnv(gym.Env):
         i = int(self._history_pos[0])
         obs = self._obs
         obs[:h] = self._history[i : i + h]
-        obs[h] = self.scenario.desired_force_n
-        obs[h + 1] = self.sim.motor_force_n
-        obs[h + 2] = self.sim.thumb_position_m * 1e3
-        obs[h + 3] = self.sim.thumb_velocity_m_s * 1e3
-        obs[h + 4] = self._last_action_n
+        sim = self.sim
+        obs[h:] = (self.scenario.desired_force_n, sim.motor_force_n, sim.thumb_position_m * 1e3, sim.thumb_velocity_m_s * 1e3, self._last_action_n)
         return obs.copy()
 
     def _get_rew(self, slid_m: float, grip_n: float, holding_n: float, added_n: float) -> tuple[float, dict]:

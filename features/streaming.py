@@ -60,30 +60,33 @@ class ImpulseOnsetDetector:
 
     def update(self, sample_n: float) -> bool:
         """Feed one sample (N); True if an impulse starts at it."""
-        return bool(self.update_block((sample_n,)))
+        return bool(self.update_block((float(sample_n),)))
 
     def update_block(self, samples) -> list[int]:
-        """Feed ``samples`` (N) in order, exactly as ``update`` on each; returns the
-        positions within ``samples`` that ``update`` would have flagged.  ``onset_index``
-        is the last onset's.  The loop works on local variables (see ``SlipDetector``)."""
+        """Feed ``samples`` (N, Python floats) in order, exactly as ``update`` on each;
+        returns the positions within ``samples`` that ``update`` would have flagged.
+        ``onset_index`` is the last onset's.  The loop works on local variables and avoids
+        builtin calls: it is the feature wrapper's largest per-sample cost."""
         index, past, noise, warm, hold = self.sample_index, self._past, self._noise, self._warm, self._hold
-        factor, min_jump, alpha, refractory = self.jump_factor, self.min_jump_n, self._alpha, self.refractory_samples
+        factor, min_jump, alpha, refractory, lag = self.jump_factor, self.min_jump_n, self._alpha, self.refractory_samples, JUMP_LAG_SAMPLES
         flagged: list[int] = []
-        for position, sample_n in enumerate(samples):
+        position = -1
+        for x in samples:
+            position += 1
             index += 1
-            x = float(sample_n)
-            slot = index % JUMP_LAG_SAMPLES
-            lagged = past[slot]
+            slot = index % lag
+            step = x - past[slot]
             past[slot] = x
-            if index < JUMP_LAG_SAMPLES:
+            if index < lag:
                 continue
-            step = abs(x - lagged)
+            if step < 0.0:
+                step = -step
             if hold > 0:
                 hold -= 1
                 continue
             threshold = factor * noise
             if warm >= 8 and step > (threshold if threshold > min_jump else min_jump):
-                self.onset_index = index - JUMP_LAG_SAMPLES
+                self.onset_index = index - lag
                 hold = refractory
                 flagged.append(position)
                 continue
@@ -142,7 +145,7 @@ class StreamingMassEstimator:
     def update_block(self, samples) -> MassEstimate | None:
         """Feed ``samples`` (N) in order, exactly as ``update`` on each; returns the
         latest estimate.  Samples are collected in slices between the impulse onsets."""
-        values = samples if type(samples) is list else [float(x) for x in samples]
+        values = samples if type(samples) is list else [float(x) for x in samples]  # the onset detector takes floats
         flagged = self.onset.update_block(values)
         # The JUMP_LAG_SAMPLES samples before this block, oldest first, then the block: a
         # window that starts at an onset begins JUMP_LAG_SAMPLES before the flagged sample.
