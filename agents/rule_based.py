@@ -72,6 +72,7 @@ class _Channel:
         self.fresh = True
         self.settled_n = 0.0  # slip compensation of finished events
         self.event_n = 0.0  # of the event in progress
+        self.event_d1sq_max = -1.0  # the event's largest d1^2 that event_n was computed from
 
 
 class RuleBasedController:
@@ -161,14 +162,18 @@ class RuleBasedController:
             channel.mass = StreamingMassEstimator(FS_HZ, self._stiffness(row), method=self.mass_method)
         samples = row[:h] if channel.fresh else row[h - p : h]
         channel.fresh = False
-        for value in samples:
-            if channel.slip.update(value):
+        values = samples.tolist()  # Python floats: the streaming updates are scalar code
+        slip = channel.slip
+        for value in values:  # the slip bookkeeping follows every sample; the mass estimate needs only the block
+            if slip.update(value):
                 channel.settled_n += channel.event_n
                 channel.event_n = 0.0
-            if channel.slip.in_event:
-                decline = float(predict_grip_decline(channel.slip.event_d1sq_max, self.a1, self.a2))
+                channel.event_d1sq_max = -1.0  # a new event: its decline is computed afresh
+            if slip.in_event and slip.event_d1sq_max != channel.event_d1sq_max:  # the decline grows only with the event's largest d1^2
+                channel.event_d1sq_max = slip.event_d1sq_max
+                decline = float(predict_grip_decline(slip.event_d1sq_max, self.a1, self.a2))
                 channel.event_n = max(channel.event_n, decline, 0.0)
-            channel.mass.update(value)
+        channel.mass.update_block(values)
         slip_n = channel.settled_n + channel.event_n
         reference_n = 0.0
         estimate = channel.mass.latest
