@@ -310,6 +310,11 @@ if HAVE_COMPILED_SAMPLE:
     from envs.disturbances import onset_update
     from envs.fsr import STATE_NOISE_INDEX, fsr_read
 
+    # numba's disk cache is keyed on this file only: after editing fsr_read or
+    # onset_update, touch this file (or clear envs/__pycache__) so the loops that inline
+    # them recompile.  tests/test_compiled_sample.py catches a stale cache: it compares the
+    # compiled loop with the Python path, which always runs the current code.
+
     @numba.njit(cache=True, nogil=True)
     def advance_sample(model_ptr, data_ptr, substeps, qpos, qvel, addr, pads, cup, state, out, xfrc_cup, qfrc, external, acc, dt):  # pragma: no cover - jitted
         """``substeps`` physics steps, each with the pad forces, entirely in compiled code."""
