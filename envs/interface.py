@@ -279,6 +279,8 @@ def _load_mujoco_functions():
     import mujoco
     from llvmlite import binding
 
+    if numba.config.DISABLE_JIT:  # an ExternalFunction called from Python does nothing: use the Python path
+        return None, None
     folder = os.path.dirname(mujoco.__file__)
     candidates = sorted(glob.glob(os.path.join(folder, "libmujoco.so*")) + glob.glob(os.path.join(folder, "libmujoco*.dylib")) + glob.glob(os.path.join(folder, "mujoco.dll")))
     if not candidates:
@@ -286,6 +288,8 @@ def _load_mujoco_functions():
     try:
         binding.load_library_permanently(candidates[0])
     except RuntimeError:
+        return None, None
+    if not (binding.address_of_symbol("mj_step") and binding.address_of_symbol("mj_setConst")):
         return None, None
     signature = numba.types.void(numba.types.intp, numba.types.intp)
     return numba.types.ExternalFunction("mj_step", signature), numba.types.ExternalFunction("mj_setConst", signature)
@@ -309,11 +313,6 @@ HAVE_COMPILED_SAMPLE = _MJ_STEP is not None
 if HAVE_COMPILED_SAMPLE:
     from envs.disturbances import onset_update
     from envs.fsr import STATE_NOISE_INDEX, fsr_read
-
-    # numba's disk cache is keyed on this file only: after editing fsr_read or
-    # onset_update, touch this file (or clear envs/__pycache__) so the loops that inline
-    # them recompile.  tests/test_compiled_sample.py catches a stale cache: it compares the
-    # compiled loop with the Python path, which always runs the current code.
 
     @numba.njit(cache=True, nogil=True)
     def advance_sample(model_ptr, data_ptr, substeps, qpos, qvel, addr, pads, cup, state, out, xfrc_cup, qfrc, external, acc, dt):  # pragma: no cover - jitted
@@ -409,3 +408,29 @@ if HAVE_COMPILED_SAMPLE:
             if out[OUTP_CRUSHED] != 0.0 or out[OUTP_DROPPED] != 0.0:
                 return PERIOD_TERMINATED
         return PERIOD_DONE
+
+    def _flush_cache_if_callees_changed(*dispatchers) -> None:
+        """numba keys a cached function on its own file's contents, but these loops also
+        compile in ``fsr_read`` and ``onset_update`` from two other files: flush their
+        cache when those files change, so an edit there cannot leave a stale loop behind
+        (tests/test_compiled_sample.py would catch one: it compares with the Python path)."""
+        import hashlib
+        from pathlib import Path
+
+        from envs import disturbances, fsr
+
+        digest = hashlib.sha256(b"".join(Path(module.__file__).read_bytes() for module in (fsr, disturbances))).hexdigest()
+        folder = getattr(getattr(dispatchers[0], "_cache", None), "_cache_path", None)
+        if folder is None:
+            return
+        stamp = Path(folder) / "interface.period_callees.sha256"
+        try:
+            if stamp.is_file() and stamp.read_text() == digest:
+                return
+            for dispatcher in dispatchers:
+                dispatcher._cache.flush()
+            stamp.write_text(digest)
+        except OSError:  # a read-only cache: nothing there can be edited either
+            pass
+
+    _flush_cache_if_callees_changed(advance_sample, advance_period)

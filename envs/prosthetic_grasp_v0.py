@@ -291,7 +291,7 @@ class ProstheticGraspEnv(gym.Env):
         self._dropped = totals[itf.OUTP_DROPPED] != 0.0
         self._crushed = totals[itf.OUTP_CRUSHED] != 0.0
         events: list[dict] = []
-        schedule, end = self._event_schedule, first + samples
+        schedule, end = self._event_schedule, min(first + samples, len(self._striker_n))  # an event past the schedule never happens
         while self._next_event < len(schedule) and schedule[self._next_event][0] < end:
             events.append(schedule[self._next_event][1])
             self._next_event += 1

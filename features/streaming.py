@@ -63,7 +63,7 @@ class ImpulseOnsetDetector:
         return bool(self.update_block((float(sample_n),)))
 
     def update_block(self, samples) -> list[int]:
-        """Feed ``samples`` (N, Python floats) in order, exactly as ``update`` on each;
+        """Feed ``samples`` (N) in order, exactly as ``update`` on each;
         returns the positions within ``samples`` that ``update`` would have flagged.
         ``onset_index`` is the last onset's.  The loop works on local variables and avoids
         builtin calls: it is the feature wrapper's largest per-sample cost."""
@@ -71,7 +71,7 @@ class ImpulseOnsetDetector:
         factor, min_jump, alpha, refractory, lag = self.jump_factor, self.min_jump_n, self._alpha, self.refractory_samples, JUMP_LAG_SAMPLES
         flagged: list[int] = []
         position = -1
-        for x in samples:
+        for x in map(float, samples):  # Python floats, as update() gives it: float32 or int input computes alike
             position += 1
             index += 1
             slot = index % lag
@@ -145,7 +145,7 @@ class StreamingMassEstimator:
     def update_block(self, samples) -> MassEstimate | None:
         """Feed ``samples`` (N) in order, exactly as ``update`` on each; returns the
         latest estimate.  Samples are collected in slices between the impulse onsets."""
-        values = samples if type(samples) is list else [float(x) for x in samples]  # the onset detector takes floats
+        values = list(map(float, samples))  # Python floats whatever the input (numpy scalars, ints)
         flagged = self.onset.update_block(values)
         # The JUMP_LAG_SAMPLES samples before this block, oldest first, then the block: a
         # window that starts at an onset begins JUMP_LAG_SAMPLES before the flagged sample.

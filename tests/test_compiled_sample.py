@@ -57,3 +57,22 @@ def test_compiled_policy_period_equals_the_python_sample_loop():
     np.testing.assert_array_equal(runs[0], runs[1])
     # Drops end periods early; 5 s episodes cross a 4096-sample noise block.
     assert drops >= 1 and pours == 6 and runs[0][:, -1].max() > 4.1
+
+
+def test_without_the_jit_the_python_path_runs_the_physics():
+    """With NUMBA_DISABLE_JIT=1 the symbol-bound mj_step would be a no-op from Python, so the
+    simulator must take the Python-bindings path and still move."""
+    import os
+    import subprocess
+    import sys
+
+    code = (
+        "from envs import interface, CupParameters, HandSimulator\n"
+        "assert not interface.HAVE_COMPILED_SAMPLE\n"
+        "sim = HandSimulator(); sim.configure(CupParameters.from_material('plastic', 0.235)); sim.grasp(2.0)\n"
+        "t0 = float(sim.data.time); sim.step(2.0, 0.0)\n"
+        "assert float(sim.data.time) > t0 and sim.motor_force_n > 0, (sim.data.time, sim.motor_force_n)\n"
+    )
+    env = {**os.environ, "NUMBA_DISABLE_JIT": "1"}
+    result = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stderr[-2000:]

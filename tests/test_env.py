@@ -205,3 +205,31 @@ def test_scenario_sets_hold_the_cup_without_help(scenario):
             _, _, terminated, truncated, info = e.step(np.zeros(1, dtype=np.float32))
             done = terminated or truncated
         assert not info["dropped"] and info["slip_onset_s"] is None
+
+
+@pytest.mark.parametrize("duration_s", [0.05, 0.2])
+def test_each_disturbance_is_reported_once_and_only_if_the_episode_reaches_it(duration_s):
+    # 30 ms periods.  In a 50 ms episode every knock and pour is scheduled at 50 ms, the end
+    # of the schedule (the second period runs past it): none happens, none may be reported.  In 200 ms
+    # those the episode reaches (a drop can end it) are reported once each, in time order.
+    env = gym.make(ENV_ID, episode_duration_s=duration_s, policy_period_ms=30, pour_probability=1.0, impulse_rate_hz=50.0)
+    reported, scheduled_total = [], 0
+    for seed in range(10):
+        _, info = env.reset(seed=seed)
+        scheduled = info["disturbances"]
+        scheduled_total += len(scheduled)
+        seen, done, n_samples = [], False, 0  # samples simulated (a drop can end it early)
+        while not done:
+            _, _, terminated, truncated, info = env.step(np.zeros(1, np.float32))
+            seen += info["disturbance_events"]
+            n_samples += info["samples"]
+            done = terminated or truncated
+        starts = [int(e["time_s"] * 1000) if e["kind"] == "impulse" else int(e["start_s"] * 1000) for e in scheduled]
+        reach = min(n_samples, len(env.unwrapped._striker_n))  # the schedule covers the set duration only
+        assert seen == [e for e, k in sorted(zip(scheduled, starts), key=lambda p: p[1]) if k < reach]
+        reported += seen
+    assert scheduled_total > 20
+    if duration_s == 0.05:
+        assert reported == []
+    else:
+        assert len(reported) > scheduled_total / 2
