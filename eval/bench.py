@@ -3,11 +3,11 @@
     python -m eval.bench [--quick] [--out results/bench]
 
 Prints a table and writes ``bench.json``.  Every environment figure is paired with the
-bare physics of the same model, stepped from the same held state in the same run, so the
+bare physics of the same model, stepped from the same states in the same run, so the
 ratios hold on a noisy machine:
 
 * bare physics: a Python loop of ``mujoco.mj_step`` over the env's substeps per control
-  step, and ``mujoco.rollout`` over the same steps;
+  step, and ``mujoco.rollout`` over the same steps, from each state the env stepped;
 * ``env.step`` with the default observation and with every feature group on (CPU time,
   interleaved with the bare loops in the same rounds);
 * the physics in parts, per control step of a held cup: the Python ``mj_step`` loop, the
@@ -17,7 +17,7 @@ ratios hold on a noisy machine:
   estimators per event;
 * gymnasium's ``InvertedPendulum-v5`` against its own bare ``mj_step`` loop;
 * ``heldout`` episodes with every feature group (knocks, slips, pours, resets) against the
-  bare loop from the state they reach: the cost as evaluated, not just a held cup;
+  bare loop from the states they visit: the cost as evaluated, not just a held cup;
 * vector envs (SB3 ``DummyVecEnv`` and ``SubprocVecEnv``), env steps per second per core;
 * the rule-based controller's episodes per second, serially and split over processes;
 * SB3 PPO and SAC training throughput, and the peak resident memory of a PPO run.
@@ -52,62 +52,92 @@ def _timeit(fn, repeats: int) -> float:
     return best
 
 
-def bare_loops(model, data, substeps: int, steps: int) -> dict:
-    """Control-step cost of the bare physics from a copy of ``data``'s state (CPU seconds)."""
+def visited_states(env, action, steps: int, seed: int) -> np.ndarray:
+    """MuJoCo's state (``mjSTATE_INTEGRATION``: physics and inputs) before each of ``steps``
+    env steps from ``reset(seed=seed)``, resetting on termination as the timed pass does,
+    so that the bare loop steps the very states the env stepped."""
+    import mujoco
+
+    base = env.unwrapped
+    spec = mujoco.mjtState.mjSTATE_INTEGRATION
+    states = np.empty((steps, mujoco.mj_stateSize(base.model, spec)))
+    env.reset(seed=seed)
+    for k in range(steps):
+        mujoco.mj_getState(base.model, base.data, states[k], spec)
+        _, _, terminated, truncated, _ = env.step(action)
+        if terminated or truncated:
+            env.reset()
+    return states
+
+
+def bare_loops(model, states: np.ndarray, substeps: int) -> dict:
+    """Control-step cost of the bare physics from each of ``states`` (CPU seconds): a
+    Python loop of ``substeps`` ``mj_step`` calls after setting each state (the setting
+    timed alone and taken off), and ``mujoco.rollout`` of ``substeps`` steps from all of
+    them in one call."""
     import mujoco
     from mujoco import rollout
 
     scratch = mujoco.MjData(model)
-    mujoco.mj_copyData(scratch, model, data)
-
+    spec = mujoco.mjtState.mjSTATE_INTEGRATION
+    set_state, step = mujoco.mj_setState, mujoco.mj_step
     start = time.process_time()
-    for _ in range(steps):
+    for state in states:
+        set_state(model, scratch, state, spec)
+    setting_s = time.process_time() - start
+    start = time.process_time()
+    for state in states:
+        set_state(model, scratch, state, spec)
         for _ in range(substeps):
-            mujoco.mj_step(model, scratch)
-    loop_s = (time.process_time() - start) / steps
-    mujoco.mj_copyData(scratch, model, data)
-    state = np.empty(mujoco.mj_stateSize(model, mujoco.mjtState.mjSTATE_FULLPHYSICS))
-    mujoco.mj_getState(model, scratch, state, mujoco.mjtState.mjSTATE_FULLPHYSICS)
-    n = substeps * steps
+            step(model, scratch)
+    loop_s = (time.process_time() - start - setting_s) / len(states)
+    physics_spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    initial = np.empty((len(states), mujoco.mj_stateSize(model, physics_spec)))
+    for k, state in enumerate(states):
+        set_state(model, scratch, state, spec)
+        mujoco.mj_getState(model, scratch, initial[k], physics_spec)
     start = time.process_time()
-    rollout.rollout(model, scratch, state[None, :], nstep=n)
-    rollout_s = (time.process_time() - start) / steps
+    rollout.rollout(model, scratch, initial, nstep=substeps)
+    rollout_s = (time.process_time() - start) / len(states)
     return {"mj_step_loop_s": loop_s, "rollout_s": rollout_s}
 
 
 def envs_vs_bare(named_envs: dict, steps: dict, rounds: int = 5) -> dict:
-    """``env.step`` time and the bare loop's on the same model, substeps and held state,
-    for every env in ``named_envs``.
+    """``env.step`` time and the bare loop's on the same model, substeps and states, for
+    every env in ``named_envs``.
 
-    Each round times every env and then its bare loop, ``rounds`` times, and the fastest
-    round of each is kept; times are the process's CPU time, so a busy machine (another
-    job on the other core) slows the env and its bare loop alike instead of whichever ran
-    at the wrong moment.
+    Each round records the states an env visits from a seeded reset, times the env over
+    the same steps from the same reset (``env.step`` only: the resets at episode ends are
+    timed apart and taken off), then the bare loop from each recorded state: an
+    env that resets (``InvertedPendulum-v5`` falls past 0.2 rad within a second) is
+    compared with the physics of the states it actually steps, not with a pendulum that
+    the bare loop lets fall onto its joint limit.  ``rounds`` rounds, the fastest of each
+    kept; times are the process's CPU time, so a busy machine (another job on the other
+    core) slows the env and its bare loop alike instead of whichever ran at the wrong
+    moment.
     """
     results = {name: {"step": [], "loop": [], "rollout": []} for name in named_envs}
-    actions, steppers = {}, {}
+    actions = {}
     for name, env in named_envs.items():
         actions[name] = np.zeros(env.action_space.shape, dtype=np.float32)
         env.reset(seed=0)
         for _ in range(10):  # warm up (numba, caches)
             env.step(actions[name])
-
-        def one_step(env=env, action=actions[name]):
-            _, _, terminated, truncated, _ = env.step(action)
-            if terminated or truncated:
-                env.reset()
-
-        steppers[name] = one_step
-    for _ in range(rounds):
+    for round_index in range(rounds):
         for name, env in named_envs.items():
-            n = steps[name]
-            fn = steppers[name]
+            n, action, base = steps[name], actions[name], env.unwrapped
+            states = visited_states(env, action, n, seed=round_index)
+            env.reset(seed=round_index)
+            resetting_s = 0.0  # the resets an episode end needs are timed apart and taken off
             start = time.process_time()
             for _ in range(n):
-                fn()
-            results[name]["step"].append((time.process_time() - start) / n)
-            base = env.unwrapped
-            bare = bare_loops(base.model, base.data, base.frame_skip, n)
+                _, _, terminated, truncated, _ = env.step(action)
+                if terminated or truncated:
+                    reset_start = time.process_time()
+                    env.reset()
+                    resetting_s += time.process_time() - reset_start
+            results[name]["step"].append((time.process_time() - start - resetting_s) / n)
+            bare = bare_loops(base.model, states, base.frame_skip)
             results[name]["loop"].append(bare["mj_step_loop_s"])
             results[name]["rollout"].append(bare["rollout_s"])
     out = {}
