@@ -372,7 +372,7 @@ def main(argv: list[str] | None = None) -> int:
         ("physics_parts", lambda: physics_parts(steps)),
         ("feature_layer", lambda: feature_layer(steps)),
         ("vector_envs", lambda: vector_envs(steps, 2)),
-        ("evaluation", lambda: evaluation(8 if args.quick else 100, 2)),
+        ("evaluation", lambda: evaluation(8 if args.quick else 200, 2)),  # 200: the default job's benchmark size
         ("training", lambda: training(256 if args.quick else 4096, 50 if args.quick else 400)),
     ]
     for name, run in sections:
