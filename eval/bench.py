@@ -91,13 +91,20 @@ def bare_loops(model, states: np.ndarray, substeps: int) -> dict:
         for _ in range(substeps):
             step(model, scratch)
     loop_s = (time.process_time() - start - setting_s) / len(states)
+    # rollout takes the physics state, the inputs (controls and applied forces, held over
+    # the substeps as the loop holds them) and the solver's warm start separately.
     physics_spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    input_spec = mujoco.mjtState.mjSTATE_CTRL | mujoco.mjtState.mjSTATE_QFRC_APPLIED | mujoco.mjtState.mjSTATE_XFRC_APPLIED
     initial = np.empty((len(states), mujoco.mj_stateSize(model, physics_spec)))
+    inputs = np.empty((len(states), 1, mujoco.mj_stateSize(model, input_spec)))
+    warmstart = np.empty((len(states), model.nv))
     for k, state in enumerate(states):
         set_state(model, scratch, state, spec)
         mujoco.mj_getState(model, scratch, initial[k], physics_spec)
+        mujoco.mj_getState(model, scratch, inputs[k, 0], input_spec)
+        warmstart[k] = scratch.qacc_warmstart
     start = time.process_time()
-    rollout.rollout(model, scratch, initial, nstep=substeps)
+    rollout.rollout(model, scratch, initial, inputs, control_spec=input_spec, nstep=substeps, initial_warmstart=warmstart)
     rollout_s = (time.process_time() - start) / len(states)
     return {"mj_step_loop_s": loop_s, "rollout_s": rollout_s}
 
