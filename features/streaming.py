@@ -60,7 +60,7 @@ class ImpulseOnsetDetector:
 
     def update(self, sample_n: float) -> bool:
         """Feed one sample (N); True if an impulse starts at it."""
-        return bool(self.update_block((float(sample_n),)))
+        return bool(self.update_block((sample_n,)))
 
     def update_block(self, samples) -> list[int]:
         """Feed ``samples`` (N) in order, exactly as ``update`` on each;
@@ -145,7 +145,7 @@ class StreamingMassEstimator:
     def update_block(self, samples) -> MassEstimate | None:
         """Feed ``samples`` (N) in order, exactly as ``update`` on each; returns the
         latest estimate.  Samples are collected in slices between the impulse onsets."""
-        values = list(map(float, samples))  # Python floats whatever the input (numpy scalars, ints)
+        values = list(samples)  # the onset detector converts to floats; the window buffer is float64
         flagged = self.onset.update_block(values)
         # The JUMP_LAG_SAMPLES samples before this block, oldest first, then the block: a
         # window that starts at an onset begins JUMP_LAG_SAMPLES before the flagged sample.
