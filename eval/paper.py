@@ -22,6 +22,7 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+import math
 import platform
 import sys
 import time
@@ -31,7 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from envs.cli import USAGE_ERROR, error, git_commit, make_out_dir, package_versions, progress_printer
-from envs.hand_model import SAMPLE_PERIOD_S, CupParameters
+from envs.hand_model import FSR_TILT_DEG, GRAVITY_M_S2, SAMPLE_PERIOD_S, CupParameters
 from envs.trial import simulate_trial
 from eval import PAPER_TABLES
 from features import MASS_METHODS, SLIP_THRESHOLD_D1SQ, SlipDetector, estimate_mass, fit_grip_decline, haar_d1_energy, predict_grip_decline
@@ -149,6 +150,17 @@ def run_weight_protocol(seed: int, quick: bool, progress) -> tuple[list[dict], l
 
 
 # -- the slip paper ---------------------------------------------------------------------
+
+
+def friction_decline_bound_n(mass_kg: float) -> float:
+    """The largest FSR decline (N) that the wall friction alone can make on a straight wall.
+
+    The thumb's FSR reads ``H cos(beta) + f sin(beta)`` (squeeze H, wall friction f on the
+    thumb's side, FSR tilt beta).  Before a knock the thumb's side carries half the weight,
+    and f cannot fall below zero while the cup moves down, so a larger decline needs the
+    squeeze itself to fall.
+    """
+    return math.sin(math.radians(FSR_TILT_DEG)) * mass_kg * GRAVITY_M_S2 / 2.0
 
 
 def slip_trial(material: str, mass_kg: float, grasp_force_n, disturbance_n: float, seed: int, duration_s: float = SLIP_TRIAL_S) -> dict:
@@ -423,15 +435,17 @@ def write_report(out: Path, weight_trials, weight_table, slip, info, figures, el
         "",
         f"Grasp force: {SLIP_GRASP_FACTOR} x the least force that holds the cup (the paper used a pre-measured human grasp). "
         f"ΔF = FSR mean over {PRE_KNOCK_S * 1e3:.0f} ms before the knock minus its lowest value within {DECLINE_WINDOW_S * 1e3:.0f} ms after the true slip onset. "
-        "Detection time = when `SlipDetector` declares the slip minus the true onset.",
+        "Detection time = when `SlipDetector` declares the slip minus the true onset. "
+        f"The friction-only bound is the largest decline the wall friction can make by itself (`friction_decline_bound_n`: sin {FSR_TILT_DEG:g}° x half the weight); "
+        f"{summary['decline_over_friction_bound']['paper_rows_above']} of the {len(slip['trials'])} printed declines exceed it.",
         "",
-        "| material | mass (kg) | F_d (N) | slipped | d1² max | paper | ΔF (N) | paper | detection (ms) | paper |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "| material | mass (kg) | F_d (N) | slipped | d1² max | paper | ΔF (N) | paper | friction-only bound (N) | detection (ms) | paper |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in slip["trials"]:
         lines.append(
             f"| {r['material']} | {r['mass_kg']:.3f} | {r['disturbing_force_n']:g} | {_fmt(r['slipped'])} | {r['d1sq_max']:.4f} | {r['paper_d1sq_max']:.4f} | "
-            f"{_fmt(r['delta_f_n'])} | {r['paper_delta_f_n']:.4f} | {_fmt(r['detection_ms'], 0)} | {r['paper_detection_ms']:.0f} |"
+            f"{_fmt(r['delta_f_n'])} | {r['paper_delta_f_n']:.4f} | {friction_decline_bound_n(r['mass_kg']):.4f} | {_fmt(r['detection_ms'], 0)} | {r['paper_detection_ms']:.0f} |"
         )
     lines += ["", "## The decline model refitted (eq. 6, F-test)", ""]
     if fit_json:
@@ -463,9 +477,25 @@ def write_report(out: Path, weight_trials, weight_table, slip, info, figures, el
     lines += ["", "## Summary", ""]
     lines += [f"- {k}: {v}" for k, v in summary.items()]
     lines += ["", "## Figures", ""] + [f"![]({name})" for name in figures if name.startswith("slip_")]
-    lines += ["", DEPARTURES, ""]
+    lines += ["", departures(summary), ""]
     (out / "report.md").write_text("\n".join(lines))
     return summary
+
+
+def _fmt_range(pair) -> str:
+    return "n/a" if pair is None else f"{pair[0]:.2f}-{pair[1]:.2f}"
+
+
+def departures(summary: dict) -> str:
+    """The report's closing section; its numbers come from this run's ``summary``."""
+    trend = summary["table_iii_trend"]
+    over = summary["decline_over_friction_bound"]
+    return DEPARTURES.format(
+        rho_decline=_fmt(trend["simulated"]["delta_f_n"], 2), rho_decline_paper=_fmt(trend["paper"]["delta_f_n"], 2),
+        rho_d1sq=_fmt(trend["simulated"]["d1sq_max"], 2), rho_d1sq_paper=_fmt(trend["paper"]["d1sq_max"], 2),
+        paper_above=over["paper_rows_above"], trials=summary["slip_trials"], paper_over=_fmt_range(over["paper"]), simulated_over=_fmt_range(over["simulated"]), tilt=FSR_TILT_DEG,
+        cos_tilt=math.cos(math.radians(FSR_TILT_DEG)), sin_tilt=math.sin(math.radians(FSR_TILT_DEG)),
+    )
 
 
 DEPARTURES = """## Where the simulation departs from the rig
@@ -473,18 +503,23 @@ DEPARTURES = """## Where the simulation departs from the rig
 The physics was calibrated against these protocols (the parameter set and its reasons are in
 `envs/hand_model.py`, "Calibration against the papers"); what it still does not reproduce:
 
-- **ΔF does not grow with the disturbing force** (rank correlation with F_d about 0.07 here, 0.94 in
-  Table III). While a cup slips the FSR dips because the wall friction it carries falls between the
-  wall's asperities; any slip reaches the deepest dip, so the decline is set by the friction the pad
-  was carrying (it scales with the cup's weight), not by the knock. In a Coulomb-Stribeck contact the
-  friction cannot fall further without the cup running away, and a decline that deepens with the
-  slide needs the normal force to fall as the cup moves down, which this hand does not do (a tapered
-  cup wedges tighter and the reading rises instead).
-- **d1² grows with the disturbing force only loosely** (rank correlation about 0.46 here, 0.93 in the
-  paper). The texture's vibration is at v/wavelength, and the light 0.105 kg paper cup slides so fast
-  that much of it is above what the 1 kHz sampling (an average over each 1 ms) can see: its d1² falls
-  with F_d (0.020 to 0.010) and its slips are declared 15 ms (1-2 N) to 33-37 ms (3-4 N) after the
-  onset, against the rig's 1-6 ms.
+- **ΔF does not grow with the disturbing force** (rank correlation with F_d {rho_decline} here,
+  {rho_decline_paper} in Table III). On this straight wall the FSR reads {cos_tilt:.2f} of the squeeze plus
+  sin {tilt:g}° = {sin_tilt:.2f} of the wall friction on the thumb's side. The squeeze does not change in a slip
+  (the cup moves along the wall), and the friction, half the weight before the knock, cannot fall below zero, so a slip can take off
+  at most {sin_tilt:.2f} x half the weight (the table's friction-only bound). The simulated declines
+  are {simulated_over} of that bound (the last per cent is the sensor's noise), because while the cup
+  slips the friction dips between the wall's asperities, and any slip reaches the deepest dip; they
+  scale with the cup's weight, not with the knock. The printed declines are {paper_over} of it, and
+  {paper_above} of the {trials} exceed it, so on the rig the squeeze itself fell. Nothing in this model makes it fall as the knock grows:
+  a tapered cup wedges tighter as it slides down and the reading rises, friction that falls faster
+  with speed lets the cup run away, and friction is capped at mu times the normal force whatever
+  links it to the thumb.
+- **d1² grows with the disturbing force only loosely** (rank correlation {rho_d1sq} here,
+  {rho_d1sq_paper} in the paper). The texture's vibration is at v/wavelength, and the light 0.105 kg
+  paper cup slides so fast that much of it is above what the 1 kHz sampling (an average over each
+  1 ms) can see: with seed 0 its d1² falls with F_d (0.020 to 0.010) and its slips are declared 15 ms
+  (1-2 N) to 33-37 ms (3-4 N) after the onset, against the rig's 1-6 ms.
 - **Slow micro-slips can be missed.** A 1 N knock on the 0.265 kg paper cup slides it for about 3 ms;
   the level-1 Haar transform sees the friction's step only when it falls inside one of its sample
   pairs. With seed 0 that is the one missed slip of 36; with seeds 1-3, 33-35 of 36 are declared.
@@ -524,6 +559,12 @@ def summarize(weight_table, slip) -> dict:
         "no_slip_trials_that_slipped": sum(1 for r in slip["no_slip"] if r["slipped"]),
         "no_slip_trials_crossing_threshold": no_slip_cross,
         "table_iii_shape": shape,
+        # Declines over the largest the friction alone can make (above 1: the squeeze must have fallen).
+        "decline_over_friction_bound": {
+            "simulated": _ratio_range([(t["delta_f_n"], t["mass_kg"]) for t in slipped if t["delta_f_n"] is not None]),
+            "paper": _ratio_range([(float(r["grip_force_decline_N"]), float(r["mass_kg"])) for r in printed]),
+            "paper_rows_above": sum(1 for r in printed if float(r["grip_force_decline_N"]) > friction_decline_bound_n(float(r["mass_kg"]))),
+        },
         # Rank correlation with the disturbing force over the slipped trials, simulated and printed.
         "table_iii_trend": {
             "simulated": {
@@ -536,6 +577,12 @@ def summarize(weight_table, slip) -> dict:
             },
         },
     }
+
+
+def _ratio_range(declines_and_masses) -> list[float] | None:
+    """[min, max] of decline / friction_decline_bound_n over (decline_n, mass_kg) pairs."""
+    ratios = [d / friction_decline_bound_n(m) for d, m in declines_and_masses]
+    return [round(min(ratios), 3), round(max(ratios), 3)] if ratios else None
 
 
 def _spearman(x, y) -> float | None:

@@ -1,6 +1,7 @@
 """``python -m eval.paper --quick`` run for real: the files, the printed rows beside, and determinism."""
 
 import csv
+import json
 import subprocess
 import sys
 
@@ -53,3 +54,16 @@ def test_same_seed_gives_an_identical_report(two_runs):
     a, b, _ = two_runs
     for name in ("report.md", "weight_table.csv", "weight_trials.csv", "slip_table.csv", "slip_trials.csv", "slip_fit.json"):
         assert (a / name).read_bytes() == (b / name).read_bytes(), name
+
+
+def test_friction_only_bound_is_sin_tilt_times_half_the_weight(two_runs):
+    from eval.paper import friction_decline_bound_n
+
+    # sin 15 deg x 0.42 kg x 9.81 / 2, by hand: 0.25882 x 2.0601 = 0.53320 N.
+    assert friction_decline_bound_n(0.42) == pytest.approx(0.53320, abs=1e-5)
+    summary = json.loads((two_runs[0] / "run.json").read_text())["summary"]["decline_over_friction_bound"]
+    # Table III's largest ratio: the 0.105 kg paper cup at 4 N, 1.3270 N against 0.25882 x 0.105 x 9.81 / 2 = 0.13330 N;
+    # 25 of its 36 rows lie above the bound (counted row by row against the printed table).
+    assert summary["paper"][1] == pytest.approx(1.3270 / 0.13330, abs=2e-3)
+    assert summary["paper_rows_above"] == 25
+    assert "friction-only bound" in (two_runs[0] / "report.md").read_text()

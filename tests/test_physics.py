@@ -99,3 +99,24 @@ def test_load_unload_ramp_and_slip_are_told_apart_by_haar_energy(capsys):
         print(f"\nmax d1^2: load/unload ramps {ramp_d1}, impulse slip {slip_d1:.4f}")
     assert max(ramp_d1.values()) <= 0.002
     assert slip_d1 >= 0.01
+
+
+def test_a_slip_on_the_straight_wall_leaves_the_squeeze_unchanged():
+    # eval.paper's friction-only bound on the FSR's decline rests on this: the cup slides
+    # along the wall, so only the friction term of the reading can fall.
+    from envs.disturbances import Impulse
+    from envs.hand_model import HandSimulator
+
+    sim = HandSimulator()
+    cup = CupParameters.from_material("metal", 0.42)
+    grasp_n = 1.12 * cup.holding_force_n()
+    sim.configure(cup)
+    sim.grasp(grasp_n)
+    knock = Impulse(0.05, 4.0)
+    squeeze, slid = [], 0.0
+    for k in range(200):
+        sim.step(grasp_n, knock.force_n(k * 1e-3 + 5e-4))
+        squeeze.append(sim.grip_force_n)
+        slid += sim.slid_m
+    assert slid > 50e-6, "the knock must slip the cup for this test to mean anything"
+    assert np.ptp(squeeze) < 1e-6 * grasp_n
