@@ -512,9 +512,10 @@ The physics was calibrated against these protocols (the parameter set and its re
   slips the friction dips between the wall's asperities, and any slip reaches the deepest dip; they
   scale with the cup's weight, not with the knock. The printed declines are {paper_over} of it, and
   {paper_above} of the {trials} exceed it, so on the rig the squeeze itself fell. Nothing in this model makes it fall as the knock grows:
-  a tapered cup wedges tighter as it slides down and the reading rises, friction that falls faster
-  with speed lets the cup run away, and friction is capped at mu times the normal force whatever
-  links it to the thumb.
+  a tapered cup wedges tighter as it slides down, and its squeeze rises and then swings as the motor
+  yields, a slow swing that swamps the weight paper's ring (`envs/hand_model.py`'s calibration
+  notes); friction that falls faster with speed lets the cup run away; and friction is capped at mu
+  times the normal force whatever links it to the thumb.
 - **d1² grows with the disturbing force only loosely** (rank correlation {rho_d1sq} here,
   {rho_d1sq_paper} in the paper). The texture's vibration is at v/wavelength, and the light 0.105 kg
   paper cup slides so fast that much of it is above what the 1 kHz sampling (an average over each
