@@ -1,0 +1,58 @@
+"""Both papers' protocols (eval.paper, seed 0) with the physical parameters overridden; one JSON line out.
+
+    python results/calibration_search/calibrate.py '{"taper": 4.0, "tilt": 18.0}' [OUT.jsonl]
+
+Keys: taper (deg, the cup wall's half-angle at the pads), tilt (deg, the FSR's axis),
+kv (s, silicone Kelvin-Voigt time constant), vs (m/s, Stribeck velocity), damping (factor
+on the thumb's back-EMF damping), materials ({name: {CupMaterial field: value}}).  The
+overrides are applied to the module constants before any trial runs; nothing reads or
+changes the signals.  A research script for issue 4's calibration, not part of the package.
+"""
+import dataclasses
+import json
+import sys
+
+import envs.hand_model as hm
+import envs.trial as tr
+import eval.paper as ep
+
+cfg = json.loads(sys.argv[1])
+hm.FSR_TILT_DEG = cfg.get("tilt", hm.FSR_TILT_DEG)
+hm.STRIBECK_VELOCITY_M_S = cfg.get("vs", hm.STRIBECK_VELOCITY_M_S)
+hm.KELVIN_VOIGT_TAU_S = cfg.get("kv", hm.KELVIN_VOIGT_TAU_S)
+if "taper" in cfg:
+    from_material = hm.CupParameters.from_material.__func__
+
+    def with_taper(cls, material, mass_kg, **overrides):
+        overrides.setdefault("taper_deg", cfg["taper"])
+        return from_material(cls, material, mass_kg, **overrides)
+
+    hm.CupParameters.from_material = classmethod(with_taper)
+for name, fields in cfg.get("materials", {}).items():
+    hm.MATERIALS[name] = dataclasses.replace(hm.MATERIALS[name], **fields)
+sim = tr.shared_simulator()
+sim.model.dof_damping[sim._thumb_dof] *= cfg.get("damping", 1.0)
+
+quiet = lambda *a: None  # noqa: E731
+_, table = ep.run_weight_protocol(0, False, quiet)
+slip = ep.run_slip_protocol(0, False, quiet)
+summary = ep.summarize(table, slip)
+shape = summary["table_iii_shape"].values()
+result = {
+    "cfg": cfg,
+    "weight": {m: max(r["rel_error_pct"] for r in table if r["method"] == m) for m in ep.MASS_METHODS},
+    "detected": summary["slips_detected"],
+    "slipped": summary["slip_trials_that_slipped"],
+    "median": summary["median_detection_ms"],
+    "ns_cross": summary["no_slip_trials_crossing_threshold"],
+    "ns_slipped": summary["no_slip_trials_that_slipped"],
+    "rho": summary["table_iii_trend"]["simulated"],
+    "dropped": sum(int(t["record"].dropped) for t in slip["trials"]),
+    "d1g": sum(v["d1sq_grows"] for v in shape),
+    "dFg": sum(v["decline_grows"] for v in shape),
+}
+line = json.dumps(result)
+print(line)
+if len(sys.argv) > 2:
+    with open(sys.argv[2], "a") as fh:
+        fh.write(line + "\n")
