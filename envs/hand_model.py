@@ -22,7 +22,10 @@ simulator and never by touching the signals the estimators read, so that:
   down wedges tighter in the hand and the reading rises, then relaxes as the motor yields,
   a slow swing that swamps the ring in the weight paper's plain FFT (with the previous
   parameters, a 6 deg taper and lower friction: worst group 14232 %);
-  the rigs' cups are read as straight-walled where the fingers hold them;
+  the rigs' cups are read as straight-walled where the fingers hold them.  A 3-6 deg taper
+  would make the slip paper's decline grow with the knock, but it also carries the ring into
+  knocks that do not slip the cup, and no tapered set searched met every criterion
+  (``results/calibration_search/``);
 * the FSR's axis is tilted up 15 deg (``FSR_TILT_DEG``), so the sensor carries the wall
   friction (``sin 15 = 0.26`` of it).  The ring then reaches the sensor without a taper;
   the settled reading is ``0.97`` of the squeeze plus ``0.26`` of the thumb side's share

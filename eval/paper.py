@@ -511,11 +511,15 @@ The physics was calibrated against these protocols (the parameter set and its re
   are {simulated_over} of that bound (the last per cent is the sensor's noise), because while the cup
   slips the friction dips between the wall's asperities, and any slip reaches the deepest dip; they
   scale with the cup's weight, not with the knock. The printed declines are {paper_over} of it, and
-  {paper_above} of the {trials} exceed it, so on the rig the squeeze itself fell. Nothing in this model makes it fall as the knock grows:
-  a tapered cup wedges tighter as it slides down, and its squeeze rises and then swings as the motor
-  yields, a slow swing that swamps the weight paper's ring (`envs/hand_model.py`'s calibration
-  notes); friction that falls faster with speed lets the cup run away; and friction is capped at mu
-  times the normal force whatever links it to the thumb.
+  {paper_above} of the {trials} exceed it, so on the rig the squeeze itself fell. A taper would
+  make it fall: a tapered cup wedges in as it slides, the motor yields, and the squeeze swings, by
+  more for a harder knock (with 3-6 deg, ΔF grows with F_d for up to 8 of the 9 objects;
+  `results/calibration_search/`). But the same coupling carries the cup's ringing into the squeeze,
+  so knocks of 1 N that do not slip the metal cups cross the threshold, and the weight paper's
+  plain FFT fails on the light paper cup at some tapers. None of the 325 tapered parameter sets
+  searched met every criterion, so the wall stays straight. Friction that falls faster with speed
+  lets the cup run away, and friction is capped at mu times the normal force whatever links it to
+  the thumb.
 - **d1² grows with the disturbing force only loosely** (rank correlation {rho_d1sq} here,
   {rho_d1sq_paper} in the paper). The texture's vibration is at v/wavelength, and the light 0.105 kg
   paper cup slides so fast that much of it is above what the 1 kHz sampling (an average over each
