@@ -18,14 +18,17 @@ Calibration against the papers (``python -m eval.paper``)
 The physical parameters below were tuned, by re-running both papers' protocols on the
 simulator and never by touching the signals the estimators read, so that:
 
-* the cup wall is straight at the pads (``CUP_TAPER_DEG = 0``).  A tapered cup that slips
-  down wedges tighter in the hand and the reading rises, then relaxes as the motor yields,
-  a slow swing that swamps the ring in the weight paper's plain FFT (with the previous
-  parameters, a 6 deg taper and lower friction: worst group 14232 %);
-  the rigs' cups are read as straight-walled where the fingers hold them.  A 3-6 deg taper
-  would make the slip paper's decline grow with the knock, but it also carries the ring into
-  knocks that do not slip the cup, and no tapered set searched met every criterion
-  (``results/calibration_search/``);
+* the metal cup's wall is straight at the pads, and the disposable cups taper outwards going
+  up (``taper_deg`` per material: 6 deg for plastic, 4 deg for paper, as disposable cups do).
+  When a tapered cup slips it wedges into the hand, the motor yields and the squeeze swings,
+  by more for a harder knock, so the slip paper's decline grows with the disturbing force
+  (``results/calibration_search/taper_grid.jsonl``: ``eval.paper``'s rank correlation of
+  the decline with the knock 0.29 against 0.07 with straight walls, growing declines on
+  5 of 9 objects against 1).  The same coupling carries the ring into the squeeze: a
+  tapered metal cup, the stiffest, then crosses the slip threshold on knocks that do not
+  slip it (0.5 deg: one no-slip trial, 1 deg: two), and some tapers break the weight paper's
+  plain FFT (paper 2, 5 or 6 deg, plastic 3 deg);
+  no tapered set searched met every criterion (``results/calibration_search/``);
 * the FSR's axis is tilted up 15 deg (``FSR_TILT_DEG``), so the sensor carries the wall
   friction (``sin 15 = 0.26`` of it).  The ring then reaches the sensor without a taper;
   the settled reading is ``0.97`` of the squeeze plus ``0.26`` of the thumb side's share
@@ -63,7 +66,7 @@ GRAVITY_M_S2 = 9.81
 
 CUP_RADIUS_M = 0.035  # cup radius at the pads' height (the cup's centre of mass)
 CUP_HEIGHT_M = 0.100  # cup height; the pads sit at mid-height
-CUP_TAPER_DEG = 0.0  # wall half-angle at the pads
+CUP_TAPER_DEG = 0.0  # wall half-angle at the pads, unless a material says otherwise
 FINGER_Z_OFFSET_M = 0.012  # index above, middle finger below the thumb, +-12 mm, opposite it
 SHEAR_TO_NORMAL = 0.5  # silicone layer: shear stiffness over normal stiffness
 KELVIN_VOIGT_TAU_S = 1e-4  # silicone damping time constant: c = k * tau
@@ -127,14 +130,14 @@ class MotorParameters:
 
 @dataclass(frozen=True)
 class CupMaterial:
-    """A cup material: the paper's equivalent stiffness, the silicone-on-material friction
-    and the wall's texture.
+    """A cup material: the paper's equivalent stiffness, the silicone-on-material friction,
+    and the wall's texture and taper.
 
     Friction coefficients are chosen so every Table I object is held at the lowest grasp
     force the weight paper used for it (metal a: 0.42 kg at 1 N), kinetic friction
     included, so that a slip stops.  They are high for silicone because the papers' grasp
-    force is the thumb's squeeze only.  The texture is calibrated against the slip paper
-    (see the module's calibration notes).
+    force is the thumb's squeeze only.  The texture and the taper are calibrated against the
+    slip paper (see the module's calibration notes).
     """
 
     name: str
@@ -144,12 +147,13 @@ class CupMaterial:
     crush_force_n: float  # normal pad force at which the wall buckles (inf: never)
     texture_wavelength_m: float = TEXTURE_WAVELENGTH_M  # spacing of the wall's asperities along the sliding path (m)
     friction_ripple: float = 0.0  # relative swing of the friction limit over the texture (+- around nominal)
+    taper_deg: float = CUP_TAPER_DEG  # the wall's half-angle at the pads (deg), outwards going up
 
 
 MATERIALS: dict[str, CupMaterial] = {
     "metal": CupMaterial("metal", 107117.0, 2.6, 2.4, math.inf, friction_ripple=0.8),
-    "plastic": CupMaterial("plastic", 38343.0, 1.5, 1.38, 25.0, friction_ripple=0.8),
-    "paper": CupMaterial("paper", 9738.0, 1.6, 1.47, 8.0, texture_wavelength_m=3e-5, friction_ripple=0.9),
+    "plastic": CupMaterial("plastic", 38343.0, 1.5, 1.38, 25.0, friction_ripple=0.8, taper_deg=6.0),
+    "paper": CupMaterial("paper", 9738.0, 1.6, 1.47, 8.0, texture_wavelength_m=3e-5, friction_ripple=0.9, taper_deg=4.0),
 }
 
 CUP_RGBA = {"metal": (0.62, 0.63, 0.66, 1.0), "plastic": (0.25, 0.55, 0.85, 0.85), "paper": (0.93, 0.91, 0.84, 1.0)}
@@ -186,6 +190,7 @@ class CupParameters:
             crush_force_n=m.crush_force_n,
             texture_wavelength_m=m.texture_wavelength_m,
             friction_ripple=m.friction_ripple,
+            taper_deg=m.taper_deg,
         )
         params = dataclasses.replace(params, **overrides)
         params.validate()

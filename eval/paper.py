@@ -437,7 +437,8 @@ def write_report(out: Path, weight_trials, weight_table, slip, info, figures, el
         f"ΔF = FSR mean over {PRE_KNOCK_S * 1e3:.0f} ms before the knock minus its lowest value within {DECLINE_WINDOW_S * 1e3:.0f} ms after the true slip onset. "
         "Detection time = when `SlipDetector` declares the slip minus the true onset. "
         f"The friction-only bound is the largest decline the wall friction can make by itself (`friction_decline_bound_n`: sin {FSR_TILT_DEG:g}° x half the weight); "
-        f"{summary['decline_over_friction_bound']['paper_rows_above']} of the {len(slip['trials'])} printed declines exceed it.",
+        f"{summary['decline_over_friction_bound']['paper_rows_above']} of the {len(slip['trials'])} printed declines exceed it, "
+        f"and {summary['decline_over_friction_bound']['simulated_rows_above']} simulated ones, all on tapered cups, whose squeeze falls.",
         "",
         "| material | mass (kg) | F_d (N) | slipped | d1² max | paper | ΔF (N) | paper | friction-only bound (N) | detection (ms) | paper |",
         "|---|---|---|---|---|---|---|---|---|---|---|",
@@ -477,7 +478,7 @@ def write_report(out: Path, weight_trials, weight_table, slip, info, figures, el
     lines += ["", "## Summary", ""]
     lines += [f"- {k}: {v}" for k, v in summary.items()]
     lines += ["", "## Figures", ""] + [f"![]({name})" for name in figures if name.startswith("slip_")]
-    lines += ["", departures(summary), ""]
+    lines += ["", departures(summary, slip), ""]
     (out / "report.md").write_text("\n".join(lines))
     return summary
 
@@ -486,57 +487,74 @@ def _fmt_range(pair) -> str:
     return "n/a" if pair is None else f"{pair[0]:.2f}-{pair[1]:.2f}"
 
 
-def departures(summary: dict) -> str:
-    """The report's closing section; its numbers come from this run's ``summary``."""
+def departures(summary: dict, slip: dict) -> str:
+    """The report's closing section, in words; its numbers come from this run."""
     trend = summary["table_iii_trend"]
     over = summary["decline_over_friction_bound"]
-    return DEPARTURES.format(
-        rho_decline=_fmt(trend["simulated"]["delta_f_n"], 2), rho_decline_paper=_fmt(trend["paper"]["delta_f_n"], 2),
-        rho_d1sq=_fmt(trend["simulated"]["d1sq_max"], 2), rho_d1sq_paper=_fmt(trend["paper"]["d1sq_max"], 2),
-        paper_above=over["paper_rows_above"], trials=summary["slip_trials"], paper_over=_fmt_range(over["paper"]), simulated_over=_fmt_range(over["simulated"]), tilt=FSR_TILT_DEG,
-        cos_tilt=math.cos(math.radians(FSR_TILT_DEG)), sin_tilt=math.sin(math.radians(FSR_TILT_DEG)),
-    )
+    shape = summary["table_iii_shape"]
+    sin_tilt, cos_tilt = math.sin(math.radians(FSR_TILT_DEG)), math.cos(math.radians(FSR_TILT_DEG))
+    tapers = {t["material"]: _taper_deg(t) for t in slip["trials"]}
+    straight = sorted(m for m, a in tapers.items() if a == 0.0)
+    tapered = ", ".join(f"{m} {a:g}°" for m, a in sorted(tapers.items()) if a > 0.0) or "none"
+    grows = [k for k, v in shape.items() if v["decline_grows"]]
+    d1_grows = [k for k, v in shape.items() if v["d1sq_grows"]]
+    missed = [t for t in slip["trials"] if t["slipped"] and not t["detected"]]
+    no_slip_top = max(slip["no_slip"], key=lambda r: r["d1sq_max"]) if slip["no_slip"] else None
+    early = [t for t in slip["trials"] if t["detection_ms"] is not None and t["detection_ms"] < 0]
+    lines = [
+        "## Where the simulation departs from the rig",
+        "",
+        "The physics was calibrated against these protocols (the parameter set and its reasons are in",
+        '`envs/hand_model.py`, "Calibration against the papers"); what it still does not reproduce:',
+        "",
+        f"- **ΔF grows with the disturbing force only on the tapered cups** (rank correlation with F_d "
+        f"{_fmt(trend['simulated']['delta_f_n'], 2)} over all slips here, {_fmt(trend['paper']['delta_f_n'], 2)} in Table III; "
+        f"growing with every step of F_d for {len(grows)} of the {len(shape)} objects: {', '.join(grows) or 'none'}). "
+        f"The FSR reads {cos_tilt:.2f} of the squeeze plus sin {FSR_TILT_DEG:g}° = {sin_tilt:.2f} of the wall friction on the thumb's side. "
+        f"On a straight wall ({', '.join(straight) or 'none'}) a slip leaves the squeeze unchanged, and the friction, half the weight "
+        f"before the knock, cannot fall below zero, so a slip takes off at most {sin_tilt:.2f} x half the weight (the table's "
+        f"friction-only bound); those declines are {_fmt_range(over['straight_wall'])} of it, because while the cup slips the friction "
+        "dips between the wall's asperities and any slip reaches the deepest dip: they scale with the cup's weight, not with the knock. "
+        f"The tapered cups ({tapered}) wedge in as they slide, the motor yields and the squeeze swings, by more for a harder knock: "
+        f"{_fmt_range(over['tapered'])} of the bound. The printed declines are {_fmt_range(over['paper'])} of it "
+        f"({over['paper_rows_above']} of {summary['slip_trials']} above), so on the rig the squeeze fell for the metal cups too. "
+        "A tapered metal cup would follow, but its stiff wall then carries the ring into knocks that do not slip it, "
+        "which cross the threshold (`results/calibration_search/`).",
+        f"- **d1² grows with the disturbing force only loosely** (rank correlation {_fmt(trend['simulated']['d1sq_max'], 2)} here, "
+        f"{_fmt(trend['paper']['d1sq_max'], 2)} in the paper; growing for {len(d1_grows)} of the {len(shape)} objects). "
+        "The texture's vibration is at v/wavelength, and its amplitude is set by the friction the pad carries, not by the knock; "
+        "what the 1 kHz sampling (an average over each 1 ms) keeps of it depends on the slide's speed.",
+    ]
+    if missed:
+        lines.append(
+            "- **Slow slips of light cups can be missed.** "
+            + "; ".join(
+                f"{t['material']} {t['mass_kg']:.3f} kg at {t['disturbing_force_n']:g} N slides at up to {-t['record'].slip_velocity_m_s.min() * 1e3:.0f} mm/s, d1² {t['d1sq_max']:.4f}"
+                for t in missed
+            )
+            + ". The texture's vibration is as strong as the friction the pad carries, which a light cup needs little of, and a slow slide gives it little time."
+        )
+    if no_slip_top is not None:
+        lines.append(
+            f"- **The threshold is close for knocks that do not slip.** The largest d1² of the no-slip trials is {no_slip_top['d1sq_max']:.4f} "
+            f"({no_slip_top['material']} {no_slip_top['mass_kg']:.3f} kg, {no_slip_top['kind']}): a stiff, light cup rings at up to 157 Hz, "
+            "which the tilted FSR reads."
+        )
+    if early:
+        lines.append(
+            f"- **{len(early)} slips are declared before their true onset** (by up to {-min(t['detection_ms'] for t in early):.0f} ms): "
+            "the threshold is crossed while the cup wedges in, before it has slid the 20 µm that define the onset."
+        )
+    lines += [
+        f"- **The FSR's reading includes part of the weight.** Its axis is tilted {FSR_TILT_DEG:g}° up under the cup, so at rest it reads "
+        f"{cos_tilt:.2f} of the squeeze plus {sin_tilt:.2f} of the thumb side's share of the weight (on a tapered wall the normal load adds "
+        "its own share). The papers' grasp forces are applied here as the squeeze.",
+        "- **Detection time** is counted from the true onset of sliding (20 µm past the pads); the paper counts from its own judgement "
+        "of the onset.",
+    ]
+    return "\n".join(lines)
 
 
-DEPARTURES = """## Where the simulation departs from the rig
-
-The physics was calibrated against these protocols (the parameter set and its reasons are in
-`envs/hand_model.py`, "Calibration against the papers"); what it still does not reproduce:
-
-- **ΔF does not grow with the disturbing force** (rank correlation with F_d {rho_decline} here,
-  {rho_decline_paper} in Table III). On this straight wall the FSR reads {cos_tilt:.2f} of the squeeze plus
-  sin {tilt:g}° = {sin_tilt:.2f} of the wall friction on the thumb's side. The squeeze does not change in a slip
-  (the cup moves along the wall), and the friction, half the weight before the knock, cannot fall below zero, so a slip can take off
-  at most {sin_tilt:.2f} x half the weight (the table's friction-only bound). The simulated declines
-  are {simulated_over} of that bound (the last per cent is the sensor's noise), because while the cup
-  slips the friction dips between the wall's asperities, and any slip reaches the deepest dip; they
-  scale with the cup's weight, not with the knock. The printed declines are {paper_over} of it, and
-  {paper_above} of the {trials} exceed it, so on the rig the squeeze itself fell. A taper would
-  make it fall: a tapered cup wedges in as it slides, the motor yields, and the squeeze swings, by
-  more for a harder knock (with 3-6 deg, ΔF grows with F_d for up to 8 of the 9 objects;
-  `results/calibration_search/`). But the same coupling carries the cup's ringing into the squeeze,
-  so knocks of 1 N that do not slip the metal cups cross the threshold, and the weight paper's
-  plain FFT fails on the light paper cup at some tapers. None of the 325 tapered parameter sets
-  searched met every criterion, so the wall stays straight. Friction that falls faster with speed
-  lets the cup run away, and friction is capped at mu times the normal force whatever links it to
-  the thumb.
-- **d1² grows with the disturbing force only loosely** (rank correlation {rho_d1sq} here,
-  {rho_d1sq_paper} in the paper). The texture's vibration is at v/wavelength, and the light 0.105 kg
-  paper cup slides so fast that much of it is above what the 1 kHz sampling (an average over each
-  1 ms) can see: with seed 0 its d1² falls with F_d (0.020 to 0.010) and its slips are declared 15 ms
-  (1-2 N) to 33-37 ms (3-4 N) after the onset, against the rig's 1-6 ms.
-- **Slow micro-slips can be missed.** A 1 N knock on the 0.265 kg paper cup slides it for about 3 ms;
-  the level-1 Haar transform sees the friction's step only when it falls inside one of its sample
-  pairs. With seed 0 that is the one missed slip of 36; with seeds 1-3, 33-35 of 36 are declared.
-- **The threshold is close for a stiff, light cup.** A 1 N knock that does not slip the 0.22 kg metal
-  cup rings at about 157 Hz, which the tilted FSR reads; its d1² is 0.009 with seed 0 and crosses 0.01
-  (0.011) in one no-slip trial with each of seeds 1-3.
-- **The FSR's reading includes part of the weight.** Its axis is tilted 15 deg up under the cup, so at
-  rest it reads 0.97 of the squeeze plus 0.26 of the thumb side's share of the weight: a 1 N squeeze on
-  the 0.42 kg cup reads 1.5 N. The papers' grasp forces are applied here as the squeeze.
-- **Detection time** is counted from the true onset of sliding (20 µm past the pads); the paper counts
-  from its own judgement of the onset.
-"""
 
 
 def summarize(weight_table, slip) -> dict:
@@ -554,6 +572,7 @@ def summarize(weight_table, slip) -> dict:
             "decline_grows": None not in df and all(b >= a for a, b in zip(df, df[1:])),
         }
     printed = read_csv("slip_experiments.csv")
+    declined = [t for t in slipped if t["delta_f_n"] is not None]
     return {
         "weight_worst_rel_error_pct": {m: round(v, 3) for m, v in worst.items()},
         "slip_trials": len(slip["trials"]),
@@ -564,10 +583,12 @@ def summarize(weight_table, slip) -> dict:
         "no_slip_trials_that_slipped": sum(1 for r in slip["no_slip"] if r["slipped"]),
         "no_slip_trials_crossing_threshold": no_slip_cross,
         "table_iii_shape": shape,
-        # Declines over the largest the friction alone can make (above 1: the squeeze must have fallen).
+        # Declines over the largest the friction alone can make on a straight wall (above 1: the squeeze fell).
         "decline_over_friction_bound": {
-            "simulated": _ratio_range([(t["delta_f_n"], t["mass_kg"]) for t in slipped if t["delta_f_n"] is not None]),
+            "straight_wall": _ratio_range([(t["delta_f_n"], t["mass_kg"]) for t in declined if _taper_deg(t) == 0.0]),
+            "tapered": _ratio_range([(t["delta_f_n"], t["mass_kg"]) for t in declined if _taper_deg(t) > 0.0]),
             "paper": _ratio_range([(float(r["grip_force_decline_N"]), float(r["mass_kg"])) for r in printed]),
+            "simulated_rows_above": sum(1 for t in declined if t["delta_f_n"] > friction_decline_bound_n(t["mass_kg"])),
             "paper_rows_above": sum(1 for r in printed if float(r["grip_force_decline_N"]) > friction_decline_bound_n(float(r["mass_kg"]))),
         },
         # Rank correlation with the disturbing force over the slipped trials, simulated and printed.
@@ -582,6 +603,10 @@ def summarize(weight_table, slip) -> dict:
             },
         },
     }
+
+
+def _taper_deg(trial: dict) -> float:
+    return float(trial["record"].params["cup"]["taper_deg"])
 
 
 def _ratio_range(declines_and_masses) -> list[float] | None:

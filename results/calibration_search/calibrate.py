@@ -2,7 +2,7 @@
 
     python results/calibration_search/calibrate.py '{"taper": 4.0, "tilt": 18.0}' [OUT.jsonl]
 
-Keys: taper (deg, the cup wall's half-angle at the pads), tilt (deg, the FSR's axis),
+Keys: seed (eval.paper --seed), taper (deg, the cup wall's half-angle at the pads; or {material: deg}), tilt (deg, the FSR's axis),
 kv (s, silicone Kelvin-Voigt time constant), vs (m/s, Stribeck velocity), damping (factor
 on the thumb's back-EMF damping), materials ({name: {CupMaterial field: value}}).  The
 overrides are applied to the module constants before any trial runs; nothing reads or
@@ -24,7 +24,8 @@ if "taper" in cfg:
     from_material = hm.CupParameters.from_material.__func__
 
     def with_taper(cls, material, mass_kg, **overrides):
-        overrides.setdefault("taper_deg", cfg["taper"])
+        taper = cfg["taper"]
+        overrides.setdefault("taper_deg", taper[material] if isinstance(taper, dict) else taper)
         return from_material(cls, material, mass_kg, **overrides)
 
     hm.CupParameters.from_material = classmethod(with_taper)
@@ -34,8 +35,8 @@ sim = tr.shared_simulator()
 sim.model.dof_damping[sim._thumb_dof] *= cfg.get("damping", 1.0)
 
 quiet = lambda *a: None  # noqa: E731
-_, table = ep.run_weight_protocol(0, False, quiet)
-slip = ep.run_slip_protocol(0, False, quiet)
+_, table = ep.run_weight_protocol(cfg.get("seed", 0), False, quiet)
+slip = ep.run_slip_protocol(cfg.get("seed", 0), False, quiet)
 summary = ep.summarize(table, slip)
 shape = summary["table_iii_shape"].values()
 result = {

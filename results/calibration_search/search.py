@@ -2,6 +2,7 @@
 
     python results/calibration_search/search.py --space wide --n 400 --seed 1 --out wide.jsonl
     python results/calibration_search/search.py --space focused --n 400 --seed 2 --out focused.jsonl
+    python results/calibration_search/search.py --space per_material --n 400 --seed 3 --out per_material.jsonl
 """
 import argparse
 import json
@@ -17,6 +18,7 @@ HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[1]
 SPACES = {  # (low, high) per key; texture per material: ripple, wavelength (m)
     "wide": {"taper": (2.5, 6.0), "tilt": (10, 25), "kv": (5e-5, 3e-4), "vs": (5e-4, 5e-3), "damping": (0.5, 2.0), "ripple": (0.5, 0.95), "wavelength": (2e-5, 8e-5)},
+    "per_material": {"taper_metal": (0.0, 1.5), "taper": (2.5, 6.0), "tilt": (12, 22), "kv": (5e-5, 6e-4), "vs": (5e-4, 4e-3), "damping": (0.7, 2.0), "ripple": (0.6, 0.95), "wavelength": (1.5e-5, 6e-5)},
     "focused": {"taper": (2.5, 6.0), "tilt": (13, 25), "kv": (1e-4, 4e-4), "vs": (5e-4, 4e-3), "damping": (0.8, 2.5), "ripple": (0.6, 0.95), "wavelength": (1.5e-5, 6e-5)},
 }
 
@@ -26,7 +28,10 @@ def sample(rng: random.Random, space: dict) -> dict:
         return math.exp(rng.uniform(math.log(low), math.log(high)))
 
     materials = {m: {"friction_ripple": round(rng.uniform(*space["ripple"]), 3), "texture_wavelength_m": round(log_uniform(*space["wavelength"]), 7)} for m in ("metal", "plastic", "paper")}
-    return {"taper": round(rng.uniform(*space["taper"]), 2), "tilt": round(rng.uniform(*space["tilt"]), 1), "kv": round(log_uniform(*space["kv"]), 6),
+    taper = round(rng.uniform(*space["taper"]), 2)
+    if "taper_metal" in space:  # a straight-ish metal tumbler, tapered disposable cups
+        taper = {"metal": round(rng.uniform(*space["taper_metal"]), 2), "plastic": taper, "paper": round(rng.uniform(*space["taper"]), 2)}
+    return {"taper": taper, "tilt": round(rng.uniform(*space["tilt"]), 1), "kv": round(log_uniform(*space["kv"]), 6),
             "vs": round(log_uniform(*space["vs"]), 5), "damping": round(rng.uniform(*space["damping"]), 2), "materials": materials}
 
 

@@ -4,19 +4,20 @@ import sys
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
-rows = [json.loads(line) for name in (sys.argv[1:] or ["wide.jsonl", "focused.jsonl"]) for line in (HERE / name).read_text().splitlines()]
+rows = [json.loads(line) for name in (sys.argv[1:] or ["wide.jsonl", "focused.jsonl", "per_material.jsonl", "taper_grid.jsonl"]) for line in (HERE / name).read_text().splitlines()]
 weight_ok = [r for r in rows if r["weight"]["paper"] <= 10 and min(r["weight"]["interpolated"], r["weight"]["fit"]) <= 5 and r["dropped"] == 0 and r["ns_slipped"] == 0]
 print(f"{len(rows)} parameter sets; {len(weight_ok)} keep the weight paper's criteria (paper method <= 10 %, best <= 5 %) and drop no cup")
 print("all four slip criteria (36/36 declared, 0 no-slip crossings, median <= 6 ms):",
       sum(1 for r in weight_ok if r["detected"] == 36 and r["ns_cross"] == 0 and r["median"] <= 6))
-print("fewest no-slip crossings at each number of slips declared (the trade-off):")
+print("fewest no-slip crossings at each number of slips declared, then most growth of dF (the trade-off):")
 best = {}
 for r in weight_ok:
-    if r["detected"] not in best or r["ns_cross"] < best[r["detected"]]["ns_cross"]:
-        best[r["detected"]] = r
+    rank = (r["ns_cross"], -r["dFg"], -(r["rho"]["delta_f_n"] or 0))
+    if r["detected"] not in best or rank < best[r["detected"]][0]:
+        best[r["detected"]] = (rank, r)
 for detected in sorted(best, reverse=True):
-    r = best[detected]
+    r = best[detected][1]
     print(f"  {detected:2d}/36 declared: {r['ns_cross']} of 27 no-slip trials cross; dF rank corr. {r['rho']['delta_f_n']}, objects with dF growing {r['dFg']}/9, d1sq growing {r['d1g']}/9; "
-          f"taper {r['cfg']['taper']} deg, tilt {r['cfg']['tilt']} deg")
+          f"taper {r['cfg']['taper']}, tilt {r['cfg'].get('tilt', 15.0)} deg")
 grows = max(weight_ok, key=lambda r: (r["dFg"], r["rho"]["delta_f_n"] or 0))
 print(f"most growth of dF: {grows['dFg']}/9 objects, rank corr. {grows['rho']['delta_f_n']} ({grows['detected']}/36 declared, {grows['ns_cross']} no-slip crossings)")
