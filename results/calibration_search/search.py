@@ -1,8 +1,8 @@
 """Random search over the tapered-cup parameter space, two trials at a time.
 
-    python results/calibration_search/search.py --space wide --n 400 --seed 1 --out wide.jsonl
-    python results/calibration_search/search.py --space focused --n 400 --seed 2 --out focused.jsonl
-    python results/calibration_search/search.py --space per_material --n 400 --seed 3 --out per_material.jsonl
+    python results/calibration_search/search.py --space wide --n 400 --seed 1 --out results/calibration_search/wide.jsonl
+    python results/calibration_search/search.py --space focused --n 400 --seed 2 --out results/calibration_search/focused.jsonl
+    python results/calibration_search/search.py --space per_material --n 400 --seed 3 --out results/calibration_search/per_material.jsonl
 """
 import argparse
 import json
@@ -43,11 +43,15 @@ def main() -> None:
     parser.add_argument("--out", type=Path, required=True)
     args = parser.parse_args()
     rng = random.Random(args.seed)
-    configs = [sample(rng, SPACES[args.space]) for _ in range(args.n)]
+    run_configs([sample(rng, SPACES[args.space]) for _ in range(args.n)], args.out.resolve())
+
+
+def run_configs(configs: list[dict], out: Path) -> None:
+    """calibrate.py on each config, two at a time, appending to ``out``."""
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
 
     def run(cfg):
-        subprocess.run([sys.executable, str(HERE / "calibrate.py"), json.dumps(cfg), str(args.out)], env=env, cwd=ROOT, capture_output=True, timeout=600)
+        subprocess.run([sys.executable, str(HERE / "calibrate.py"), json.dumps(cfg), str(out)], env=env, cwd=ROOT, capture_output=True, timeout=600)
 
     with ThreadPoolExecutor(2) as pool:
         list(pool.map(run, configs))
