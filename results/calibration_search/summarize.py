@@ -4,7 +4,7 @@ import sys
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
-rows = [json.loads(line) for name in (sys.argv[1:] or ["wide.jsonl", "focused.jsonl", "per_material.jsonl", "taper_grid.jsonl"]) for line in (HERE / name).read_text().splitlines()]
+rows = [json.loads(line) for name in (sys.argv[1:] or ["wide.jsonl", "focused.jsonl", "per_material.jsonl", "taper_grid.jsonl", "paper_texture_grid.jsonl"]) for line in (HERE / name).read_text().splitlines()]
 weight_ok = [r for r in rows if r["weight"]["paper"] <= 10 and min(r["weight"]["interpolated"], r["weight"]["fit"]) <= 5 and r["dropped"] == 0 and r["ns_slipped"] == 0]
 print(f"{len(rows)} parameter sets; {len(weight_ok)} keep the weight paper's criteria (paper method <= 10 %, best <= 5 %) and drop no cup")
 print("all four slip criteria (36/36 declared, 0 no-slip crossings, median <= 6 ms):",
