@@ -23,7 +23,8 @@ and the thumb's travel for k_e):
    the observation: the settled grasp's motor force (the squeeze along the grasp axis)
    over the thumb's travel (measured from where the pads meet the cup) is the axial
    stiffness of the two pads in series, turned into k_e with the hand's pad geometry
-   (``ProstheticGraspEnv.equivalent_stiffness_n_per_m``, nominal taper).  The FSR itself
+   (``ProstheticGraspEnv.equivalent_stiffness_n_per_m``, which assumes a straight wall: on a
+   6 deg cup its k_e, and so the mass estimate, comes out about 1.6 % low).  The FSR itself
    is not used for this: its axis is tilted up under the cup, so its settled reading also
    carries part of the weight (``envs.hand_model.FSR_TILT_DEG``), which is not
    proportional to the travel.  ``stiffness_n_per_m`` fixes k_e instead.  Before the first knock there

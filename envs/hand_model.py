@@ -22,20 +22,21 @@ simulator and never by touching the signals the estimators read, so that:
   up (``taper_deg`` per material: 6 deg for plastic, 4 deg for paper, as disposable cups do).
   When a tapered cup slips it wedges into the hand, the motor yields and the squeeze swings,
   by more for a harder knock, so the slip paper's decline grows with the disturbing force
-  (``results/calibration_search/taper_grid.jsonl``: ``eval.paper``'s rank correlation of
-  the decline with the knock 0.29 against 0.07 with straight walls, growing declines on
-  5 of 9 objects against 1).  The same coupling carries the ring into the squeeze: a
+  (``python -m eval.paper``, seed 0: the decline's rank correlation with the knock is 0.29,
+  and it grows with every step of the knock on 5 of 9 objects; with every wall straight, as
+  before, 0.07 and 1 of 9).  The same coupling carries the ring into the squeeze: a
   tapered metal cup, the stiffest, then crosses the slip threshold on knocks that do not
   slip it (0.5 deg: one no-slip trial, 1 deg: two), and some tapers break the weight paper's
   plain FFT (paper 2, 5 or 6 deg, plastic 3 deg);
   no tapered set searched met every criterion (``results/calibration_search/``);
 * the FSR's axis is tilted up 15 deg (``FSR_TILT_DEG``), so the sensor carries the wall
-  friction (``sin 15 = 0.26`` of it).  The ring then reaches the sensor without a taper;
+  friction (``sin 15 = 0.26`` of it).  The ring then reaches the sensor on a straight wall too;
   the settled reading is ``0.97`` of the squeeze plus ``0.26`` of the thumb side's share
   of the weight;
 * the friction holds every Table I object at its lowest grasp force even while sliding
-  (``mu_k`` times that force exceeds half the weight by 13-43 %, on average over the
-  texture), so a slip stops and the cup rings:
+  (with ``mu_k``, on average over the texture, the grasp carries 17-139 % more than the
+  weight on the straight metal cups and 32-67 % more on the tapered ones, the wedge
+  included), so a slip stops and the cup rings:
   ``mu_s / mu_k`` = 2.6 / 2.4 (metal), 1.5 / 1.38 (plastic), 1.6 / 1.47 (paper), with
   ``v_s = 1 mm/s``;
 * the wall's texture (``texture_wavelength_m``, ``friction_ripple`` per material: 40 um and

@@ -15,8 +15,8 @@ the load through the pad, whatever the dynamics make of it.
 
 Per pad
 -------
-* The cup is a truncated cone (radius ``r0`` at its centre of mass, half-angle alpha; 0 by
-  default, a straight wall).
+* The cup is a truncated cone (radius ``r0`` at its centre of mass, half-angle alpha; 0 is
+  a straight wall).
   The pad is a point fixed to the thumb or to a finger; its penetration into the cone
   along the wall normal compresses the silicone: ``F_N = k_n*delta + c_n*d(delta)/dt``,
   never pulling.

@@ -37,7 +37,7 @@ class ProstheticGraspEnv(gym.Env):
     ## Description
 
     A single-DOF, three-fingered prosthetic hand (thumb against two fingers, one DC motor)
-    holds a cup (straight-walled at the pads by default).  The user's EMG decoder asks for a grasp force $F_d$; the policy
+    holds a cup (its wall tapered or straight at the pads: see ``scenario``).  The user's EMG decoder asks for a grasp force $F_d$; the policy
     adds a force on top of it to keep the cup from slipping when a striker knocks it on
     the rim or liquid is poured in, without squeezing harder than the load needs.  The
     hand's only touch sense is an FSR 402 on the thumb pad, sampled at 1 kHz.  The
@@ -351,8 +351,8 @@ class ProstheticGraspEnv(gym.Env):
     @staticmethod
     def equivalent_stiffness_n_per_m(axial_stiffness_n_per_m: float) -> float:
         """The hand's squeeze calibration: k_e from the pads' axial stiffness (the motor's
-        force along the grasp axis over thumb travel), with the hand's pad geometry and the
-        nominal cup taper.  The motor's force has no tilt (unlike the FSR's axis)."""
+        force along the grasp axis over thumb travel), with the hand's pad geometry and a
+        straight wall (the hand cannot see the cup's taper).  The motor's force has no tilt (unlike the FSR's axis)."""
         return equivalent_stiffness_from_axial(axial_stiffness_n_per_m)
 
     # -- pieces -------------------------------------------------------------------------

@@ -157,8 +157,8 @@ def friction_decline_bound_n(mass_kg: float) -> float:
 
     The thumb's FSR reads ``H cos(beta) + f sin(beta)`` (squeeze H, wall friction f on the
     thumb's side, FSR tilt beta).  Before a knock the thumb's side carries half the weight,
-    and f cannot fall below zero while the cup moves down, so a larger decline needs the
-    squeeze itself to fall.
+    and f cannot fall below zero unless the cup moves up past the pads, so a larger decline
+    needs the squeeze itself to fall.
     """
     return math.sin(math.radians(FSR_TILT_DEG)) * mass_kg * GRAVITY_M_S2 / 2.0
 
@@ -437,8 +437,9 @@ def write_report(out: Path, weight_trials, weight_table, slip, info, figures, el
         f"ΔF = FSR mean over {PRE_KNOCK_S * 1e3:.0f} ms before the knock minus its lowest value within {DECLINE_WINDOW_S * 1e3:.0f} ms after the true slip onset. "
         "Detection time = when `SlipDetector` declares the slip minus the true onset. "
         f"The friction-only bound is the largest decline the wall friction can make by itself (`friction_decline_bound_n`: sin {FSR_TILT_DEG:g}° x half the weight); "
-        f"{summary['decline_over_friction_bound']['paper_rows_above']} of the {len(slip['trials'])} printed declines exceed it, "
-        f"and {summary['decline_over_friction_bound']['simulated_rows_above']} simulated ones, all on tapered cups, whose squeeze falls.",
+        f"{summary['decline_over_friction_bound']['paper_rows_above']} of the paper's {summary['decline_over_friction_bound']['paper_rows']} declines exceed it; "
+        f"of the simulated ones, {summary['decline_over_friction_bound']['simulated_rows_above']['straight_wall']} on straight walls "
+        f"and {summary['decline_over_friction_bound']['simulated_rows_above']['tapered']} on tapered cups, whose squeeze can fall.",
         "",
         "| material | mass (kg) | F_d (N) | slipped | d1² max | paper | ΔF (N) | paper | friction-only bound (N) | detection (ms) | paper |",
         "|---|---|---|---|---|---|---|---|---|---|---|",
@@ -507,19 +508,20 @@ def departures(summary: dict, slip: dict) -> str:
         "The physics was calibrated against these protocols (the parameter set and its reasons are in",
         '`envs/hand_model.py`, "Calibration against the papers"); what it still does not reproduce:',
         "",
-        f"- **ΔF grows with the disturbing force only on the tapered cups** (rank correlation with F_d "
-        f"{_fmt(trend['simulated']['delta_f_n'], 2)} over all slips here, {_fmt(trend['paper']['delta_f_n'], 2)} in Table III; "
-        f"growing with every step of F_d for {len(grows)} of the {len(shape)} objects: {', '.join(grows) or 'none'}). "
+        f"- **ΔF grows with the disturbing force for {len(grows)} of the {len(shape)} objects** ({', '.join(grows) or 'none'}; "
+        f"rank correlation with F_d {_fmt(trend['simulated']['delta_f_n'], 2)} over all slips here, {_fmt(trend['paper']['delta_f_n'], 2)} in Table III). "
         f"The FSR reads {cos_tilt:.2f} of the squeeze plus sin {FSR_TILT_DEG:g}° = {sin_tilt:.2f} of the wall friction on the thumb's side. "
         f"On a straight wall ({', '.join(straight) or 'none'}) a slip leaves the squeeze unchanged, and the friction, half the weight "
-        f"before the knock, cannot fall below zero, so a slip takes off at most {sin_tilt:.2f} x half the weight (the table's "
-        f"friction-only bound); those declines are {_fmt_range(over['straight_wall'])} of it, because while the cup slips the friction "
-        "dips between the wall's asperities and any slip reaches the deepest dip: they scale with the cup's weight, not with the knock. "
-        f"The tapered cups ({tapered}) wedge in as they slide, the motor yields and the squeeze swings, by more for a harder knock: "
-        f"{_fmt_range(over['tapered'])} of the bound. The printed declines are {_fmt_range(over['paper'])} of it "
-        f"({over['paper_rows_above']} of {summary['slip_trials']} above), so on the rig the squeeze fell for the metal cups too. "
-        "A tapered metal cup would follow, but its stiff wall then carries the ring into knocks that do not slip it, "
-        "which cross the threshold (`results/calibration_search/`).",
+        f"before the knock, cannot fall below zero unless the cup moves up past the pads, so a slip takes off at most {sin_tilt:.2f} x half "
+        f"the weight (the table's friction-only bound); those declines are {_fmt_range(over['straight_wall'])} of it. While the cup slips "
+        "the friction dips between the wall's asperities, and any slip reaches the deepest dip, so they scale with the cup's weight more "
+        f"than with the knock. The tapered cups ({tapered}) wedge in as they slide, the motor yields and the squeeze swings, by more for "
+        f"a harder knock: {_fmt_range(over['tapered'])} of the bound. The paper's declines are {_fmt_range(over['paper'])} of it, "
+        f"{over['paper_rows_above']} of its {over['paper_rows']} above it (by material: "
+        + ", ".join(f"{m} {n}" for m, n in over["paper_rows_above_by_material"].items())
+        + "); if the rig's FSR carried the friction as this one does, its squeeze fell on the metal cups too. A tapered metal cup would "
+        "decline more for a harder knock, but its stiff wall then carries the ring into knocks that do not slip it, and they cross the "
+        "threshold (`results/calibration_search/`).",
         f"- **d1² grows with the disturbing force only loosely** (rank correlation {_fmt(trend['simulated']['d1sq_max'], 2)} here, "
         f"{_fmt(trend['paper']['d1sq_max'], 2)} in the paper; growing for {len(d1_grows)} of the {len(shape)} objects). "
         "The texture's vibration is at v/wavelength, and its amplitude is set by the friction the pad carries, not by the knock; "
@@ -527,22 +529,24 @@ def departures(summary: dict, slip: dict) -> str:
     ]
     if missed:
         lines.append(
-            "- **Slow slips of light cups can be missed.** "
+            f"- **{len(missed)} {'slip is' if len(missed) == 1 else 'slips are'} not declared.** "
             + "; ".join(
                 f"{t['material']} {t['mass_kg']:.3f} kg at {t['disturbing_force_n']:g} N slides at up to {-t['record'].slip_velocity_m_s.min() * 1e3:.0f} mm/s, d1² {t['d1sq_max']:.4f}"
                 for t in missed
             )
-            + ". The texture's vibration is as strong as the friction the pad carries, which a light cup needs little of, and a slow slide gives it little time."
+            + "."
         )
     if no_slip_top is not None:
+        crossing = [r for r in slip["no_slip"] if r["d1sq_max"] > SLIP_THRESHOLD_D1SQ]
+        verdict = f"{len(crossing)} of the {len(slip['no_slip'])} no-slip trials cross the threshold" if crossing else "no no-slip trial crosses the threshold, but it is close"
         lines.append(
-            f"- **The threshold is close for knocks that do not slip.** The largest d1² of the no-slip trials is {no_slip_top['d1sq_max']:.4f} "
-            f"({no_slip_top['material']} {no_slip_top['mass_kg']:.3f} kg, {no_slip_top['kind']}): a stiff, light cup rings at up to 157 Hz, "
-            "which the tilted FSR reads."
+            f"- **Knocks that do not slip the cup ring.** {verdict[0].upper() + verdict[1:]}: the largest d1² is {no_slip_top['d1sq_max']:.4f} "
+            f"({no_slip_top['material']} {no_slip_top['mass_kg']:.3f} kg, {no_slip_top['kind']}). The cup's ring reaches the tilted FSR, "
+            "and the level-1 Haar transform passes part of it, the more the higher the ring's frequency."
         )
     if early:
         lines.append(
-            f"- **{len(early)} slips are declared before their true onset** (by up to {-min(t['detection_ms'] for t in early):.0f} ms): "
+            f"- **{len(early)} {'slip is' if len(early) == 1 else 'slips are'} declared before the true onset** (by up to {-min(t['detection_ms'] for t in early):.0f} ms): "
             "the threshold is crossed while the cup wedges in, before it has slid the 20 µm that define the onset."
         )
     lines += [
@@ -588,8 +592,16 @@ def summarize(weight_table, slip) -> dict:
             "straight_wall": _ratio_range([(t["delta_f_n"], t["mass_kg"]) for t in declined if _taper_deg(t) == 0.0]),
             "tapered": _ratio_range([(t["delta_f_n"], t["mass_kg"]) for t in declined if _taper_deg(t) > 0.0]),
             "paper": _ratio_range([(float(r["grip_force_decline_N"]), float(r["mass_kg"])) for r in printed]),
-            "simulated_rows_above": sum(1 for t in declined if t["delta_f_n"] > friction_decline_bound_n(t["mass_kg"])),
+            "simulated_rows_above": {
+                "straight_wall": sum(1 for t in declined if _taper_deg(t) == 0.0 and t["delta_f_n"] > friction_decline_bound_n(t["mass_kg"])),
+                "tapered": sum(1 for t in declined if _taper_deg(t) > 0.0 and t["delta_f_n"] > friction_decline_bound_n(t["mass_kg"])),
+            },
+            "paper_rows": len(printed),
             "paper_rows_above": sum(1 for r in printed if float(r["grip_force_decline_N"]) > friction_decline_bound_n(float(r["mass_kg"]))),
+            "paper_rows_above_by_material": {
+                m: f"{sum(1 for r in printed if r['material'] == m and float(r['grip_force_decline_N']) > friction_decline_bound_n(float(r['mass_kg'])))} of {sum(1 for r in printed if r['material'] == m)}"
+                for m in sorted({r["material"] for r in printed})
+            },
         },
         # Rank correlation with the disturbing force over the slipped trials, simulated and printed.
         "table_iii_trend": {

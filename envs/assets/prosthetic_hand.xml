@@ -12,8 +12,9 @@
   are set per trial from Python (envs/hand_model.py); the numbers below are the nominal
   plastic cup, group d of the weight paper's Table I.
 
-  Cup mesh: straight wall (the nominal taper is 0), radius 35 mm, 100 mm tall; a taper set
-  per trial changes the physics, not this picture.
+  Cup mesh: straight wall (the metal cup's; plastic and paper cups taper 6 and 4 deg at the
+  pads in the physics), radius 35 mm, 100 mm tall; a taper changes the physics, not this
+  picture.
 -->
 <mujoco model="prosthetic_hand">
   <compiler angle="radian" autolimits="true"/>

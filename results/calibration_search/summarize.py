@@ -18,6 +18,6 @@ for r in weight_ok:
 for detected in sorted(best, reverse=True):
     r = best[detected][1]
     print(f"  {detected:2d}/36 declared: {r['ns_cross']} of 27 no-slip trials cross; dF rank corr. {r['rho']['delta_f_n']}, objects with dF growing {r['dFg']}/9, d1sq growing {r['d1g']}/9; "
-          f"taper {r['cfg']['taper']}, tilt {r['cfg'].get('tilt', 15.0)} deg")
+          f"cfg {json.dumps(r['cfg'])}")
 grows = max(weight_ok, key=lambda r: (r["dFg"], r["rho"]["delta_f_n"] or 0))
 print(f"most growth of dF: {grows['dFg']}/9 objects, rank corr. {grows['rho']['delta_f_n']} ({grows['detected']}/36 declared, {grows['ns_cross']} no-slip crossings)")
