@@ -559,8 +559,6 @@ def departures(summary: dict, slip: dict) -> str:
     return "\n".join(lines)
 
 
-
-
 def summarize(weight_table, slip) -> dict:
     worst = {m: max(r["rel_error_pct"] for r in weight_table if r["method"] == m) for m in MASS_METHODS}
     slipped = [t for t in slip["trials"] if t["slipped"]]
@@ -576,7 +574,14 @@ def summarize(weight_table, slip) -> dict:
             "decline_grows": None not in df and all(b >= a for a, b in zip(df, df[1:])),
         }
     printed = read_csv("slip_experiments.csv")
+    # (decline, mass) pairs for the friction-only bound, simulated by wall and printed by material.
     declined = [t for t in slipped if t["delta_f_n"] is not None]
+    straight = [(t["delta_f_n"], t["mass_kg"]) for t in declined if _taper_deg(t) == 0.0]
+    tapered = [(t["delta_f_n"], t["mass_kg"]) for t in declined if _taper_deg(t) > 0.0]
+    printed_by_material = {
+        m: [(float(r["grip_force_decline_N"]), float(r["mass_kg"])) for r in printed if r["material"] == m] for m in sorted({r["material"] for r in printed})
+    }
+    printed_declines = [(float(r["grip_force_decline_N"]), float(r["mass_kg"])) for r in printed]
     return {
         "weight_worst_rel_error_pct": {m: round(v, 3) for m, v in worst.items()},
         "slip_trials": len(slip["trials"]),
@@ -589,19 +594,13 @@ def summarize(weight_table, slip) -> dict:
         "table_iii_shape": shape,
         # Declines over the largest the friction alone can make on a straight wall (above 1: the squeeze fell).
         "decline_over_friction_bound": {
-            "straight_wall": _ratio_range([(t["delta_f_n"], t["mass_kg"]) for t in declined if _taper_deg(t) == 0.0]),
-            "tapered": _ratio_range([(t["delta_f_n"], t["mass_kg"]) for t in declined if _taper_deg(t) > 0.0]),
-            "paper": _ratio_range([(float(r["grip_force_decline_N"]), float(r["mass_kg"])) for r in printed]),
-            "simulated_rows_above": {
-                "straight_wall": sum(1 for t in declined if _taper_deg(t) == 0.0 and t["delta_f_n"] > friction_decline_bound_n(t["mass_kg"])),
-                "tapered": sum(1 for t in declined if _taper_deg(t) > 0.0 and t["delta_f_n"] > friction_decline_bound_n(t["mass_kg"])),
-            },
-            "paper_rows": len(printed),
-            "paper_rows_above": sum(1 for r in printed if float(r["grip_force_decline_N"]) > friction_decline_bound_n(float(r["mass_kg"]))),
-            "paper_rows_above_by_material": {
-                m: f"{sum(1 for r in printed if r['material'] == m and float(r['grip_force_decline_N']) > friction_decline_bound_n(float(r['mass_kg'])))} of {sum(1 for r in printed if r['material'] == m)}"
-                for m in sorted({r["material"] for r in printed})
-            },
+            "straight_wall": _ratio_range(straight),
+            "tapered": _ratio_range(tapered),
+            "paper": _ratio_range(printed_declines),
+            "simulated_rows_above": {"straight_wall": _rows_above(straight), "tapered": _rows_above(tapered)},
+            "paper_rows": len(printed_declines),
+            "paper_rows_above": _rows_above(printed_declines),
+            "paper_rows_above_by_material": {m: f"{_rows_above(rows)} of {len(rows)}" for m, rows in printed_by_material.items()},
         },
         # Rank correlation with the disturbing force over the slipped trials, simulated and printed.
         "table_iii_trend": {
@@ -619,6 +618,11 @@ def summarize(weight_table, slip) -> dict:
 
 def _taper_deg(trial: dict) -> float:
     return float(trial["record"].params["cup"]["taper_deg"])
+
+
+def _rows_above(declines_and_masses) -> int:
+    """How many (decline_n, mass_kg) pairs exceed friction_decline_bound_n."""
+    return sum(1 for d, m in declines_and_masses if d > friction_decline_bound_n(m))
 
 
 def _ratio_range(declines_and_masses) -> list[float] | None:
