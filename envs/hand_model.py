@@ -18,25 +18,34 @@ Calibration against the papers (``python -m eval.paper``)
 The physical parameters below were tuned, by re-running both papers' protocols on the
 simulator and never by touching the signals the estimators read, so that:
 
-* the metal cup's wall is straight at the pads, and the disposable cups taper outwards going
-  up (``taper_deg`` per material: 6 deg for plastic, 4 deg for paper, as disposable cups do).
-  When a tapered cup slips it wedges into the hand, the motor yields and the squeeze swings,
-  by more for a harder knock, so the slip paper's decline grows with the disturbing force
-  (``python -m eval.paper``, seed 0: the decline's rank correlation with the knock is 0.29,
-  and it grows with every step of the knock on 5 of 9 objects; with every wall straight, as
-  before, 0.07 and 1 of 9).  The same coupling carries the ring into the squeeze: a
-  tapered metal cup, the stiffest, then crosses the slip threshold on knocks that do not
-  slip it (0.5 deg: one no-slip trial, 1 deg: two), and some tapers break the weight paper's
-  plain FFT (paper 2, 5 or 6 deg, plastic 3 deg);
-  no tapered set searched met every criterion (``results/calibration_search/``);
+* every cup's wall tapers outwards going up (``taper_deg`` per material: 6 deg for plastic,
+  4 deg for paper, as disposable cups do, and 0.5 deg for the metal tumbler).  When a
+  tapered cup slips it wedges into the hand, the motor yields and the squeeze swings, by
+  more for a harder knock, so the slip paper's decline grows with the disturbing force
+  (``python -m eval.paper``, seed 0: on 5 of 9 objects, all three plastic cups and the two
+  heavier paper cups; rank correlation with the knock 0.35, against 0.07 with every wall
+  straight and 5 ms hits).  The same coupling carries the ring into the squeeze, and the stiff metal cup
+  is the first to show it: with a steeper metal wall its ring crosses the slip threshold on
+  knocks that do not slip it.  Some tapers break the weight paper's plain FFT (paper 2, 5
+  or 6 deg, plastic 3 deg).  ``results/calibration_search/`` holds the search;
+* the striker's hit lasts longer on a softer rim (``striker_contact_s``: 2.5 ms on metal,
+  5.5 ms on plastic, 7.5 ms on paper; ``simulate_trial``'s default).  A half-sine hit of
+  peak F and length T puts ``(2FT/pi)|cos(pi f T)/(1 - (2fT)^2)|`` into a ring at f, so at
+  the same peak a longer hit rings a slow cup harder: the paper cups (40-70 Hz) then ring
+  enough at 1 N for their slips to be declared, and the short hit rings the stiff metal
+  cup (95-160 Hz) less, so its knocks that do not slip it stay under the threshold.  With
+  5 ms on every cup, 34 of the
+  36 slips were declared (seed 0); with these, all 36 on seeds 0-3 and 5-7 and 35 on
+  seed 4, with no no-slip trial crossing on any of seeds 0-7.  A plastic hit under 5 ms
+  leaves a 1 N knock on a plastic cup without a slip;
 * the FSR's axis is tilted up 15 deg (``FSR_TILT_DEG``), so the sensor carries the wall
   friction (``sin 15 = 0.26`` of it).  The ring then reaches the sensor on a straight wall too;
   the settled reading is ``0.97`` of the squeeze plus ``0.26`` of the thumb side's share
   of the weight;
 * the friction holds every Table I object at its lowest grasp force even while sliding
-  (with ``mu_k``, on average over the texture, the grasp carries 17-139 % more than the
-  weight on the straight metal cups and 32-67 % more on the tapered ones, the wedge
-  included), so a slip stops and the cup rings:
+  (with ``mu_k``, on average over the texture, the grasp carries 19-145 % more than the
+  weight on the metal cups and 32-67 % more on the disposable ones, the wedge included), so
+  a slip stops and the cup rings:
   ``mu_s / mu_k`` = 2.6 / 2.4 (metal), 1.5 / 1.38 (plastic), 1.6 / 1.47 (paper), with
   ``v_s = 1 mm/s``;
 * the wall's texture (``texture_wavelength_m``, ``friction_ripple`` per material: 40 um and
@@ -57,6 +66,7 @@ import mujoco
 import numpy as np
 
 from envs import interface as itf
+from envs.disturbances import DEFAULT_IMPULSE_DURATION_S
 
 ASSET_PATH = Path(__file__).with_name("assets") / "prosthetic_hand.xml"
 
@@ -149,12 +159,15 @@ class CupMaterial:
     texture_wavelength_m: float = TEXTURE_WAVELENGTH_M  # spacing of the wall's asperities along the sliding path (m)
     friction_ripple: float = 0.0  # relative swing of the friction limit over the texture (+- around nominal)
     taper_deg: float = CUP_TAPER_DEG  # the wall's half-angle at the pads (deg), outwards going up
+    striker_contact_s: float = DEFAULT_IMPULSE_DURATION_S  # how long the striker's hit on the rim lasts (s): the softer the rim, the longer
 
 
 MATERIALS: dict[str, CupMaterial] = {
-    "metal": CupMaterial("metal", 107117.0, 2.6, 2.4, math.inf, friction_ripple=0.8),
-    "plastic": CupMaterial("plastic", 38343.0, 1.5, 1.38, 25.0, friction_ripple=0.8, taper_deg=6.0),
-    "paper": CupMaterial("paper", 9738.0, 1.6, 1.47, 8.0, texture_wavelength_m=3e-5, friction_ripple=0.9, taper_deg=4.0),
+    "metal": CupMaterial("metal", 107117.0, 2.6, 2.4, math.inf, friction_ripple=0.8, taper_deg=0.5, striker_contact_s=0.0025),
+    "plastic": CupMaterial("plastic", 38343.0, 1.5, 1.38, 25.0, friction_ripple=0.8, taper_deg=6.0, striker_contact_s=0.0055),
+    "paper": CupMaterial(
+        "paper", 9738.0, 1.6, 1.47, 8.0, texture_wavelength_m=3e-5, friction_ripple=0.9, taper_deg=4.0, striker_contact_s=0.0075
+    ),
 }
 
 CUP_RGBA = {"metal": (0.62, 0.63, 0.66, 1.0), "plastic": (0.25, 0.55, 0.85, 0.85), "paper": (0.93, 0.91, 0.84, 1.0)}
@@ -176,6 +189,7 @@ class CupParameters:
     taper_deg: float = CUP_TAPER_DEG
     texture_wavelength_m: float = TEXTURE_WAVELENGTH_M
     friction_ripple: float = 0.0
+    striker_contact_s: float = DEFAULT_IMPULSE_DURATION_S  # the striker's contact time on the rim (s); simulate_trial's default
 
     @classmethod
     def from_material(cls, material: str, mass_kg: float, **overrides: float) -> "CupParameters":
@@ -192,6 +206,7 @@ class CupParameters:
             texture_wavelength_m=m.texture_wavelength_m,
             friction_ripple=m.friction_ripple,
             taper_deg=m.taper_deg,
+            striker_contact_s=m.striker_contact_s,
         )
         params = dataclasses.replace(params, **overrides)
         params.validate()
@@ -205,6 +220,7 @@ class CupParameters:
         _check_range("taper_deg", self.taper_deg, *TAPER_RANGE_DEG, "deg")
         _check_range("texture_wavelength_m", self.texture_wavelength_m, 1e-6, 1e-2, "m")
         _check_range("friction_ripple", self.friction_ripple, 0.0, 0.95, "")
+        _check_range("striker_contact_s", self.striker_contact_s, 1e-3, 0.1, "s")
         if not self.crush_force_n > 0:
             raise ValueError(f"crush_force_n must be > 0 N (inf for never), got {self.crush_force_n}")
 

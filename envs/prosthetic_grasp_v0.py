@@ -119,7 +119,7 @@ class ProstheticGraspEnv(gym.Env):
     | ``sensor_noise`` | True | | FSR noise on |
     | ``impulse_rate_hz`` | 1.5 | 1/s | mean rate of striker hits |
     | ``impulse_force_range_n`` | (0.5, 12.0) | N | range of the hits' peak forces (within 0-20) |
-    | ``impulse_duration_s`` | 0.005 | s | the striker's contact time |
+    | ``impulse_duration_s`` | 0.005 | s | the striker's contact time, the same on every cup (``simulate_trial`` uses each material's ``striker_contact_s``) |
     | ``pour_probability`` | 0.5 | | chance that liquid is poured in during an episode |
     | ``pour_rate_range_kg_s`` | (0.1, 0.5) | kg/s | range of pour rates |
     | ``pour_duration_range_s`` | (0.2, 0.8) | s | range of pour durations |

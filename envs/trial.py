@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from envs.disturbances import DEFAULT_IMPULSE_DURATION_S, Impulse, SlipOnsetTracker, validate_impulse
+from envs.disturbances import Impulse, SlipOnsetTracker, validate_impulse
 from envs.fsr import FSR402, FSRParameters
 from envs.hand_model import (
     SAMPLE_PERIOD_S,
@@ -77,7 +77,7 @@ def simulate_trial(
     seed: int = 0,
     noise: bool = True,
     impulse_time_s: float = 0.2,
-    impulse_duration_s: float = DEFAULT_IMPULSE_DURATION_S,
+    impulse_duration_s: float | None = None,
     fsr: FSRParameters | None = None,
     cup_overrides: dict | None = None,
 ) -> TrialRecord:
@@ -93,7 +93,9 @@ def simulate_trial(
     seed: seeds the sensor noise.
     noise: False gives a noise-free (but still quantised) FSR.
     impulse_time_s: when the strike starts (s).
-    impulse_duration_s: the striker's contact time (s).
+    impulse_duration_s: the striker's contact time (s); default the cup material's
+        ``striker_contact_s`` (a stiff rim gives a short hit: metal 2.5 ms, plastic 5.5 ms,
+        paper 7.5 ms).
     fsr: sensor parameters; default ``FSRParameters()``.
     cup_overrides: fields of ``CupParameters`` to change (e.g. ``{"taper_deg": 4.0}``).
     """
@@ -106,10 +108,12 @@ def simulate_trial(
     low, high = GRASP_FORCE_RANGE_N
     if not (np.all(np.isfinite(command)) and command.min() >= low and command.max() <= high):
         raise ValueError(f"grasp_force_n must be in [{low}, {high}] N, got values in [{command.min()}, {command.max()}]")
+    cup = CupParameters.from_material(material, mass_kg, **(cup_overrides or {}))
+    if impulse_duration_s is None:
+        impulse_duration_s = cup.striker_contact_s
     validate_impulse(impulse_n, impulse_duration_s)
     if impulse_n > 0 and not (0.0 <= impulse_time_s < duration_s):
         raise ValueError(f"impulse_time_s must be in [0, duration_s={duration_s}) s, got {impulse_time_s!r}")
-    cup = CupParameters.from_material(material, mass_kg, **(cup_overrides or {}))
     sensor = FSR402(fsr, noise=noise)
     sensor.reset(np.random.default_rng(seed))
     impulse = Impulse(impulse_time_s, impulse_n, impulse_duration_s) if impulse_n > 0 else None

@@ -32,7 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from envs.cli import USAGE_ERROR, error, git_commit, make_out_dir, package_versions, progress_printer
-from envs.hand_model import FSR_TILT_DEG, GRAVITY_M_S2, SAMPLE_PERIOD_S, CupParameters
+from envs.hand_model import FSR_TILT_DEG, GRAVITY_M_S2, MATERIALS, SAMPLE_PERIOD_S, CupParameters
 from envs.trial import simulate_trial
 from eval import PAPER_TABLES
 from features import MASS_METHODS, SLIP_THRESHOLD_D1SQ, SlipDetector, estimate_mass, fit_grip_decline, haar_d1_energy, predict_grip_decline
@@ -412,7 +412,10 @@ def write_report(out: Path, weight_trials, weight_table, slip, info, figures, el
         f"Python {info['python']}, " + ", ".join(f"{k} {v}" for k, v in info["packages"].items() if v) + ".",
         "",
         "Every number below is read from the simulated FSR stream (`envs.simulate_trial`, noise on, one seed per trial) "
-        "with `features`; the papers' printed numbers are beside them.",
+        "with `features`; the papers' printed numbers are beside them. The cups are the calibrated materials of "
+        "`envs.hand_model.MATERIALS` (wall taper at the pads, and the striker's contact time on the rim): "
+        + ", ".join(f"{m.name} {m.taper_deg:g}° and {m.striker_contact_s * 1e3:g} ms" for m in MATERIALS.values())
+        + ".",
         "",
         "## Weight estimation (weight paper, Table II)",
         "",
@@ -437,9 +440,9 @@ def write_report(out: Path, weight_trials, weight_table, slip, info, figures, el
         f"ΔF = FSR mean over {PRE_KNOCK_S * 1e3:.0f} ms before the knock minus its lowest value within {DECLINE_WINDOW_S * 1e3:.0f} ms after the true slip onset. "
         "Detection time = when `SlipDetector` declares the slip minus the true onset. "
         f"The friction-only bound is the largest decline the wall friction can make by itself (`friction_decline_bound_n`: sin {FSR_TILT_DEG:g}° x half the weight); "
-        f"{summary['decline_over_friction_bound']['paper_rows_above']} of the paper's {summary['decline_over_friction_bound']['paper_rows']} declines exceed it; "
-        f"of the simulated ones, {summary['decline_over_friction_bound']['simulated_rows_above']['straight_wall']} on straight walls "
-        f"and {summary['decline_over_friction_bound']['simulated_rows_above']['tapered']} on tapered cups, whose squeeze can fall.",
+        f"{summary['decline_over_friction_bound']['paper_rows_above']} of the paper's {summary['decline_over_friction_bound']['paper_rows']} declines exceed it, "
+        f"and {summary['decline_over_friction_bound']['simulated_rows_above']} of the {summary['decline_over_friction_bound']['simulated_rows']} simulated ones: "
+        "only a squeeze that falls can make more.",
         "",
         "| material | mass (kg) | F_d (N) | slipped | d1² max | paper | ΔF (N) | paper | friction-only bound (N) | detection (ms) | paper |",
         "|---|---|---|---|---|---|---|---|---|---|---|",
@@ -495,9 +498,9 @@ def departures(summary: dict, slip: dict) -> str:
     shape = summary["table_iii_shape"]
     sin_tilt, cos_tilt = math.sin(math.radians(FSR_TILT_DEG)), math.cos(math.radians(FSR_TILT_DEG))
     tapers = {t["material"]: _taper_deg(t) for t in slip["trials"]}
-    straight = sorted(m for m, a in tapers.items() if a == 0.0)
-    tapered = ", ".join(f"{m} {a:g}°" for m, a in sorted(tapers.items()) if a > 0.0) or "none"
+    tapered = ", ".join(f"{m} {a:g}°" for m, a in sorted(tapers.items()))
     grows = [k for k, v in shape.items() if v["decline_grows"]]
+    flat = [k for k, v in shape.items() if not v["decline_grows"]]
     d1_grows = [k for k, v in shape.items() if v["d1sq_grows"]]
     missed = [t for t in slip["trials"] if t["slipped"] and not t["detected"]]
     no_slip_top = max(slip["no_slip"], key=lambda r: r["d1sq_max"]) if slip["no_slip"] else None
@@ -509,19 +512,20 @@ def departures(summary: dict, slip: dict) -> str:
         '`envs/hand_model.py`, "Calibration against the papers"); what it still does not reproduce:',
         "",
         f"- **ΔF grows with the disturbing force for {len(grows)} of the {len(shape)} objects** ({', '.join(grows) or 'none'}; "
-        f"rank correlation with F_d {_fmt(trend['simulated']['delta_f_n'], 2)} over all slips here, {_fmt(trend['paper']['delta_f_n'], 2)} in Table III). "
+        f"rank correlation with F_d {_fmt(trend['simulated']['delta_f_n'], 2)} over all slips here, {_fmt(trend['paper']['delta_f_n'], 2)} in Table III); "
+        f"not for {', '.join(flat) or 'none'}. "
         f"The FSR reads {cos_tilt:.2f} of the squeeze plus sin {FSR_TILT_DEG:g}° = {sin_tilt:.2f} of the wall friction on the thumb's side. "
-        f"On a straight wall ({', '.join(straight) or 'none'}) a slip leaves the squeeze unchanged, and the friction, half the weight "
-        f"before the knock, cannot fall below zero unless the cup moves up past the pads, so a slip takes off at most {sin_tilt:.2f} x half "
-        f"the weight (the table's friction-only bound); those declines are {_fmt_range(over['straight_wall'])} of it. While the cup slips "
-        "the friction dips between the wall's asperities, and any slip reaches the deepest dip, so they scale with the cup's weight more "
-        f"than with the knock. The tapered cups ({tapered}) wedge in as they slide, the motor yields and the squeeze swings, by more for "
-        f"a harder knock: {_fmt_range(over['tapered'])} of the bound. The paper's declines are {_fmt_range(over['paper'])} of it, "
-        f"{over['paper_rows_above']} of its {over['paper_rows']} above it (by material: "
+        "On a straight wall a slip leaves the squeeze unchanged, and the friction, half the weight before the knock, cannot fall below "
+        f"zero unless the cup moves up past the pads, so a slip takes off at most {sin_tilt:.2f} x half the weight (the table's "
+        "friction-only bound). While the cup slips the friction dips between the wall's asperities, and any slip reaches the deepest "
+        f"dip, so that part scales with the cup's weight more than with the knock. The cups' walls taper ({tapered}): a cup wedges in "
+        "as it slides, the motor yields and the squeeze swings, by more for a harder knock, and the more the wall tapers. The simulated "
+        "declines are "
+        + ", ".join(f"{m} {_fmt_range(r)}" for m, r in over["simulated_by_material"].items())
+        + f" of the bound; the paper's are {_fmt_range(over['paper'])}, {over['paper_rows_above']} of its {over['paper_rows']} above it (by material: "
         + ", ".join(f"{m} {n}" for m, n in over["paper_rows_above_by_material"].items())
-        + "); if the rig's FSR carried the friction as this one does, its squeeze fell on the metal cups too. A tapered metal cup would "
-        "decline more for a harder knock, but its stiff wall then carries the ring into knocks that do not slip it, and they cross the "
-        "threshold (`results/calibration_search/`).",
+        + "). The metal cup's wall is the least tapered: a steeper one carries the stiff cup's ring into knocks that do not slip it, "
+        "and they cross the threshold (`results/calibration_search/`).",
         f"- **d1² grows with the disturbing force only loosely** (rank correlation {_fmt(trend['simulated']['d1sq_max'], 2)} here, "
         f"{_fmt(trend['paper']['d1sq_max'], 2)} in the paper; growing for {len(d1_grows)} of the {len(shape)} objects). "
         "The texture's vibration is at v/wavelength, and its amplitude is set by the friction the pad carries, not by the knock; "
@@ -574,10 +578,10 @@ def summarize(weight_table, slip) -> dict:
             "decline_grows": None not in df and all(b >= a for a, b in zip(df, df[1:])),
         }
     printed = read_csv("slip_experiments.csv")
-    # (decline, mass) pairs for the friction-only bound, simulated by wall and printed by material.
+    # (decline, mass) pairs for the friction-only bound, simulated and printed, by material.
     declined = [t for t in slipped if t["delta_f_n"] is not None]
-    straight = [(t["delta_f_n"], t["mass_kg"]) for t in declined if _taper_deg(t) == 0.0]
-    tapered = [(t["delta_f_n"], t["mass_kg"]) for t in declined if _taper_deg(t) > 0.0]
+    simulated_declines = [(t["delta_f_n"], t["mass_kg"]) for t in declined]
+    simulated_by_material = {m: [(t["delta_f_n"], t["mass_kg"]) for t in declined if t["material"] == m] for m in sorted({t["material"] for t in declined})}
     printed_by_material = {
         m: [(float(r["grip_force_decline_N"]), float(r["mass_kg"])) for r in printed if r["material"] == m] for m in sorted({r["material"] for r in printed})
     }
@@ -594,10 +598,12 @@ def summarize(weight_table, slip) -> dict:
         "table_iii_shape": shape,
         # Declines over the largest the friction alone can make on a straight wall (above 1: the squeeze fell).
         "decline_over_friction_bound": {
-            "straight_wall": _ratio_range(straight),
-            "tapered": _ratio_range(tapered),
+            "simulated": _ratio_range(simulated_declines),
+            "simulated_by_material": {m: _ratio_range(rows) for m, rows in simulated_by_material.items()},
+            "simulated_rows": len(simulated_declines),
+            "simulated_rows_above": _rows_above(simulated_declines),
+            "simulated_rows_above_by_material": {m: f"{_rows_above(rows)} of {len(rows)}" for m, rows in simulated_by_material.items()},
             "paper": _ratio_range(printed_declines),
-            "simulated_rows_above": {"straight_wall": _rows_above(straight), "tapered": _rows_above(tapered)},
             "paper_rows": len(printed_declines),
             "paper_rows_above": _rows_above(printed_declines),
             "paper_rows_above_by_material": {m: f"{_rows_above(rows)} of {len(rows)}" for m, rows in printed_by_material.items()},

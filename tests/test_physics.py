@@ -108,7 +108,7 @@ def test_a_slip_on_the_straight_wall_leaves_the_squeeze_unchanged():
     from envs.hand_model import HandSimulator
 
     sim = HandSimulator()
-    cup = CupParameters.from_material("metal", 0.42)
+    cup = CupParameters.from_material("metal", 0.42, taper_deg=0.0)
     grasp_n = 1.12 * cup.holding_force_n()
     sim.configure(cup)
     sim.grasp(grasp_n)

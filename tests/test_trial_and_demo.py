@@ -75,3 +75,27 @@ def test_demo_cli_bad_input_is_one_line_without_traceback(tmp_path):
 def test_demo_cli_help():
     result = run_demo("--help")
     assert result.returncode == 0 and "--impulse-n" in result.stdout
+
+
+def test_the_striker_contact_time_is_the_materials_unless_given():
+    from envs.hand_model import MATERIALS
+
+    for material in ("metal", "plastic", "paper"):
+        record = simulate_trial(material, 0.3, 2.0, 1.0, duration_s=0.05, impulse_time_s=0.01, noise=False)
+        assert record.params["impulse_duration_s"] == MATERIALS[material].striker_contact_s
+    assert simulate_trial("paper", 0.3, 2.0, 1.0, duration_s=0.05, impulse_time_s=0.01, cup_overrides={"striker_contact_s": 0.004}).params["impulse_duration_s"] == 0.004
+    assert simulate_trial("paper", 0.3, 2.0, 1.0, duration_s=0.05, impulse_time_s=0.01, impulse_duration_s=0.003).params["impulse_duration_s"] == 0.003
+    with pytest.raises(ValueError, match="striker_contact_s"):
+        simulate_trial("paper", 0.3, 2.0, 1.0, duration_s=0.05, cup_overrides={"striker_contact_s": 0.5})
+
+
+def test_a_longer_hit_at_the_same_peak_rings_a_slow_cup_harder():
+    # The 0.265 kg paper cup rings at 43 Hz, slow against these hits, so the hit's spectrum
+    # there, (2FT/pi)|cos(pi f T)/(1 - (2fT)^2)|, grows with T: 0.52, 1, 1.42 for 2.5, 5, 7.5 ms
+    # (measured on the true force: 0.47, 1, 1.42).  A 2 N knock at 2.5 N does not slip it.
+    rings = []
+    for contact_s in (0.0025, 0.005, 0.0075):
+        record = simulate_trial("paper", 0.265, 2.5, 2.0, duration_s=0.4, noise=False, impulse_duration_s=contact_s)
+        assert record.slip_onset_s is None
+        rings.append(np.ptp(record.true_force_n[230:330]))
+    assert rings[0] < 0.6 * rings[1] and 1.3 * rings[1] < rings[2]

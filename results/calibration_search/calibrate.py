@@ -4,7 +4,8 @@
 
 Keys: seed (eval.paper --seed), taper (deg, the cup wall's half-angle at the pads; or {material: deg}), tilt (deg, the FSR's axis),
 kv (s, silicone Kelvin-Voigt time constant), vs (m/s, Stribeck velocity), damping (factor
-on the thumb's back-EMF damping), materials ({name: {CupMaterial field: value}}).  The
+on the thumb's back-EMF damping), materials ({name: {CupMaterial field: value}}), contact_s (s, the
+striker's contact time; or {material: s}; absent: 5 ms for every cup).  The
 overrides are applied to the module constants before any trial runs; nothing reads or
 changes the signals.  A research script for issue 4's calibration, not part of the package.
 """
@@ -29,6 +30,17 @@ if "taper" in cfg:
         return from_material(cls, material, mass_kg, **overrides)
 
     hm.CupParameters.from_material = classmethod(with_taper)
+simulate_trial = ep.simulate_trial
+
+
+def with_contact(material, *args, **kwargs):
+    # Absent, 5 ms for every cup, as before the contact times were calibrated, so older lines rerun as they were.
+    contact = cfg.get("contact_s", 0.005)
+    kwargs.setdefault("impulse_duration_s", contact[material] if isinstance(contact, dict) else contact)
+    return simulate_trial(material, *args, **kwargs)
+
+
+ep.simulate_trial = with_contact
 for name, fields in cfg.get("materials", {}).items():
     hm.MATERIALS[name] = dataclasses.replace(hm.MATERIALS[name], **fields)
 sim = tr.shared_simulator()
