@@ -19,31 +19,33 @@ The physical parameters below were tuned, by re-running both papers' protocols o
 simulator and never by touching the signals the estimators read, so that:
 
 * every cup's wall tapers outwards going up (``taper_deg`` per material: 6 deg for plastic,
-  4 deg for paper, as disposable cups do, and 0.5 deg for the metal tumbler).  When a
+  4 deg for paper, as disposable cups do, and 0.75 deg for the metal tumbler).  When a
   tapered cup slips it wedges into the hand, the motor yields and the squeeze swings, by
   more for a harder knock, so the slip paper's decline grows with the disturbing force
-  (``python -m eval.paper``, seed 0: on 5 of 9 objects, all three plastic cups and the two
-  heavier paper cups; rank correlation with the knock 0.35, against 0.07 with every wall
-  straight and 5 ms hits).  The same coupling carries the ring into the squeeze, and the stiff metal cup
-  is the first to show it: with a steeper metal wall its ring crosses the slip threshold on
-  knocks that do not slip it.  Some tapers break the weight paper's plain FFT (paper 2, 5
-  or 6 deg, plastic 3 deg).  ``results/calibration_search/`` holds the search;
+  (``python -m eval.paper``, seed 0: with every step of the knock on 6 of 9 objects, all
+  three plastic cups, the two heavier paper cups and the 0.42 kg metal one; rank
+  correlation with the knock 0.35, against 0.07 with every wall straight and 5 ms hits).
+  The same coupling carries the ring into the squeeze, and the stiff metal cup is the
+  first to show it: with a steeper metal wall (1.25 deg, 3 ms hits) its ring crosses the
+  slip threshold on knocks that do not slip it, and with 1 deg and 2.5 ms hits a 1 N
+  knock no longer slips it.  Some tapers break the weight paper's plain FFT (paper 2, 5 or
+  6 deg, plastic 3 deg).  ``results/calibration_search/`` holds the searches;
 * the striker's hit lasts longer on a softer rim (``striker_contact_s``: 2.5 ms on metal,
   5.5 ms on plastic, 7.5 ms on paper; ``simulate_trial``'s default).  A half-sine hit of
   peak F and length T puts ``(2FT/pi)|cos(pi f T)/(1 - (2fT)^2)|`` into a ring at f, so at
   the same peak a longer hit rings a slow cup harder: the paper cups (40-70 Hz) then ring
   enough at 1 N for their slips to be declared, and the short hit rings the stiff metal
-  cup (95-160 Hz) less, so its knocks that do not slip it stay under the threshold.  With
-  5 ms on every cup, 34 of the
-  36 slips were declared (seed 0); with these, all 36 on seeds 0-3 and 5-7 and 35 on
-  seed 4, with no no-slip trial crossing on any of seeds 0-7.  A plastic hit under 5 ms
-  leaves a 1 N knock on a plastic cup without a slip;
+  cup (94-157 Hz) less, so its knocks that do not slip it stay under the threshold.  With
+  5 ms on every cup and a straight metal wall, 34 of the 36 slips were declared (seed 0);
+  with these, all 36 on seeds 0-3 and 5-7 and 35 on seed 4, with no no-slip trial crossing
+  on any of seeds 0-7.  A plastic hit of 4.5 ms leaves the 1 N knock on the 0.635 kg
+  plastic cup without a slip;
 * the FSR's axis is tilted up 15 deg (``FSR_TILT_DEG``), so the sensor carries the wall
   friction (``sin 15 = 0.26`` of it).  The ring then reaches the sensor on a straight wall too;
   the settled reading is ``0.97`` of the squeeze plus ``0.26`` of the thumb side's share
   of the weight;
 * the friction holds every Table I object at its lowest grasp force even while sliding
-  (with ``mu_k``, on average over the texture, the grasp carries 19-145 % more than the
+  (with ``mu_k``, on average over the texture, the grasp carries 21-148 % more than the
   weight on the metal cups and 32-67 % more on the disposable ones, the wedge included), so
   a slip stops and the cup rings:
   ``mu_s / mu_k`` = 2.6 / 2.4 (metal), 1.5 / 1.38 (plastic), 1.6 / 1.47 (paper), with
@@ -163,7 +165,7 @@ class CupMaterial:
 
 
 MATERIALS: dict[str, CupMaterial] = {
-    "metal": CupMaterial("metal", 107117.0, 2.6, 2.4, math.inf, friction_ripple=0.8, taper_deg=0.5, striker_contact_s=0.0025),
+    "metal": CupMaterial("metal", 107117.0, 2.6, 2.4, math.inf, friction_ripple=0.8, taper_deg=0.75, striker_contact_s=0.0025),
     "plastic": CupMaterial("plastic", 38343.0, 1.5, 1.38, 25.0, friction_ripple=0.8, taper_deg=6.0, striker_contact_s=0.0055),
     "paper": CupMaterial(
         "paper", 9738.0, 1.6, 1.47, 8.0, texture_wavelength_m=3e-5, friction_ripple=0.9, taper_deg=4.0, striker_contact_s=0.0075

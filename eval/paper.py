@@ -173,6 +173,7 @@ def slip_trial(material: str, mass_kg: float, grasp_force_n, disturbance_n: floa
         if detector.update(x) and declared_at is None:
             declared_at = detector.onset_time_s
     d1sq = haar_d1_energy(fsr)
+    peak_pair = record.slip_velocity_m_s[2 * int(np.argmax(d1sq)) :][:2]
     knock = int(round(IMPULSE_TIME_S * FS_HZ))
     pre = float(fsr[max(0, knock - int(PRE_KNOCK_S * FS_HZ)) : knock].mean()) if disturbance_n > 0 else float(fsr[:50].mean())
     onset = record.slip_onset_s
@@ -188,6 +189,7 @@ def slip_trial(material: str, mass_kg: float, grasp_force_n, disturbance_n: floa
         "slipped": onset is not None,
         "slip_onset_s": onset,
         "d1sq_max": float(d1sq.max()),
+        "d1sq_max_while_sliding": bool(np.any(peak_pair != 0.0)),  # or in the ring once the cup has stuck
         "detected": declared_at is not None,
         "detection_ms": (declared_at - onset) * 1e3 if (declared_at is not None and onset is not None) else None,
         "delta_f_n": decline,
@@ -528,8 +530,9 @@ def departures(summary: dict, slip: dict) -> str:
         "and they cross the threshold (`results/calibration_search/`).",
         f"- **d1² grows with the disturbing force only loosely** (rank correlation {_fmt(trend['simulated']['d1sq_max'], 2)} here, "
         f"{_fmt(trend['paper']['d1sq_max'], 2)} in the paper; growing for {len(d1_grows)} of the {len(shape)} objects). "
-        "The texture's vibration is at v/wavelength, and its amplitude is set by the friction the pad carries, not by the knock; "
-        "what the 1 kHz sampling (an average over each 1 ms) keeps of it depends on the slide's speed.",
+        f"Of the {summary['slip_trials_that_slipped']} slips, {summary['d1sq_max_while_sliding']} reach their d1² max while the cup slides, "
+        "where the friction vibrates at v/wavelength over the wall's texture (and the FSR's 1 ms average keeps only the slower part), "
+        "and the rest in the ring once it has stuck again.",
     ]
     if missed:
         lines.append(
@@ -591,6 +594,7 @@ def summarize(weight_table, slip) -> dict:
         "slip_trials": len(slip["trials"]),
         "slip_trials_that_slipped": len(slipped),
         "slips_detected": sum(1 for t in slipped if t["detected"]),
+        "d1sq_max_while_sliding": sum(1 for t in slipped if t["d1sq_max_while_sliding"]),
         "median_detection_ms": float(np.median(detection)) if detection else None,
         "no_slip_trials": len(slip["no_slip"]),
         "no_slip_trials_that_slipped": sum(1 for r in slip["no_slip"] if r["slipped"]),

@@ -66,4 +66,12 @@ def test_friction_only_bound_is_sin_tilt_times_half_the_weight(two_runs):
     # 25 of its 36 rows lie above the bound (counted row by row against the printed table).
     assert summary["paper"][1] == pytest.approx(1.3270 / 0.13330, abs=2e-3)
     assert summary["paper_rows_above"] == 25
+    # The simulated side counts the slip table's rows with a decline, row by row against the bound.
+    import csv
+
+    from eval.paper import friction_decline_bound_n as bound
+
+    rows = [r for r in csv.DictReader((two_runs[0] / "slip_table.csv").open()) if r["delta_f_n"]]
+    assert summary["simulated_rows"] == len(rows)
+    assert summary["simulated_rows_above"] == sum(float(r["delta_f_n"]) > bound(float(r["mass_kg"])) for r in rows)
     assert "friction-only bound" in (two_runs[0] / "report.md").read_text()

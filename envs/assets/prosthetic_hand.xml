@@ -12,7 +12,7 @@
   are set per trial from Python (envs/hand_model.py); the numbers below are the nominal
   plastic cup, group d of the weight paper's Table I.
 
-  Cup mesh: straight wall (the cups taper 0.5, 6 and 4 deg at the pads in the physics:
+  Cup mesh: straight wall (the cups taper 0.75, 6 and 4 deg at the pads in the physics:
   metal, plastic, paper), radius 35 mm, 100 mm tall; a taper changes the physics, not this
   picture.
 -->

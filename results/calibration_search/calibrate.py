@@ -5,7 +5,8 @@
 Keys: seed (eval.paper --seed), taper (deg, the cup wall's half-angle at the pads; or {material: deg}), tilt (deg, the FSR's axis),
 kv (s, silicone Kelvin-Voigt time constant), vs (m/s, Stribeck velocity), damping (factor
 on the thumb's back-EMF damping), materials ({name: {CupMaterial field: value}}), contact_s (s, the
-striker's contact time; or {material: s}; absent: 5 ms for every cup).  The
+striker's contact time; or {material: s}; absent: 5 ms for every cup), grasp_factor (the slip
+protocol's grasp over the least holding force, eval.paper.SLIP_GRASP_FACTOR).  The
 overrides are applied to the module constants before any trial runs; nothing reads or
 changes the signals.  A research script for issue 4's calibration, not part of the package.
 """
@@ -21,6 +22,7 @@ cfg = json.loads(sys.argv[1])
 hm.FSR_TILT_DEG = cfg.get("tilt", hm.FSR_TILT_DEG)
 hm.STRIBECK_VELOCITY_M_S = cfg.get("vs", hm.STRIBECK_VELOCITY_M_S)
 hm.KELVIN_VOIGT_TAU_S = cfg.get("kv", hm.KELVIN_VOIGT_TAU_S)
+ep.SLIP_GRASP_FACTOR = cfg.get("grasp_factor", ep.SLIP_GRASP_FACTOR)
 if "taper" in cfg:
     from_material = hm.CupParameters.from_material.__func__
 
