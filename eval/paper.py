@@ -35,7 +35,7 @@ from envs.cli import USAGE_ERROR, error, git_commit, make_out_dir, package_versi
 from envs.hand_model import FSR_TILT_DEG, GRAVITY_M_S2, MATERIALS, SAMPLE_PERIOD_S, CupParameters
 from envs.trial import simulate_trial
 from eval import PAPER_TABLES
-from features import MASS_METHODS, SLIP_THRESHOLD_D1SQ, SlipDetector, estimate_mass, fit_grip_decline, haar_d1_energy, predict_grip_decline
+from features import MASS_METHODS, PAPER_A1, PAPER_A2, SLIP_THRESHOLD_D1SQ, SlipDetector, estimate_mass, fit_grip_decline, haar_d1_energy, predict_grip_decline
 
 FS_HZ = 1.0 / SAMPLE_PERIOD_S
 IMPULSE_TIME_S = 0.2  # the striker hits 200 ms into each recording
@@ -150,6 +150,11 @@ def run_weight_protocol(seed: int, quick: bool, progress) -> tuple[list[dict], l
 
 
 # -- the slip paper ---------------------------------------------------------------------
+
+
+def eq7_zero_d1sq() -> float:
+    """The d1^2 at which eq. 7's decline is 0: the paper's criterion counts a slip above it."""
+    return math.exp(-PAPER_A2 / PAPER_A1)
 
 
 def friction_decline_bound_n(mass_kg: float) -> float:
@@ -476,11 +481,17 @@ def write_report(out: Path, weight_trials, weight_table, slip, info, figures, el
         f"Knocks of {', '.join(f'{d:g}' for d in NO_SLIP_DISTURBANCES_N)} N on a grasp of {NO_SLIP_GRASP_FACTOR} x the holding force, and the grasp ramped "
         f"between {LOAD_UNLOAD_FACTORS[0]} and {LOAD_UNLOAD_FACTORS[1]} x the holding force and back over {2 * LOAD_UNLOAD_S:g} s.",
         "",
-        "| material | mass (kg) | trial | slipped | d1² max | crosses 0.01 |",
-        "|---|---|---|---|---|---|",
+        f"The paper's criterion is also the sign of eq. 7's ΔFt (above 0: slip), which is 0 at d1² = exp(-a2/a1) = {eq7_zero_d1sq():.5f}.",
+        "",
+        "| material | mass (kg) | trial | slipped | d1² max | crosses 0.01 | ΔFt from eq. 7 (N) | above 0 |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for r in slip["no_slip"]:
-        lines.append(f"| {r['material']} | {r['mass_kg']:.3f} | {r['kind']} | {_fmt(r['slipped'])} | {r['d1sq_max']:.5f} | {_fmt(r['d1sq_max'] > SLIP_THRESHOLD_D1SQ)} |")
+        eq7 = float(predict_grip_decline(r["d1sq_max"])) if r["d1sq_max"] > 0 else None
+        lines.append(
+            f"| {r['material']} | {r['mass_kg']:.3f} | {r['kind']} | {_fmt(r['slipped'])} | {r['d1sq_max']:.5f} | {_fmt(r['d1sq_max'] > SLIP_THRESHOLD_D1SQ)} | "
+            f"{_fmt(eq7)} | {_fmt(r['d1sq_max'] > eq7_zero_d1sq())} |"
+        )
     lines += ["", "## Summary", ""]
     lines += [f"- {k}: {v}" for k, v in summary.items()]
     lines += ["", "## Figures", ""] + [f"![]({name})" for name in figures if name.startswith("slip_")]
@@ -546,10 +557,17 @@ def departures(summary: dict, slip: dict) -> str:
     if no_slip_top is not None:
         crossing = [r for r in slip["no_slip"] if r["d1sq_max"] > SLIP_THRESHOLD_D1SQ]
         verdict = f"{len(crossing)} of the {len(slip['no_slip'])} no-slip trials cross the threshold" if crossing else "no no-slip trial crosses the threshold, but it is close"
+        above_zero = [r for r in slip["no_slip"] if r["d1sq_max"] > eq7_zero_d1sq()]
+        by_eq7 = (
+            f" By the sign of eq. 7's ΔFt, the paper's own criterion, {len(above_zero)} of the {len(slip['no_slip'])} no-slip trials would count as slips "
+            f"(d1² above {eq7_zero_d1sq():.4f}: " + "; ".join(f"{r['material']} {r['mass_kg']:.3f} kg, {r['kind']}, {r['d1sq_max']:.4f}" for r in above_zero) + ")."
+            if above_zero
+            else f" By the sign of eq. 7's ΔFt, the paper's own criterion, none would count as a slip (d1² at most {eq7_zero_d1sq():.4f})."
+        )
         lines.append(
             f"- **Knocks that do not slip the cup ring.** {verdict[0].upper() + verdict[1:]}: the largest d1² is {no_slip_top['d1sq_max']:.4f} "
             f"({no_slip_top['material']} {no_slip_top['mass_kg']:.3f} kg, {no_slip_top['kind']}). The cup's ring reaches the tilted FSR, "
-            "and the level-1 Haar transform passes part of it, the more the higher the ring's frequency."
+            "and the level-1 Haar transform passes part of it, the more the higher the ring's frequency." + by_eq7
         )
     if early:
         lines.append(
@@ -599,6 +617,7 @@ def summarize(weight_table, slip) -> dict:
         "no_slip_trials": len(slip["no_slip"]),
         "no_slip_trials_that_slipped": sum(1 for r in slip["no_slip"] if r["slipped"]),
         "no_slip_trials_crossing_threshold": no_slip_cross,
+        "no_slip_trials_with_eq7_above_zero": sum(1 for r in slip["no_slip"] if r["d1sq_max"] > eq7_zero_d1sq()),
         "table_iii_shape": shape,
         # Declines over the largest the friction alone can make on a straight wall (above 1: the squeeze fell).
         "decline_over_friction_bound": {

@@ -67,11 +67,21 @@ def test_friction_only_bound_is_sin_tilt_times_half_the_weight(two_runs):
     assert summary["paper"][1] == pytest.approx(1.3270 / 0.13330, abs=2e-3)
     assert summary["paper_rows_above"] == 25
     # The simulated side counts the slip table's rows with a decline, row by row against the bound.
-    import csv
-
     from eval.paper import friction_decline_bound_n as bound
 
     rows = [r for r in csv.DictReader((two_runs[0] / "slip_table.csv").open()) if r["delta_f_n"]]
     assert summary["simulated_rows"] == len(rows)
     assert summary["simulated_rows_above"] == sum(float(r["delta_f_n"]) > bound(float(r["mass_kg"])) for r in rows)
     assert "friction-only bound" in (two_runs[0] / "report.md").read_text()
+
+
+def test_eq7_is_zero_where_the_papers_criterion_turns(two_runs):
+    from eval.paper import eq7_zero_d1sq
+    from features import predict_grip_decline
+
+    # exp(-1.9181 / 0.3739) = exp(-5.12998) = exp(-5) x exp(-0.12998) = 0.0067379 x 0.87811 = 0.0059167, by hand.
+    assert eq7_zero_d1sq() == pytest.approx(0.0059167, abs=5e-7)
+    assert predict_grip_decline(eq7_zero_d1sq()) == pytest.approx(0.0, abs=1e-12)
+    summary = json.loads((two_runs[0] / "run.json").read_text())["summary"]
+    trials = [r for r in csv.DictReader((two_runs[0] / "slip_trials.csv").open()) if r["set"] == "no_slip"]
+    assert summary["no_slip_trials_with_eq7_above_zero"] == sum(float(r["d1sq_max"]) > 0.0059167 for r in trials)
