@@ -25,21 +25,23 @@ simulator and never by touching the signals the estimators read, so that:
   (``python -m eval.paper``, seed 0: with every step of the knock on 6 of 9 objects, all
   three plastic cups, the two heavier paper cups and the 0.42 kg metal one; rank
   correlation with the knock 0.35, against 0.07 with every wall straight and 5 ms hits).
-  The same coupling carries the ring into the squeeze, and the stiff metal cup is the
-  first to show it: with a steeper metal wall (1.25 deg, 3 ms hits) its ring crosses the
-  slip threshold on knocks that do not slip it, and with 1 deg and 2.5 ms hits a 1 N
-  knock no longer slips it.  Some tapers break the weight paper's plain FFT (paper 2, 5 or
-  6 deg, plastic 3 deg).  ``results/calibration_search/`` holds the searches;
+  The same coupling carries the ring into the squeeze.  A steeper metal wall (1-1.5 deg,
+  with 2.5 ms hits) leaves the 1 N knock on a metal cup without a slip; and some tapers
+  break the weight paper's plain FFT (paper 2, 5 or 6 deg, plastic 3 deg).
+  ``results/calibration_search/`` holds the searches;
 * the striker's hit lasts longer on a softer rim (``striker_contact_s``: 2.5 ms on metal,
-  5.5 ms on plastic, 7.5 ms on paper; ``simulate_trial``'s default).  A half-sine hit of
-  peak F and length T puts ``(2FT/pi)|cos(pi f T)/(1 - (2fT)^2)|`` into a ring at f, so at
-  the same peak a longer hit rings a slow cup harder: the paper cups (40-70 Hz) then ring
-  enough at 1 N for their slips to be declared, and the short hit rings the stiff metal
-  cup (94-157 Hz) less, so its knocks that do not slip it stay under the threshold.  With
-  5 ms on every cup and a straight metal wall, 34 of the 36 slips were declared (seed 0);
-  with these, all 36 on seeds 0-3 and 5-7 and 35 on seed 4, with no no-slip trial crossing
-  on any of seeds 0-7.  A plastic hit of 4.5 ms leaves the 1 N knock on the 0.635 kg
-  plastic cup without a slip;
+  5.5 ms on plastic, 7.5 ms on paper; ``simulate_trial``'s default).  The papers' disturbing
+  force is the hit's peak F; a half-sine hit of length T carries ``2FT/pi`` of momentum and
+  puts ``(2FT/pi)|cos(pi f T)/(1 - (2fT)^2)|`` into a ring at f, so at the same peak a
+  softer rim takes more momentum, and a slow cup rings harder.  The paper cups (40-70 Hz)
+  then ring enough at 1 N for their slips to be declared, and the stiff metal cups
+  (94-157 Hz) ring less on knocks that do not slip them: with 3 ms or longer on metal,
+  such a knock crosses the threshold on some seeds.  The three values are fitted to the
+  slip paper and only keep the order of the rims' stiffness: scaling one contact time by
+  ``k_e**-0.5`` (2.3 / 3.8 / 7.5 ms) leaves a 1 N knock on the 0.635 kg plastic cup without
+  a slip, as does any plastic hit of 4.5 ms or less.  With 5 ms on every cup and a
+  straight metal wall, 34 of the 36 slips were declared (seed 0); with these, all 36 on
+  seeds 0-3 and 5-7 and 35 on seed 4, with no no-slip trial crossing on any of seeds 0-7;
 * the FSR's axis is tilted up 15 deg (``FSR_TILT_DEG``), so the sensor carries the wall
   friction (``sin 15 = 0.26`` of it).  The ring then reaches the sensor on a straight wall too;
   the settled reading is ``0.97`` of the squeeze plus ``0.26`` of the thumb side's share

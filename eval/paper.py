@@ -525,25 +525,25 @@ def departures(summary: dict, slip: dict) -> str:
         '`envs/hand_model.py`, "Calibration against the papers"); what it still does not reproduce:',
         "",
         f"- **ΔF grows with the disturbing force for {len(grows)} of the {len(shape)} objects** ({', '.join(grows) or 'none'}; "
-        f"rank correlation with F_d {_fmt(trend['simulated']['delta_f_n'], 2)} over all slips here, {_fmt(trend['paper']['delta_f_n'], 2)} in Table III); "
-        f"not for {', '.join(flat) or 'none'}. "
-        f"The FSR reads {cos_tilt:.2f} of the squeeze plus sin {FSR_TILT_DEG:g}° = {sin_tilt:.2f} of the wall friction on the thumb's side. "
+        f"rank correlation with F_d {_fmt(trend['simulated']['delta_f_n'], 2)} over all slips here, {_fmt(trend['paper']['delta_f_n'], 2)} in Table III)"
+        + (f"; not for {', '.join(flat)}. " if flat else ". ")
+        + f"The FSR reads {cos_tilt:.2f} of the squeeze plus sin {FSR_TILT_DEG:g}° = {sin_tilt:.2f} of the wall friction on the thumb's side. "
         "On a straight wall a slip leaves the squeeze unchanged, and the friction, half the weight before the knock, cannot fall below "
         f"zero unless the cup moves up past the pads, so a slip takes off at most {sin_tilt:.2f} x half the weight (the table's "
         "friction-only bound). While the cup slips the friction dips between the wall's asperities, and any slip reaches the deepest "
         f"dip, so that part scales with the cup's weight more than with the knock. The cups' walls taper ({tapered}): a cup wedges in "
         "as it slides, the motor yields and the squeeze swings, by more for a harder knock, and the more the wall tapers. The simulated "
         "declines are "
-        + ", ".join(f"{m} {_fmt_range(r)}" for m, r in over["simulated_by_material"].items())
+        + (", ".join(f"{m} {_fmt_range(r)}" for m, r in over["simulated_by_material"].items()) or "none")
         + f" of the bound; the paper's are {_fmt_range(over['paper'])}, {over['paper_rows_above']} of its {over['paper_rows']} above it (by material: "
         + ", ".join(f"{m} {n}" for m, n in over["paper_rows_above_by_material"].items())
-        + "). The metal cup's wall is the least tapered: a steeper one carries the stiff cup's ring into knocks that do not slip it, "
-        "and they cross the threshold (`results/calibration_search/`).",
+        + "). The metal cup's wall is the least tapered: with the metal rim's short hits, a steeper one leaves the lightest knock "
+        "on a metal cup without a slip (`results/calibration_search/`).",
         f"- **d1² grows with the disturbing force only loosely** (rank correlation {_fmt(trend['simulated']['d1sq_max'], 2)} here, "
         f"{_fmt(trend['paper']['d1sq_max'], 2)} in the paper; growing for {len(d1_grows)} of the {len(shape)} objects). "
-        f"Of the {summary['slip_trials_that_slipped']} slips, {summary['d1sq_max_while_sliding']} reach their d1² max while the cup slides, "
-        "where the friction vibrates at v/wavelength over the wall's texture (and the FSR's 1 ms average keeps only the slower part), "
-        "and the rest in the ring once it has stuck again.",
+        f"Of the {summary['slip_trials_that_slipped']} slips, {summary['d1sq_max_while_sliding']} reach their d1² max in a pair of samples "
+        "during which the cup slides past the thumb's pad, and the rest in one during which it is stuck, in the ring between or after "
+        "its slides (while it slides, the wall's texture makes the friction vibrate at v/wavelength).",
     ]
     if missed:
         lines.append(

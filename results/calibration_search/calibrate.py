@@ -36,9 +36,11 @@ simulate_trial = ep.simulate_trial
 
 
 def with_contact(material, *args, **kwargs):
-    # Absent, 5 ms for every cup, as before the contact times were calibrated, so older lines rerun as they were.
+    # Absent (here and in materials), 5 ms for every cup, as before the contact times were
+    # calibrated, so older lines rerun as they were.
     contact = cfg.get("contact_s", 0.005)
-    kwargs.setdefault("impulse_duration_s", contact[material] if isinstance(contact, dict) else contact)
+    contact = contact[material] if isinstance(contact, dict) else contact
+    kwargs.setdefault("impulse_duration_s", cfg.get("materials", {}).get(material, {}).get("striker_contact_s", contact))
     return simulate_trial(material, *args, **kwargs)
 
 
@@ -60,6 +62,7 @@ result = {
     "slipped": summary["slip_trials_that_slipped"],
     "median": summary["median_detection_ms"],
     "ns_cross": summary["no_slip_trials_crossing_threshold"],
+    "ns_eq7": summary["no_slip_trials_with_eq7_above_zero"],
     "ns_slipped": summary["no_slip_trials_that_slipped"],
     "rho": summary["table_iii_trend"]["simulated"],
     "dropped": sum(int(t["record"].dropped) for t in slip["trials"]),

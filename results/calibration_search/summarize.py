@@ -5,7 +5,10 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 FILES = ["wide.jsonl", "focused.jsonl", "per_material.jsonl", "taper_grid.jsonl", "paper_texture_grid.jsonl", "contact.jsonl"]
-SHIPPED = {"contact_s": {"metal": 0.0025, "plastic": 0.0055, "paper": 0.0075}, "taper": {"metal": 0.75, "plastic": 6.0, "paper": 4.0}}
+sys.path.insert(0, str(HERE.parents[1]))
+from envs.hand_model import MATERIALS  # noqa: E402
+
+SHIPPED = {"contact_s": {m: v.striker_contact_s for m, v in MATERIALS.items()}, "taper": {m: v.taper_deg for m, v in MATERIALS.items()}}
 every_seed = [json.loads(line) for name in (sys.argv[1:] or FILES) for line in (HERE / name).read_text().splitlines()]
 rows = [r for r in every_seed if r["cfg"].get("seed", 0) == 0]  # the trade-off is read on seed 0, as the sets were chosen
 print(f"{len(every_seed)} runs, {len(rows)} of them with seed 0")
