@@ -514,6 +514,8 @@ def departures(summary: dict, slip: dict) -> str:
     tapered = ", ".join(f"{m} {a:g}°" for m, a in sorted(tapers.items()))
     grows = [k for k, v in shape.items() if v["decline_grows"]]
     flat = [k for k, v in shape.items() if not v["decline_grows"]]
+    by_force = summary["table_iii_by_disturbing_force"]
+    by_force_grows = all(_non_decreasing([v[key] for v in by_force.values()]) for key in ("simulated_mean_delta_f_n", "simulated_median_d1sq_max"))
     d1_grows = [k for k, v in shape.items() if v["d1sq_grows"]]
     missed = [t for t in slip["trials"] if t["slipped"] and not t["detected"]]
     no_slip_top = max(slip["no_slip"], key=lambda r: r["d1sq_max"]) if slip["no_slip"] else None
@@ -539,6 +541,18 @@ def departures(summary: dict, slip: dict) -> str:
         + ", ".join(f"{m} {n}" for m, n in over["paper_rows_above_by_material"].items())
         + "). The metal cup's wall is the least tapered: with the metal rim's short hits, a steeper one leaves the lightest knock "
         "on a metal cup without a slip (`results/calibration_search/`).",
+        f"- **Over the {len(shape)} objects, the mean ΔF and the median d1² max {'grow' if by_force_grows else 'do not grow'} with every step of the "
+        "disturbing force**: at "
+        + ", ".join(by_force)
+        + ", the mean ΔF is "
+        + " → ".join(_fmt(v["simulated_mean_delta_f_n"], 2) for v in by_force.values())
+        + " N (paper "
+        + " → ".join(_fmt(v["paper_mean_delta_f_n"], 2) for v in by_force.values())
+        + ") and the median d1² max "
+        + " → ".join(_fmt(v["simulated_median_d1sq_max"], 3) for v in by_force.values())
+        + " (paper "
+        + " → ".join(_fmt(v["paper_median_d1sq_max"], 3) for v in by_force.values())
+        + ").",
         f"- **d1² grows with the disturbing force only loosely** (rank correlation {_fmt(trend['simulated']['d1sq_max'], 2)} here, "
         f"{_fmt(trend['paper']['d1sq_max'], 2)} in the paper; growing for {len(d1_grows)} of the {len(shape)} objects). "
         f"Of the {summary['slip_trials_that_slipped']} slips, {summary['d1sq_max_while_sliding']} reach their d1² max in a pair of samples "
@@ -594,10 +608,7 @@ def summarize(weight_table, slip) -> dict:
         rows = sorted((t for t in slip["trials"] if t["material"] == material and t["mass_kg"] == mass), key=lambda t: t["disturbing_force_n"])
         d1 = [t["d1sq_max"] for t in rows]
         df = [t["delta_f_n"] for t in rows]
-        shape[f"{material} {mass}"] = {
-            "d1sq_grows": all(b >= a for a, b in zip(d1, d1[1:])),
-            "decline_grows": None not in df and all(b >= a for a, b in zip(df, df[1:])),
-        }
+        shape[f"{material} {mass}"] = {"d1sq_grows": _non_decreasing(d1), "decline_grows": _non_decreasing(df)}
     printed = read_csv("slip_experiments.csv")
     # (decline, mass) pairs for the friction-only bound, simulated and printed, by material.
     declined = [t for t in slipped if t["delta_f_n"] is not None]
@@ -642,7 +653,32 @@ def summarize(weight_table, slip) -> dict:
                 "delta_f_n": _spearman([float(r["disturbing_force_N"]) for r in printed], [float(r["grip_force_decline_N"]) for r in printed]),
             },
         },
+        # The table's shape over the objects run: at each disturbing force, the mean decline and the median d1^2 max,
+        # simulated and printed for the same objects.
+        "table_iii_by_disturbing_force": {
+            f"{d:g} N": {
+                "simulated_mean_delta_f_n": _mean_or_none(t["delta_f_n"] for t in slipped if t["disturbing_force_n"] == d),
+                "paper_mean_delta_f_n": _mean_or_none(t["paper_delta_f_n"] for t in slip["trials"] if t["disturbing_force_n"] == d),
+                "simulated_median_d1sq_max": _median_or_none(t["d1sq_max"] for t in slipped if t["disturbing_force_n"] == d),
+                "paper_median_d1sq_max": _median_or_none(t["paper_d1sq_max"] for t in slip["trials"] if t["disturbing_force_n"] == d),
+            }
+            for d in sorted({t["disturbing_force_n"] for t in slip["trials"]})
+        },
     }
+
+
+def _non_decreasing(series) -> bool:
+    return None not in series and all(b >= a for a, b in zip(series, series[1:]))
+
+
+def _mean_or_none(values) -> float | None:
+    values = [v for v in values if v is not None]
+    return round(float(np.mean(values)), 4) if values else None
+
+
+def _median_or_none(values) -> float | None:
+    values = list(values)
+    return round(float(np.median(values)), 4) if values else None
 
 
 def _taper_deg(trial: dict) -> float:

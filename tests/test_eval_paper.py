@@ -85,3 +85,16 @@ def test_eq7_is_zero_where_the_papers_criterion_turns(two_runs):
     summary = json.loads((two_runs[0] / "run.json").read_text())["summary"]
     trials = [r for r in csv.DictReader((two_runs[0] / "slip_trials.csv").open()) if r["set"] == "no_slip"]
     assert summary["no_slip_trials_with_eq7_above_zero"] == sum(float(r["d1sq_max"]) > 0.0059167 for r in trials)
+
+
+def test_the_tables_shape_by_disturbing_force_is_read_off_the_slip_table(two_runs):
+    by_force = json.loads((two_runs[0] / "run.json").read_text())["summary"]["table_iii_by_disturbing_force"]
+    rows = list(csv.DictReader((two_runs[0] / "slip_table.csv").open()))
+    assert set(by_force) == {f"{float(r['disturbing_force_n']):g} N" for r in rows}
+    for key, v in by_force.items():
+        at = [r for r in rows if f"{float(r['disturbing_force_n']):g} N" == key]
+        declines = [float(r["delta_f_n"]) for r in at if r["delta_f_n"]]
+        assert v["simulated_mean_delta_f_n"] == pytest.approx(sum(declines) / len(declines), abs=1e-4)
+        assert v["paper_mean_delta_f_n"] == pytest.approx(sum(float(r["paper_delta_f_n"]) for r in at) / len(at), abs=1e-4)
+        d1 = sorted(float(r["d1sq_max"]) for r in at)
+        assert v["simulated_median_d1sq_max"] == pytest.approx((d1[(len(d1) - 1) // 2] + d1[len(d1) // 2]) / 2, abs=1e-4)
