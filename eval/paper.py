@@ -194,7 +194,7 @@ def slip_trial(material: str, mass_kg: float, grasp_force_n, disturbance_n: floa
         "slipped": onset is not None,
         "slip_onset_s": onset,
         "d1sq_max": float(d1sq.max()),
-        "d1sq_max_while_sliding": bool(np.any(peak_pair != 0.0)),  # or in the ring once the cup has stuck
+        "d1sq_max_while_sliding": bool(np.any(peak_pair != 0.0)),  # the cup slides past the pad in the d1^2 max pair
         "detected": declared_at is not None,
         "detection_ms": (declared_at - onset) * 1e3 if (declared_at is not None and onset is not None) else None,
         "delta_f_n": decline,
