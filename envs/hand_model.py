@@ -22,14 +22,16 @@ simulator and never by touching the signals the estimators read, so that:
   4 deg for paper, as disposable cups do, and 0.75 deg for the metal tumbler).  When a
   tapered cup slips it wedges into the hand, the motor yields and the squeeze swings, by
   more for a harder knock, so the slip paper's decline grows with the disturbing force
-  (``python -m eval.paper``, seed 0: with every step of the knock on 6 of 9 objects, all
-  three plastic cups, the two heavier paper cups and the 0.42 kg metal one; rank
-  correlation with the knock 0.35, against 0.07 with every wall straight and 5 ms hits).
-  The same coupling carries the ring into the squeeze.  A steeper metal wall (1-1.5 deg,
-  with 2.5 ms hits) leaves the 1 N knock on a metal cup without a slip; and some tapers
-  break the weight paper's plain FFT (paper 2, 5 or 6 deg, plastic 3 deg).
+  (``python -m eval.paper``, seed 0: with every step of the knock on 7 of 9 objects, all
+  but the 0.42 kg metal and the 0.105 kg paper cups; rank correlation with the knock 0.43,
+  against 0.07 with every wall straight and 5 ms hits).  The same coupling carries the
+  ring into the squeeze.  A steeper metal wall with shorter metal hits (1-1.5 deg, 2.5 ms)
+  leaves the 1 N knock on a metal cup without a slip; and some tapers break the weight
+  paper's plain FFT (paper 2, 5 or 6 deg, plastic 3 deg).  Which objects grow is
+  sensitive: metal hits of 2.5 instead of 2.75 ms, or a metal wall of 0.9 instead of
+  0.75 deg, make it 6.
   ``results/calibration_search/`` holds the searches;
-* the striker's hit lasts longer on a softer rim (``striker_contact_s``: 2.5 ms on metal,
+* the striker's hit lasts longer on a softer rim (``striker_contact_s``: 2.75 ms on metal,
   5.5 ms on plastic, 7.5 ms on paper; ``simulate_trial``'s default).  The papers' disturbing
   force is the hit's peak F; a half-sine hit of length T carries ``2FT/pi`` of momentum and
   puts ``(2FT/pi)|cos(pi f T)/(1 - (2fT)^2)|`` into a ring at f, so at the same peak a
@@ -41,7 +43,8 @@ simulator and never by touching the signals the estimators read, so that:
   ``k_e**-0.5`` (2.3 / 3.8 / 7.5 ms) leaves a 1 N knock on the 0.635 kg plastic cup without
   a slip, as does any plastic hit of 4.5 ms or less.  With 5 ms on every cup and a
   straight metal wall, 34 of the 36 slips were declared (seed 0); with these, all 36 on
-  seeds 0-3 and 5-7 and 35 on seed 4, with no no-slip trial crossing on any of seeds 0-7;
+  seeds 0-3 and 5-7 and 35 on seed 4, with no no-slip trial crossing on any of seeds 0-7
+  (a seed changes only the sensor's noise);
 * the FSR's axis is tilted up 15 deg (``FSR_TILT_DEG``), so the sensor carries the wall
   friction (``sin 15 = 0.26`` of it).  The ring then reaches the sensor on a straight wall too;
   the settled reading is ``0.97`` of the squeeze plus ``0.26`` of the thumb side's share
@@ -167,7 +170,7 @@ class CupMaterial:
 
 
 MATERIALS: dict[str, CupMaterial] = {
-    "metal": CupMaterial("metal", 107117.0, 2.6, 2.4, math.inf, friction_ripple=0.8, taper_deg=0.75, striker_contact_s=0.0025),
+    "metal": CupMaterial("metal", 107117.0, 2.6, 2.4, math.inf, friction_ripple=0.8, taper_deg=0.75, striker_contact_s=0.00275),
     "plastic": CupMaterial("plastic", 38343.0, 1.5, 1.38, 25.0, friction_ripple=0.8, taper_deg=6.0, striker_contact_s=0.0055),
     "paper": CupMaterial(
         "paper", 9738.0, 1.6, 1.47, 8.0, texture_wavelength_m=3e-5, friction_ripple=0.9, taper_deg=4.0, striker_contact_s=0.0075

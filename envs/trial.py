@@ -94,7 +94,7 @@ def simulate_trial(
     noise: False gives a noise-free (but still quantised) FSR.
     impulse_time_s: when the strike starts (s).
     impulse_duration_s: the striker's contact time (s); default the cup material's
-        ``striker_contact_s`` (a stiff rim gives a short hit: metal 2.5 ms, plastic 5.5 ms,
+        ``striker_contact_s`` (a stiff rim gives a short hit: metal 2.75 ms, plastic 5.5 ms,
         paper 7.5 ms).
     fsr: sensor parameters; default ``FSRParameters()``.
     cup_overrides: fields of ``CupParameters`` to change (e.g. ``{"taper_deg": 4.0}``).
