@@ -29,16 +29,18 @@ simulator and never by touching the signals the estimators read, so that:
   leaves the 1 N knock on a metal cup without a slip; and some tapers break the weight
   paper's plain FFT (paper 2, 5 or 6 deg, plastic 3 deg).  Which objects grow is
   sensitive: metal hits of 2.5 instead of 2.75 ms, or a metal wall of 0.9 instead of
-  0.75 deg, make it 6.
+  0.75 deg, make it 6 on seed 0.  With 2.75 ms the 4 N knock on the 0.22 kg metal cup
+  becomes a long slide (1.7 mm, up to 89 mm/s, against 0.1 mm with 2.5 ms), and that row
+  holds the table's largest d1^2 (0.63; the paper's largest is 0.31).
   ``results/calibration_search/`` holds the searches;
 * the striker's hit lasts longer on a softer rim (``striker_contact_s``: 2.75 ms on metal,
   5.5 ms on plastic, 7.5 ms on paper; ``simulate_trial``'s default).  The papers' disturbing
   force is the hit's peak F; a half-sine hit of length T carries ``2FT/pi`` of momentum and
   puts ``(2FT/pi)|cos(pi f T)/(1 - (2fT)^2)|`` into a ring at f, so at the same peak a
   softer rim takes more momentum, and a slow cup rings harder.  The paper cups (40-70 Hz)
-  then ring enough at 1 N for their slips to be declared, and the stiff metal cups
-  (94-157 Hz) ring less on knocks that do not slip them: with 3 ms or longer on metal,
-  such a knock crosses the threshold on some seeds.  The three values are fitted to the
+  then ring enough at 1 N for their slips to be declared.  The metal rim's hit is kept
+  short because with 3 ms or longer a knock that does not slip a metal cup crosses the
+  threshold on some seeds.  The three values are fitted to the
   slip paper and only keep the order of the rims' stiffness: scaling one contact time by
   ``k_e**-0.5`` (2.3 / 3.8 / 7.5 ms) leaves a 1 N knock on the 0.635 kg plastic cup without
   a slip, as does any plastic hit of 4.5 ms or less.  With 5 ms on every cup and a

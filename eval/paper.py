@@ -437,7 +437,8 @@ def write_report(out: Path, weight_trials, weight_table, slip, info, figures, el
             f"| {r['method']} | {r['group']} | {r['material']} | {r['true_mass_kg']:.3f} | {r['mean_estimate_kg']:.4f} | {r['variance']:.2e} | "
             f"{r['rel_error_pct']:.2f} | {r['paper_mean_estimate_kg']:.3f} | {r['paper_rel_error_pct']:.2f} |"
         )
-    lines += ["", "Worst group per method: " + ", ".join(f"{m} {summary['weight_worst_rel_error_pct'][m]:.2f} %" for m in MASS_METHODS) + ".", ""]
+    worst = {m: max(r["rel_error_pct"] for r in weight_table if r["method"] == m) for m in MASS_METHODS}
+    lines += ["", "Worst group per method: " + ", ".join(f"{m} {worst[m]:.2f} %" for m in MASS_METHODS) + ".", ""]
     lines += [f"![](weight_{m}.png)" for m in ("metal", "plastic", "paper")]
     lines += [
         "",
@@ -539,8 +540,7 @@ def departures(summary: dict, slip: dict) -> str:
         + (", ".join(f"{m} {_fmt_range(r)}" for m, r in over["simulated_by_material"].items()) or "none")
         + f" of the bound; the paper's are {_fmt_range(over['paper'])}, {over['paper_rows_above']} of its {over['paper_rows']} above it (by material: "
         + ", ".join(f"{m} {n}" for m, n in over["paper_rows_above_by_material"].items())
-        + "). The metal cup's wall is the least tapered: with the metal rim's short hits, a steeper one leaves the lightest knock "
-        "on a metal cup without a slip (`results/calibration_search/`).",
+        + "). `results/calibration_search/` holds what other tapers and contact times do.",
         f"- **Over the {len(shape)} objects, the mean ΔF and the median d1² max {'grow' if by_force_grows else 'do not grow'} with every step of the "
         "disturbing force**: at "
         + ", ".join(by_force)
