@@ -119,7 +119,7 @@ class ProstheticGraspEnv(gym.Env):
     | ``sensor_noise`` | True | | FSR noise on |
     | ``impulse_rate_hz`` | 1.5 | 1/s | mean rate of striker hits |
     | ``impulse_force_range_n`` | (0.5, 12.0) | N | range of the hits' peak forces (within 0-20) |
-    | ``impulse_duration_s`` | 0.005 | s | the striker's contact time, the same on every cup (``simulate_trial`` uses each material's ``striker_contact_s``) |
+    | ``impulse_duration_s`` | 0.005 | s | the striker's contact time on every cup; None takes each cup's ``striker_contact_s``, the calibrated one ``simulate_trial`` uses (the shipped policy was trained with 0.005) |
     | ``pour_probability`` | 0.5 | | chance that liquid is poured in during an episode |
     | ``pour_rate_range_kg_s`` | (0.1, 0.5) | kg/s | range of pour rates |
     | ``pour_duration_range_s`` | (0.2, 0.8) | s | range of pour durations |
@@ -158,7 +158,7 @@ class ProstheticGraspEnv(gym.Env):
         sensor_noise: bool = True,
         impulse_rate_hz: float = 1.5,
         impulse_force_range_n: tuple[float, float] = (0.5, 12.0),
-        impulse_duration_s: float = DEFAULT_IMPULSE_DURATION_S,
+        impulse_duration_s: float | None = DEFAULT_IMPULSE_DURATION_S,
         pour_probability: float = 0.5,
         pour_rate_range_kg_s: tuple[float, float] = (0.1, 0.5),
         pour_duration_range_s: tuple[float, float] = (0.2, 0.8),
@@ -179,7 +179,8 @@ class ProstheticGraspEnv(gym.Env):
         _check_number("episode_duration_s", episode_duration_s, policy_period_ms * SAMPLE_PERIOD_S, 600.0, "s")
         _check_number("max_added_force_n", max_added_force_n, 0.01, 30.0, "N")
         _check_interval("impulse_force_range_n", impulse_force_range_n, 0.0, STRIKER_MAX_FORCE_N, "N")
-        validate_impulse(impulse_force_range_n[1], impulse_duration_s, "impulse_force_range_n")
+        # None: each episode's cup brings its own contact time, which CupParameters checks.
+        validate_impulse(impulse_force_range_n[1], DEFAULT_IMPULSE_DURATION_S if impulse_duration_s is None else impulse_duration_s, "impulse_force_range_n")
         _check_number("impulse_rate_hz", impulse_rate_hz, 0.0, 50.0, "1/s")
         _check_number("pour_probability", pour_probability, 0.0, 1.0, "")
         _check_interval("pour_rate_range_kg_s", pour_rate_range_kg_s, 0.0, 2.0, "kg/s")
@@ -206,7 +207,7 @@ class ProstheticGraspEnv(gym.Env):
         self.sensor_noise = bool(sensor_noise)
         self.impulse_rate_hz = float(impulse_rate_hz)
         self.impulse_force_range_n = tuple(float(v) for v in impulse_force_range_n)
-        self.impulse_duration_s = float(impulse_duration_s)
+        self.impulse_duration_s = None if impulse_duration_s is None else float(impulse_duration_s)
         self.pour_probability = float(pour_probability)
         self.pour_rate_range_kg_s = tuple(float(v) for v in pour_rate_range_kg_s)
         self.pour_duration_range_s = tuple(float(v) for v in pour_duration_range_s)
@@ -424,7 +425,8 @@ class ProstheticGraspEnv(gym.Env):
         n_impulses = int(rng.poisson(self.impulse_rate_hz * duration))
         times = np.sort(rng.uniform(0.05, max(0.05, duration - 0.05), n_impulses))
         peaks = rng.uniform(*self.impulse_force_range_n, n_impulses)
-        self._impulses = [Impulse(float(t), float(p), self.impulse_duration_s) for t, p in zip(times, peaks)]
+        contact_s = self.scenario.cup.striker_contact_s if self.impulse_duration_s is None else self.impulse_duration_s
+        self._impulses = [Impulse(float(t), float(p), contact_s) for t, p in zip(times, peaks)]
         self._pour = None
         if rng.uniform() < self.pour_probability:
             self._pour = Pour(

@@ -233,3 +233,18 @@ def test_each_disturbance_is_reported_once_and_only_if_the_episode_reaches_it(du
         assert reported == []
     else:
         assert len(reported) > scheduled_total / 2
+
+
+def test_impulse_duration_none_takes_each_cups_calibrated_contact_time():
+    calibrated = gym.make(ENV_ID, scenario="paper", impulse_rate_hz=20.0, impulse_duration_s=None)
+    fixed = gym.make(ENV_ID, scenario="paper", impulse_rate_hz=20.0)
+    materials = set()
+    for seed in range(12):
+        _, info = calibrated.reset(seed=seed)
+        cup = calibrated.unwrapped.scenario.cup
+        materials.add(cup.material)
+        impulses = [e for e in info["disturbances"] if e["kind"] == "impulse"]
+        assert impulses and all(e["duration_s"] == cup.striker_contact_s for e in impulses)
+        _, info = fixed.reset(seed=seed)
+        assert all(e["duration_s"] == 0.005 for e in info["disturbances"] if e["kind"] == "impulse")
+    assert materials == {"metal", "plastic", "paper"}  # so the contact times differ between episodes
