@@ -437,7 +437,7 @@ def write_report(out: Path, weight_trials, weight_table, slip, info, figures, el
             f"| {r['method']} | {r['group']} | {r['material']} | {r['true_mass_kg']:.3f} | {r['mean_estimate_kg']:.4f} | {r['variance']:.2e} | "
             f"{r['rel_error_pct']:.2f} | {r['paper_mean_estimate_kg']:.3f} | {r['paper_rel_error_pct']:.2f} |"
         )
-    worst = {m: max(r["rel_error_pct"] for r in weight_table if r["method"] == m) for m in MASS_METHODS}
+    worst = worst_rel_error_pct(weight_table)
     lines += ["", "Worst group per method: " + ", ".join(f"{m} {worst[m]:.2f} %" for m in MASS_METHODS) + ".", ""]
     lines += [f"![](weight_{m}.png)" for m in ("metal", "plastic", "paper")]
     lines += [
@@ -598,8 +598,13 @@ def departures(summary: dict, slip: dict) -> str:
     return "\n".join(lines)
 
 
+def worst_rel_error_pct(weight_table) -> dict[str, float]:
+    """Each method's largest group relative error (%), unrounded."""
+    return {m: max(r["rel_error_pct"] for r in weight_table if r["method"] == m) for m in MASS_METHODS}
+
+
 def summarize(weight_table, slip) -> dict:
-    worst = {m: max(r["rel_error_pct"] for r in weight_table if r["method"] == m) for m in MASS_METHODS}
+    worst = worst_rel_error_pct(weight_table)
     slipped = [t for t in slip["trials"] if t["slipped"]]
     detection = [t["detection_ms"] for t in slipped if t["detection_ms"] is not None]
     no_slip_cross = sum(1 for r in slip["no_slip"] if r["d1sq_max"] > SLIP_THRESHOLD_D1SQ)

@@ -57,7 +57,7 @@ summary = ep.summarize(table, slip)
 shape = summary["table_iii_shape"].values()
 result = {
     "cfg": cfg,
-    "weight": {m: max(r["rel_error_pct"] for r in table if r["method"] == m) for m in ep.MASS_METHODS},
+    "weight": ep.worst_rel_error_pct(table),
     "detected": summary["slips_detected"],
     "slipped": summary["slip_trials_that_slipped"],
     "median": summary["median_detection_ms"],
