@@ -22,31 +22,30 @@ simulator and never by touching the signals the estimators read, so that:
   4 deg for paper, as disposable cups do, and 0.75 deg for the metal tumbler).  When a
   tapered cup slips it wedges into the hand, the motor yields and the squeeze swings, by
   more for a harder knock, so the slip paper's decline grows with the disturbing force
-  (``python -m eval.paper``, seed 0: with every step of the knock on 7 of 9 objects, all
-  but the 0.42 kg metal and the 0.105 kg paper cups; rank correlation with the knock 0.43,
-  against 0.07 with every wall straight and 5 ms hits).  The same coupling carries the
-  ring into the squeeze.  A steeper metal wall with shorter metal hits (1-1.5 deg, 2.5 ms)
-  leaves the 1 N knock on a metal cup without a slip; and some tapers break the weight
-  paper's plain FFT (paper 2, 5 or 6 deg, plastic 3 deg).  Which objects grow is
-  sensitive: metal hits of 2.5 instead of 2.75 ms, or a metal wall of 0.9 instead of
-  0.75 deg, make it 6 on seed 0.  With 2.75 ms the 4 N knock on the 0.22 kg metal cup
-  becomes a long slide (1.7 mm, up to 89 mm/s, against 0.1 mm with 2.5 ms), and that row
-  holds the table's largest d1^2 (0.63; the paper's largest is 0.31).
+  (``python -m eval.paper``, seed 0: the median decline over each row's 9 trials grows with
+  every step of the knock on 6 of 9 objects).
+  The same coupling carries the ring into the squeeze.  A steeper metal wall with shorter
+  metal hits (1-1.5 deg, 2.5 ms) leaves the 1 N knock on a metal cup without a slip; and
+  some tapers break the weight paper's plain FFT (paper 2, 5 or 6 deg, plastic 3 deg).
   ``results/calibration_search/`` holds the searches;
 * the striker's hit lasts longer on a softer rim (``striker_contact_s``: 2.75 ms on metal,
   5.5 ms on plastic, 7.5 ms on paper; ``simulate_trial``'s default).  The papers' disturbing
   force is the hit's peak F; a half-sine hit of length T carries ``2FT/pi`` of momentum and
   puts ``(2FT/pi)|cos(pi f T)/(1 - (2fT)^2)|`` into a ring at f, so at the same peak a
-  softer rim takes more momentum, and a slow cup rings harder.  The paper cups (40-70 Hz)
-  then ring enough at 1 N for their slips to be declared.  The metal rim's hit is kept
-  short because with 3 ms or longer a knock that does not slip a metal cup crosses the
-  threshold on some seeds.  The three values are fitted to the
-  slip paper and only keep the order of the rims' stiffness: scaling one contact time by
-  ``k_e**-0.5`` (2.3 / 3.8 / 7.5 ms) leaves a 1 N knock on the 0.635 kg plastic cup without
-  a slip, as does any plastic hit of 4.5 ms or less.  With 5 ms on every cup and a
-  straight metal wall, 34 of the 36 slips were declared (seed 0); with these, all 36 on
-  seeds 0-3 and 5-7 and 35 on seed 4, with no no-slip trial crossing on any of seeds 0-7
-  (a seed changes only the sensor's noise);
+  softer rim takes more momentum, and a slow cup rings harder.  The three values are fitted
+  to the slip paper and only keep the order of the rims' stiffness: scaling one contact time
+  by ``k_e**-0.5`` (2.3 / 3.8 / 7.5 ms) leaves a 1 N knock on the 0.635 kg plastic cup
+  without a slip, as does any plastic hit of 4.5 ms or less.
+
+  These values were chosen with every knock starting on the same sample (200 ms), and they
+  fit that alignment: with each trial's knock time drawn over 2 ms, as ``eval.paper`` now
+  does (the rig's striker is not synchronised with its acquisition card), seed 0 declares
+  35 of the 36 slips with one no-slip knock crossing 0.01, and over 9 trials per row the
+  1 N knocks on the 0.265 and 0.315 kg paper cups are declared in 1 and 4 of 9.  Longer
+  metal hits (8 ms, which ring the light metal cup less) with a 4 deg plastic wall keep
+  every no-slip knock under the threshold on seeds 0-3, but the decline then grows on fewer objects
+  and the paper cups' 1 N slips are still missed; not shipped
+  (``results/calibration_search/knock.jsonl``);
 * the FSR's axis is tilted up 15 deg (``FSR_TILT_DEG``), so the sensor carries the wall
   friction (``sin 15 = 0.26`` of it).  The ring then reaches the sensor on a straight wall too;
   the settled reading is ``0.97`` of the squeeze plus ``0.26`` of the thumb side's share

@@ -7,14 +7,17 @@ forces under disturbing forces of 1, 2 and 4 N, 12 trials per group, sensor nois
 different seed per trial; every method of ``features.estimate_mass`` on each trial.
 
 Slip paper (Tables I-IV, Figs. 8-11 and the no-slip table): nine objects x disturbing
-forces 1-4 N with d1^2 max, grip-force decline and detection time; the refit of eq. 6 with
+forces 1-4 N with d1^2 max, grip-force decline and detection time, and every row run
+``TABLE_III_REPEATS`` more times for its spread; the refit of eq. 6 with
 the paper's statistics and F-test; the fitted model on fresh 2 N trials (Table IV); and
 no-slip trials (small knocks on a firm grasp, and pure load/unload of the grip).
 
 Everything is read from ``envs.simulate_trial``'s FSR stream with ``features``; nothing is
-post-processed.  The protocol's open choices are module constants below.  Same seed, same
-report.  Writes ``report.md``, ``weight_table.csv``, ``weight_trials.csv``,
-``slip_table.csv``, ``slip_trials.csv``, ``slip_fit.json``, ``run.json`` and figures.
+post-processed.  Each trial's seed draws its sensor noise and when its knock starts (over
+``KNOCK_JITTER_S``: the rig's striker is not synchronised with its acquisition card).  The
+protocol's open choices are module constants below.  Same seed, same report.  Writes
+``report.md``, ``weight_table.csv``, ``weight_trials.csv``, ``slip_table.csv``,
+``slip_trials.csv``, ``slip_fit.json``, ``run.json`` and figures.
 """
 
 from __future__ import annotations
@@ -38,7 +41,12 @@ from eval import PAPER_TABLES
 from features import MASS_METHODS, PAPER_A1, PAPER_A2, SLIP_THRESHOLD_D1SQ, SlipDetector, estimate_mass, fit_grip_decline, haar_d1_energy, predict_grip_decline
 
 FS_HZ = 1.0 / SAMPLE_PERIOD_S
-IMPULSE_TIME_S = 0.2  # the striker hits 200 ms into each recording
+IMPULSE_TIME_S = 0.2  # the striker's hit starts this long into each recording (s) ...
+# ... plus a time drawn from the trial's seed, uniform over this long (s).  The rig's striker
+# is not synchronised with its acquisition card, so where a hit falls against the 1 kHz
+# samples, and against the Haar transform's pairs of them, is left to chance.  Two samples
+# span both pairings and every offset within a sample.
+KNOCK_JITTER_S = 0.002
 WEIGHT_TRIAL_S = 0.6  # long enough for the 8 + 256-sample window after the knock
 WEIGHT_DISTURBANCES_N = (1.0, 2.0, 4.0)  # weight paper: each grasp force under 1, 2 and 4 N
 
@@ -58,6 +66,9 @@ SLIP_DISTURBANCES_N = (1.0, 2.0, 3.0, 4.0)  # slip paper, Table II
 # human grasp.  Here: this factor over the least force that holds the cup statically.
 SLIP_GRASP_FACTOR = 1.12
 SLIP_TRIAL_S = 0.5
+# Table III prints one trial per row; each row is run again with this many more trial seeds
+# (another knock time and sensor noise each) for how much a row varies from trial to trial.
+TABLE_III_REPEATS = 8
 DECLINE_WINDOW_S = 0.1  # dF = pre-knock level minus the lowest reading this long after the slip onset
 PRE_KNOCK_S = 0.05  # the pre-knock level is the mean over this long before the knock
 VALIDATION_DISTURBANCE_N = 2.0  # Table IV: extra 2 N tests
@@ -76,6 +87,24 @@ class WeightGroup:
     stiffness_n_per_m: float
     mass_kg: float
     grasp_forces_n: tuple[float, ...]
+
+
+_KNOCK_STREAM = 1  # the knock time's stream of a trial's seed
+
+
+def knock_time_s(trial_seed: int) -> float:
+    """When a trial's striker hit starts (s): ``IMPULSE_TIME_S`` plus a draw over ``KNOCK_JITTER_S``.
+
+    Its own stream of the trial's seed, so the sensor noise that ``simulate_trial`` draws
+    from the same seed is unchanged.
+    """
+    return IMPULSE_TIME_S + float(np.random.default_rng([trial_seed, _KNOCK_STREAM]).uniform(0.0, KNOCK_JITTER_S))
+
+
+def first_knock_sample(knock_s: float) -> int:
+    """The first sample the hit reaches: the striker's force is held over each sample at its
+    value mid-sample (``envs.simulate_trial``)."""
+    return int(math.floor(knock_s * FS_HZ - 0.5)) + 1
 
 
 def read_weight_groups() -> list[WeightGroup]:
@@ -107,8 +136,8 @@ def run_weight_protocol(seed: int, quick: bool, progress) -> tuple[list[dict], l
     plan = [(g, f, d) for g in groups for f in (g.grasp_forces_n[-1:] if quick else g.grasp_forces_n) for d in ((2.0,) if quick else WEIGHT_DISTURBANCES_N)]
     for index, (group, force, disturbance) in enumerate(plan):
         trial_seed = seed * 100_000 + index
-        record = simulate_trial(group.material, group.mass_kg, force, disturbance, duration_s=WEIGHT_TRIAL_S, seed=trial_seed, impulse_time_s=IMPULSE_TIME_S)
-        start = int(round(IMPULSE_TIME_S * FS_HZ))
+        record = simulate_trial(group.material, group.mass_kg, force, disturbance, duration_s=WEIGHT_TRIAL_S, seed=trial_seed, impulse_time_s=knock_time_s(trial_seed))
+        start = first_knock_sample(record.impulse_time_s)
         row = {
             "material": group.material,
             "group": group.group,
@@ -116,6 +145,7 @@ def run_weight_protocol(seed: int, quick: bool, progress) -> tuple[list[dict], l
             "grasp_force_n": force,
             "disturbing_force_n": disturbance,
             "seed": trial_seed,
+            "knock_s": record.impulse_time_s,
             "slipped": record.slip_onset_s is not None,
         }
         for method in MASS_METHODS:
@@ -170,7 +200,7 @@ def friction_decline_bound_n(mass_kg: float) -> float:
 
 def slip_trial(material: str, mass_kg: float, grasp_force_n, disturbance_n: float, seed: int, duration_s: float = SLIP_TRIAL_S) -> dict:
     """One trial read as the slip paper reads it: d1^2 max, grip decline, detection time."""
-    record = simulate_trial(material, mass_kg, grasp_force_n, disturbance_n, duration_s=duration_s, seed=seed, impulse_time_s=IMPULSE_TIME_S)
+    record = simulate_trial(material, mass_kg, grasp_force_n, disturbance_n, duration_s=duration_s, seed=seed, impulse_time_s=knock_time_s(seed))
     fsr = record.fsr_n
     detector = SlipDetector(threshold=SLIP_THRESHOLD_D1SQ, fs_hz=FS_HZ, start_time_s=record.time_s[0])
     declared_at = None
@@ -179,8 +209,11 @@ def slip_trial(material: str, mass_kg: float, grasp_force_n, disturbance_n: floa
             declared_at = detector.onset_time_s
     d1sq = haar_d1_energy(fsr)
     peak_pair = record.slip_velocity_m_s[2 * int(np.argmax(d1sq)) :][:2]
-    knock = int(round(IMPULSE_TIME_S * FS_HZ))
-    pre = float(fsr[max(0, knock - int(PRE_KNOCK_S * FS_HZ)) : knock].mean()) if disturbance_n > 0 else float(fsr[:50].mean())
+    if record.impulse_time_s is not None:
+        knock = first_knock_sample(record.impulse_time_s)
+        pre = float(fsr[max(0, knock - int(PRE_KNOCK_S * FS_HZ)) : knock].mean())
+    else:
+        pre = float(fsr[:50].mean())
     onset = record.slip_onset_s
     decline = None
     if onset is not None:
@@ -191,6 +224,7 @@ def slip_trial(material: str, mass_kg: float, grasp_force_n, disturbance_n: floa
         "mass_kg": mass_kg,
         "disturbing_force_n": disturbance_n,
         "seed": seed,
+        "knock_s": record.impulse_time_s,
         "slipped": onset is not None,
         "slip_onset_s": onset,
         "d1sq_max": float(d1sq.max()),
@@ -208,7 +242,8 @@ def run_slip_protocol(seed: int, quick: bool, progress) -> dict:
     objects = SLIP_OBJECTS[::4] if quick else SLIP_OBJECTS
     disturbances = SLIP_DISTURBANCES_N[::3] if quick else SLIP_DISTURBANCES_N
     plan = [(m, mass, d) for m, mass in objects for d in disturbances]
-    n_steps = len(plan) + len(objects) * (1 + len(NO_SLIP_DISTURBANCES_N) + 1)
+    n_repeats = 2 if quick else TABLE_III_REPEATS
+    n_steps = len(plan) * (1 + n_repeats) + len(objects) * (1 + len(NO_SLIP_DISTURBANCES_N) + 1)
     step = 0
     trials = []
     for index, (material, mass, disturbance) in enumerate(plan):
@@ -220,6 +255,15 @@ def run_slip_protocol(seed: int, quick: bool, progress) -> dict:
         trials.append(row)
         step += 1
         progress(step, n_steps, "slip")
+    repeats = []
+    for index, (material, mass, disturbance) in enumerate(plan):
+        grasp = SLIP_GRASP_FACTOR * CupParameters.from_material(material, mass).holding_force_n()
+        for k in range(n_repeats):
+            row = slip_trial(material, mass, grasp, disturbance, seed * 100_000 + 40_000 + index * TABLE_III_REPEATS + k)
+            row.update(grasp_force_n=grasp, kind=f"repeat {k + 1}")
+            repeats.append(row)
+            step += 1
+            progress(step, n_steps, "slip")
     fit_rows = [t for t in trials if t["slipped"] and t["delta_f_n"] is not None]
     fit = fit_grip_decline([t["d1sq_max"] for t in fit_rows], [t["delta_f_n"] for t in fit_rows]) if len(fit_rows) >= 3 else None
     validation = []
@@ -254,7 +298,7 @@ def run_slip_protocol(seed: int, quick: bool, progress) -> dict:
         no_slip.append(row)
         step += 1
         progress(step, n_steps, "slip")
-    return {"trials": trials, "fit": fit, "validation": validation, "no_slip": no_slip}
+    return {"trials": trials, "repeats": repeats, "fit": fit, "validation": validation, "no_slip": no_slip}
 
 
 # -- figures ----------------------------------------------------------------------------
@@ -383,10 +427,10 @@ def write_report(out: Path, weight_trials, weight_table, slip, info, figures, el
         writer.writeheader()
         writer.writerows(slip["trials"])
     with (out / "slip_trials.csv").open("w", newline="") as fh:
-        columns = ["set", "kind", "material", "mass_kg", "grasp_force_n", "disturbing_force_n", "seed", "slipped", "slip_onset_s", "d1sq_max", "detected", "detection_ms", "delta_f_n"]
+        columns = ["set", "kind", "material", "mass_kg", "grasp_force_n", "disturbing_force_n", "seed", "knock_s", "slipped", "slip_onset_s", "d1sq_max", "detected", "detection_ms", "delta_f_n"]
         writer = csv.DictWriter(fh, columns, extrasaction="ignore")
         writer.writeheader()
-        for name, rows in (("table_iii", slip["trials"]), ("table_iv", slip["validation"]), ("no_slip", slip["no_slip"])):
+        for name, rows in (("table_iii", slip["trials"]), ("table_iii_repeat", slip["repeats"]), ("table_iv", slip["validation"]), ("no_slip", slip["no_slip"])):
             for row in rows:
                 writer.writerow({"set": name, "kind": row.get("kind", "knock"), **row})
     fit = slip["fit"]
@@ -459,6 +503,32 @@ def write_report(out: Path, weight_trials, weight_table, slip, info, figures, el
         lines.append(
             f"| {r['material']} | {r['mass_kg']:.3f} | {r['disturbing_force_n']:g} | {_fmt(r['slipped'])} | {r['d1sq_max']:.4f} | {r['paper_d1sq_max']:.4f} | "
             f"{_fmt(r['delta_f_n'])} | {r['paper_delta_f_n']:.4f} | {friction_decline_bound_n(r['mass_kg']):.4f} | {_fmt(r['detection_ms'], 0)} | {r['paper_detection_ms']:.0f} |"
+        )
+    repeated = summary["table_iii_repeated"]
+    forces = sorted({t["disturbing_force_n"] for t in slip["trials"]})
+    printed_rows = {(r["material"], r["mass_kg"], r["disturbing_force_n"]): r for r in slip["trials"]}
+    lines += [
+        "",
+        "### Every row, repeated",
+        "",
+        f"The striker is not synchronised with the acquisition card, so each trial's knock starts at a time drawn from its seed over "
+        f"{KNOCK_JITTER_S * 1e3:g} ms (`knock_s` in `slip_trials.csv`). Each row above is one such trial, as in the paper; here every row is run "
+        f"{repeated['trials_per_row'] - 1} more times with other seeds. Over the {repeated['trials']} trials, {repeated['slipped']} slip and "
+        f"{repeated['slips_detected']} of those are declared. Per object, the median over each row's {repeated['trials_per_row']} trials at "
+        + " / ".join(f"{d:g}" for d in forces)
+        + " N:",
+        "",
+        "| material | mass (kg) | d1² max, median | grows | paper d1² max | ΔF (N), median | grows | paper ΔF (N) |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for key, v in repeated["by_object"].items():
+        material, mass = key.split()
+        paper_rows = [printed_rows[(material, float(mass), d)] for d in forces]
+        paper_d1 = " / ".join(f"{r['paper_d1sq_max']:.4f}" for r in paper_rows)
+        paper_df = " / ".join(f"{r['paper_delta_f_n']:.2f}" for r in paper_rows)
+        lines.append(
+            f"| {material} | {float(mass):.3f} | {' / '.join(_fmt(x) for x in v['median_d1sq_max'])} | {_fmt(v['d1sq_grows'])} | {paper_d1} | "
+            f"{' / '.join(_fmt(x, 2) for x in v['median_delta_f_n'])} | {_fmt(v['decline_grows'])} | {paper_df} |"
         )
     lines += ["", "## The decline model refitted (eq. 6, F-test)", ""]
     if fit_json:
@@ -559,6 +629,23 @@ def departures(summary: dict, slip: dict) -> str:
         "during which the cup slides past the thumb's pad, and the rest in one during which it is stuck, in the ring between or after "
         "its slides (while it slides, the wall's texture makes the friction vibrate at v/wavelength).",
     ]
+    repeated = summary["table_iii_repeated"]
+    if repeated["trials"]:
+        not_d1 = [k for k, v in repeated["by_object"].items() if not v["d1sq_grows"]]
+        not_df = [k for k, v in repeated["by_object"].items() if not v["decline_grows"]]
+        undeclared = repeated["rows_with_undeclared_slips"]
+        lines.append(
+            f"- **A row of the table is one trial, and a trial depends on where the knock falls against the samples.** Each row run "
+            f"{repeated['trials_per_row']} times (knock times drawn over {KNOCK_JITTER_S * 1e3:g} ms, and the noise): {repeated['slips_detected']} of "
+            f"{repeated['slipped']} slips are declared"
+            + (" (" + "; ".join(f"{k}: {v}" for k, v in undeclared.items()) + ")" if undeclared else "")
+            + f". The medians over each row's trials grow with every step of the disturbing force for {repeated['objects_whose_median_d1sq_grows']} of the "
+            f"{repeated['objects']} objects in d1² max" + (f" (not {', '.join(not_d1)})" if not_d1 else "")
+            + f" and for {repeated['objects_whose_median_decline_grows']} in ΔF" + (f" (not {', '.join(not_df)})" if not_df else "")
+            + ". The level-1 Haar transform is decimated: it sees only the change within each pair of samples, and a slip's sharpest "
+            "change in the reading, where the cup breaks loose, lasts about a sample, so whether it falls within a pair or across two "
+            "sets much of a trial's d1² max."
+        )
     if missed:
         lines.append(
             f"- **{len(missed)} {'slip is' if len(missed) == 1 else 'slips are'} not declared.** "
@@ -570,7 +657,7 @@ def departures(summary: dict, slip: dict) -> str:
         )
     if no_slip_top is not None:
         crossing = [r for r in slip["no_slip"] if r["d1sq_max"] > SLIP_THRESHOLD_D1SQ]
-        verdict = f"{len(crossing)} of the {len(slip['no_slip'])} no-slip trials cross the threshold" if crossing else "no no-slip trial crosses the threshold, but it is close"
+        verdict = f"{len(crossing)} of the {len(slip['no_slip'])} no-slip trials {'crosses' if len(crossing) == 1 else 'cross'} the threshold" if crossing else "no no-slip trial crosses the threshold, but it is close"
         above_zero = [r for r in slip["no_slip"] if r["d1sq_max"] > eq7_zero_d1sq()]
         by_eq7 = (
             f" By the sign of eq. 7's ΔFt, the paper's own criterion, {len(above_zero)} of the {len(slip['no_slip'])} no-slip trials would count as slips "
@@ -614,6 +701,7 @@ def summarize(weight_table, slip) -> dict:
         d1 = [t["d1sq_max"] for t in rows]
         df = [t["delta_f_n"] for t in rows]
         shape[f"{material} {mass}"] = {"d1sq_grows": _non_decreasing(d1), "decline_grows": _non_decreasing(df)}
+    repeated = table_iii_repeated(slip)
     printed = read_csv("slip_experiments.csv")
     # (decline, mass) pairs for the friction-only bound, simulated and printed, by material.
     declined = [t for t in slipped if t["delta_f_n"] is not None]
@@ -635,6 +723,7 @@ def summarize(weight_table, slip) -> dict:
         "no_slip_trials_crossing_threshold": no_slip_cross,
         "no_slip_trials_with_eq7_above_zero": sum(1 for r in slip["no_slip"] if r["d1sq_max"] > eq7_zero_d1sq()),
         "table_iii_shape": shape,
+        "table_iii_repeated": repeated,
         # Declines over the largest the friction alone can make on a straight wall (above 1: the squeeze fell).
         "decline_over_friction_bound": {
             "simulated": _ratio_range(simulated_declines),
@@ -672,6 +761,42 @@ def summarize(weight_table, slip) -> dict:
     }
 
 
+def table_iii_repeated(slip: dict) -> dict:
+    """Table III over every trial of each row (its own and the repeats): how many slips are
+    declared, and per object the median d1^2 max and the median decline at each disturbing
+    force, and whether they grow with it."""
+    rows = slip["trials"] + slip["repeats"]
+    slipped = [t for t in rows if t["slipped"]]
+    missed_by_row = {}
+    for t in slipped:
+        key = f"{t['material']} {t['mass_kg']} kg at {t['disturbing_force_n']:g} N"
+        declared, total = missed_by_row.get(key, (0, 0))
+        missed_by_row[key] = (declared + int(t["detected"]), total + 1)
+    by_object = {}
+    for material, mass in dict.fromkeys((t["material"], t["mass_kg"]) for t in rows):  # in the table's order
+        forces = sorted({t["disturbing_force_n"] for t in rows if (t["material"], t["mass_kg"]) == (material, mass)})
+        at = [[t for t in rows if (t["material"], t["mass_kg"], t["disturbing_force_n"]) == (material, mass, d)] for d in forces]
+        d1 = [_median_or_none(t["d1sq_max"] for t in trials) for trials in at]
+        df = [_median_or_none(t["delta_f_n"] for t in trials if t["delta_f_n"] is not None) for trials in at]
+        by_object[f"{material} {mass}"] = {
+            "median_d1sq_max": d1,
+            "median_delta_f_n": df,
+            "d1sq_grows": _non_decreasing(d1),
+            "decline_grows": _non_decreasing(df),
+        }
+    return {
+        "trials_per_row": len(rows) // len(slip["trials"]) if slip["trials"] else 0,
+        "trials": len(rows),
+        "slipped": len(slipped),
+        "slips_detected": sum(1 for t in slipped if t["detected"]),
+        "objects": len(by_object),
+        "objects_whose_median_d1sq_grows": sum(1 for v in by_object.values() if v["d1sq_grows"]),
+        "objects_whose_median_decline_grows": sum(1 for v in by_object.values() if v["decline_grows"]),
+        "rows_with_undeclared_slips": {k: f"{d} of {n} declared" for k, (d, n) in missed_by_row.items() if d < n},
+        "by_object": by_object,
+    }
+
+
 def _non_decreasing(series) -> bool:
     return None not in series and all(b >= a for a, b in zip(series, series[1:]))
 
@@ -682,7 +807,7 @@ def _mean_or_none(values) -> float | None:
 
 
 def _median_or_none(values) -> float | None:
-    values = list(values)
+    values = [v for v in values if v is not None]
     return round(float(np.median(values)), 4) if values else None
 
 

@@ -98,3 +98,46 @@ def test_the_tables_shape_by_disturbing_force_is_read_off_the_slip_table(two_run
         assert v["paper_mean_delta_f_n"] == pytest.approx(sum(float(r["paper_delta_f_n"]) for r in at) / len(at), abs=1e-4)
         d1 = sorted(float(r["d1sq_max"]) for r in at)
         assert v["simulated_median_d1sq_max"] == pytest.approx((d1[(len(d1) - 1) // 2] + d1[len(d1) // 2]) / 2, abs=1e-4)
+
+
+def test_each_trial_draws_its_knock_time_from_its_seed():
+    from eval.paper import IMPULSE_TIME_S, KNOCK_JITTER_S, knock_time_s
+
+    times = [knock_time_s(seed) for seed in range(400)]
+    assert times == [knock_time_s(seed) for seed in range(400)]
+    assert all(IMPULSE_TIME_S <= t < IMPULSE_TIME_S + KNOCK_JITTER_S for t in times)
+    # Both of the Haar transform's pairings, and offsets all over the sample.
+    samples = [int(t * 1000) for t in times]
+    assert {s % 2 for s in samples} == {0, 1}
+    offsets = [t * 1000 - int(t * 1000) for t in times]
+    assert min(offsets) < 0.1 and max(offsets) > 0.9
+
+
+def test_the_first_knock_sample_is_the_first_the_striker_pushes():
+    from envs.trial import simulate_trial
+    from eval.paper import first_knock_sample
+
+    # The striker's force is held over each sample at its mid-sample value: a hit from 200.3 ms
+    # reaches sample 200 (its middle, 200.5 ms, is inside the hit); one from 200.7 ms first reaches 201.
+    assert first_knock_sample(0.2003) == 200 and first_knock_sample(0.2007) == 201 and first_knock_sample(0.2) == 200
+    for knock_s in (0.2003, 0.2007):
+        hit = simulate_trial("plastic", 0.3, 3.0, 2.0, duration_s=0.21, impulse_time_s=knock_s, noise=False)
+        calm = simulate_trial("plastic", 0.3, 3.0, 0.0, duration_s=0.21, noise=False)
+        differ = [k for k in range(len(hit.true_force_n)) if hit.true_force_n[k] != calm.true_force_n[k]]
+        assert differ[0] == first_knock_sample(knock_s)
+
+
+def test_the_repeated_table_is_read_off_the_slip_trials(two_runs):
+    import statistics
+
+    repeated = json.loads((two_runs[0] / "run.json").read_text())["summary"]["table_iii_repeated"]
+    rows = [r for r in csv.DictReader((two_runs[0] / "slip_trials.csv").open()) if r["set"] in ("table_iii", "table_iii_repeat")]
+    assert repeated["trials"] == len(rows) and repeated["trials_per_row"] == 3  # --quick: two repeats per row
+    assert repeated["slips_detected"] == sum(r["slipped"] == "True" and r["detected"] == "True" for r in rows)
+    assert len({r["knock_s"] for r in rows}) == len(rows)  # each trial its own knock time
+    for key, v in repeated["by_object"].items():
+        material, mass = key.split()
+        at = sorted({float(r["disturbing_force_n"]) for r in rows if r["material"] == material and float(r["mass_kg"]) == float(mass)})
+        for d, median in zip(at, v["median_d1sq_max"]):
+            values = [float(r["d1sq_max"]) for r in rows if r["material"] == material and float(r["mass_kg"]) == float(mass) and float(r["disturbing_force_n"]) == d]
+            assert len(values) == 3 and median == pytest.approx(statistics.median(values), abs=1e-4)

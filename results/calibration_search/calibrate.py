@@ -6,7 +6,10 @@ Keys: seed (eval.paper --seed), taper (deg, the cup wall's half-angle at the pad
 kv (s, silicone Kelvin-Voigt time constant), vs (m/s, Stribeck velocity), damping (factor
 on the thumb's back-EMF damping), materials ({name: {CupMaterial field: value}}), contact_s (s, the
 striker's contact time; or {material: s}; absent: 5 ms for every cup), grasp_factor (the slip
-protocol's grasp over the least holding force, eval.paper.SLIP_GRASP_FACTOR).  The
+protocol's grasp over the least holding force, eval.paper.SLIP_GRASP_FACTOR), knock_s (s, when the
+striker's hit starts in each recording, eval.paper.IMPULSE_TIME_S; 0.2 s unless given), knock_jitter_s
+(s, eval.paper.KNOCK_JITTER_S, the width of each trial's draw of its knock time; absent: 0, a
+fixed knock, as every line before the draw was added ran).  The
 overrides are applied to the module constants before any trial runs; nothing reads or
 changes the signals.  A research script for issue 4's calibration, not part of the package.
 """
@@ -23,6 +26,8 @@ hm.FSR_TILT_DEG = cfg.get("tilt", hm.FSR_TILT_DEG)
 hm.STRIBECK_VELOCITY_M_S = cfg.get("vs", hm.STRIBECK_VELOCITY_M_S)
 hm.KELVIN_VOIGT_TAU_S = cfg.get("kv", hm.KELVIN_VOIGT_TAU_S)
 ep.SLIP_GRASP_FACTOR = cfg.get("grasp_factor", ep.SLIP_GRASP_FACTOR)
+ep.IMPULSE_TIME_S = cfg.get("knock_s", ep.IMPULSE_TIME_S)
+ep.KNOCK_JITTER_S = cfg.get("knock_jitter_s", 0.0)
 if "taper" in cfg:
     from_material = hm.CupParameters.from_material.__func__
 
