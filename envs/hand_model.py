@@ -42,10 +42,9 @@ simulator and never by touching the signals the estimators read, so that:
   does (the rig's striker is not synchronised with its acquisition card), seed 0 declares
   35 of the 36 slips with one no-slip knock crossing 0.01, and over 9 trials per row the
   1 N knocks on the 0.265 and 0.315 kg paper cups are declared in 1 and 4 of 9.  Longer
-  metal hits (8 ms, which ring the light metal cup less) with a 4 deg plastic wall keep
-  every no-slip knock under the threshold on seeds 0-3, but the decline then grows on fewer objects
-  and the paper cups' 1 N slips are still missed; not shipped
-  (``results/calibration_search/knock.jsonl``);
+  metal hits (8 ms) with a 4 deg plastic wall keep every no-slip knock under the threshold
+  on seeds 0-3, but declare 34-36 slips and the decline grows on 3-4 objects; not shipped
+  (``results/calibration_search/knock.jsonl``, ``knock_phases.txt``);
 * the FSR's axis is tilted up 15 deg (``FSR_TILT_DEG``), so the sensor carries the wall
   friction (``sin 15 = 0.26`` of it).  The ring then reaches the sensor on a straight wall too;
   the settled reading is ``0.97`` of the squeeze plus ``0.26`` of the thumb side's share

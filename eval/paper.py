@@ -514,7 +514,7 @@ def write_report(out: Path, weight_trials, weight_table, slip, info, figures, el
         f"The striker is not synchronised with the acquisition card, so each trial's knock starts at a time drawn from its seed over "
         f"{KNOCK_JITTER_S * 1e3:g} ms (`knock_s` in `slip_trials.csv`). Each row above is one such trial, as in the paper; here every row is run "
         f"{repeated['trials_per_row'] - 1} more times with other seeds. Over the {repeated['trials']} trials, {repeated['slipped']} slip and "
-        f"{repeated['slips_detected']} of those are declared. Per object, the median over each row's {repeated['trials_per_row']} trials at "
+        f"{repeated['slips_detected']} of those are declared. Per object, the median over each row's {repeated['trials_per_row']} trials (ΔF: over those that slip) at "
         + " / ".join(f"{d:g}" for d in forces)
         + " N:",
         "",
@@ -763,8 +763,8 @@ def summarize(weight_table, slip) -> dict:
 
 def table_iii_repeated(slip: dict) -> dict:
     """Table III over every trial of each row (its own and the repeats): how many slips are
-    declared, and per object the median d1^2 max and the median decline at each disturbing
-    force, and whether they grow with it."""
+    declared, and per object the median d1^2 max (over the row's trials) and the median
+    decline (over those that slipped) at each disturbing force, and whether they grow."""
     rows = slip["trials"] + slip["repeats"]
     slipped = [t for t in rows if t["slipped"]]
     missed_by_row = {}
