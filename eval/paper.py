@@ -245,7 +245,7 @@ def run_slip_protocol(seed: int, quick: bool, progress) -> dict:
     n_repeats = 2 if quick else TABLE_III_REPEATS
     n_steps = len(plan) * (1 + n_repeats) + len(objects) * (1 + len(NO_SLIP_DISTURBANCES_N) + 1)
     step = 0
-    trials = []
+    trials, repeats = [], []
     for index, (material, mass, disturbance) in enumerate(plan):
         grasp = SLIP_GRASP_FACTOR * CupParameters.from_material(material, mass).holding_force_n()
         row = slip_trial(material, mass, grasp, disturbance, seed * 100_000 + 10_000 + index)
@@ -255,9 +255,6 @@ def run_slip_protocol(seed: int, quick: bool, progress) -> dict:
         trials.append(row)
         step += 1
         progress(step, n_steps, "slip")
-    repeats = []
-    for index, (material, mass, disturbance) in enumerate(plan):
-        grasp = SLIP_GRASP_FACTOR * CupParameters.from_material(material, mass).holding_force_n()
         for k in range(n_repeats):
             row = slip_trial(material, mass, grasp, disturbance, seed * 100_000 + 40_000 + index * TABLE_III_REPEATS + k)
             row.update(grasp_force_n=grasp, kind=f"repeat {k + 1}")
@@ -767,15 +764,18 @@ def table_iii_repeated(slip: dict) -> dict:
     decline (over those that slipped) at each disturbing force, and whether they grow."""
     rows = slip["trials"] + slip["repeats"]
     slipped = [t for t in rows if t["slipped"]]
-    missed_by_row = {}
-    for t in slipped:
-        key = f"{t['material']} {t['mass_kg']} kg at {t['disturbing_force_n']:g} N"
-        declared, total = missed_by_row.get(key, (0, 0))
-        missed_by_row[key] = (declared + int(t["detected"]), total + 1)
+    grouped = {}  # (material, mass) -> disturbing force -> the row's trials, in the table's order
+    for t in rows:
+        grouped.setdefault((t["material"], t["mass_kg"]), {}).setdefault(t["disturbing_force_n"], []).append(t)
+    undeclared = {}
     by_object = {}
-    for material, mass in dict.fromkeys((t["material"], t["mass_kg"]) for t in rows):  # in the table's order
-        forces = sorted({t["disturbing_force_n"] for t in rows if (t["material"], t["mass_kg"]) == (material, mass)})
-        at = [[t for t in rows if (t["material"], t["mass_kg"], t["disturbing_force_n"]) == (material, mass, d)] for d in forces]
+    for (material, mass), by_force in grouped.items():
+        at = [by_force[d] for d in sorted(by_force)]
+        for trials in at:
+            row_slips = [t for t in trials if t["slipped"]]
+            declared = sum(1 for t in row_slips if t["detected"])
+            if declared < len(row_slips):
+                undeclared[f"{material} {mass} kg at {trials[0]['disturbing_force_n']:g} N"] = f"{declared} of {len(row_slips)} declared"
         d1 = [_median_or_none(t["d1sq_max"] for t in trials) for trials in at]
         df = [_median_or_none(t["delta_f_n"] for t in trials if t["delta_f_n"] is not None) for trials in at]
         by_object[f"{material} {mass}"] = {
@@ -792,7 +792,7 @@ def table_iii_repeated(slip: dict) -> dict:
         "objects": len(by_object),
         "objects_whose_median_d1sq_grows": sum(1 for v in by_object.values() if v["d1sq_grows"]),
         "objects_whose_median_decline_grows": sum(1 for v in by_object.values() if v["decline_grows"]),
-        "rows_with_undeclared_slips": {k: f"{d} of {n} declared" for k, (d, n) in missed_by_row.items() if d < n},
+        "rows_with_undeclared_slips": undeclared,
         "by_object": by_object,
     }
 
