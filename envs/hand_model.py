@@ -260,6 +260,11 @@ def equivalent_stiffness_from_axial(axial_stiffness_n_per_m: float, taper_deg: f
     return per_side_axial * (s2 + r * c2) / (c2 + r * s2)
 
 
+def check_texture_phase(texture_phase: float) -> None:
+    if not (isinstance(texture_phase, (int, float)) and math.isfinite(texture_phase) and 0.0 <= texture_phase < 1.0):
+        raise ValueError(f"texture_phase must be in [0, 1) (a fraction of the wall texture's wavelength), got {texture_phase!r}")
+
+
 def _check_range(name: str, value: float, low: float, high: float, unit: str) -> None:
     if not (isinstance(value, (int, float)) and math.isfinite(value) and low <= value <= high):
         raise ValueError(f"{name} must be in [{low}, {high}] {unit}, got {value!r}")
@@ -396,19 +401,28 @@ class HandSimulator:
         mujoco.mj_setConst(m, d)
         d.qpos[:] = qpos
 
-    def grasp(self, grasp_force_n: float) -> None:
+    def grasp(self, grasp_force_n: float, texture_phase: float = 0.0) -> None:
         """Start a trial: the cup is placed in the hand, which closes at ``grasp_force_n``.
 
         The pads are pre-loaded to the grasp force, the cup's weight is handed over
         smoothly, and the grasp settles; then the clock is set to zero.
+
+        texture_phase: where the pads are placed on the wall's texture, as a fraction of its
+            wavelength, in [0, 1).  0 and 0.5 both put them where the friction is its mean;
+            at 0 a slide first runs into a dip of the texture, at 0.5 up an asperity.  0 is
+            where every grasp was placed before this argument existed, and what the
+            calibration was chosen with (``python -m eval.paper`` reports what other
+            placements do).
         """
         if self.cup is None:
             raise RuntimeError("configure() a cup before grasp()")
+        check_texture_phase(texture_phase)
         m, d = self.model, self.data
         mujoco.mj_resetData(m, d)
         self._set_cup_mass(self.cup.mass_kg)
         self.added_mass_kg = 0.0
         self.pad_state[:] = 0.0
+        self.pad_state[:, itf.STATE_SLID_PATH] = texture_phase * self.pads[:, itf.PAD_TEXTURE_WAVELENGTH]
         # Pad points at the cup's surface, thumb at q = 0.
         tan_a = self._cup_geometry[itf.CUP_TAN_TAPER]
         cos_a = 1.0 / math.sqrt(1.0 + tan_a * tan_a)

@@ -21,6 +21,7 @@ from envs.hand_model import (
     SLIP_ONSET_DISTANCE_M,
     CupParameters,
     HandSimulator,
+    check_texture_phase,
 )
 
 MAX_DURATION_S = 60.0
@@ -80,6 +81,7 @@ def simulate_trial(
     impulse_duration_s: float | None = None,
     fsr: FSRParameters | None = None,
     cup_overrides: dict | None = None,
+    texture_phase: float = 0.0,
 ) -> TrialRecord:
     """Grasp a cup at ``grasp_force_n``, strike it once with ``impulse_n``, record ``duration_s``.
 
@@ -98,6 +100,9 @@ def simulate_trial(
         paper 7.5 ms).
     fsr: sensor parameters; default ``FSRParameters()``.
     cup_overrides: fields of ``CupParameters`` to change (e.g. ``{"taper_deg": 4.0}``).
+    texture_phase: where the pads are placed on the wall's texture, a fraction of its
+        wavelength in [0, 1) (``HandSimulator.grasp``); 0, the default, is where every grasp
+        was placed before this argument existed.
     """
     if not (math.isfinite(duration_s) and SAMPLE_PERIOD_S * 16 <= duration_s <= MAX_DURATION_S):
         raise ValueError(f"duration_s must be in [0.016, {MAX_DURATION_S}] s, got {duration_s!r}")
@@ -112,6 +117,7 @@ def simulate_trial(
     if impulse_duration_s is None:
         impulse_duration_s = cup.striker_contact_s
     validate_impulse(impulse_n, impulse_duration_s)
+    check_texture_phase(texture_phase)
     if impulse_n > 0 and not (0.0 <= impulse_time_s < duration_s):
         raise ValueError(f"impulse_time_s must be in [0, duration_s={duration_s}) s, got {impulse_time_s!r}")
     sensor = FSR402(fsr, noise=noise)
@@ -120,7 +126,7 @@ def simulate_trial(
 
     sim = shared_simulator()
     sim.configure(cup)
-    sim.grasp(float(command[0]))
+    sim.grasp(float(command[0]), texture_phase)
     onsets = SlipOnsetTracker(SLIP_ONSET_DISTANCE_M)
     time_s = np.arange(1, n + 1) * SAMPLE_PERIOD_S
     fsr_n = np.empty(n)
@@ -150,6 +156,7 @@ def simulate_trial(
         "duration_s": duration_s,
         "seed": seed,
         "noise": noise,
+        "texture_phase": texture_phase,
         "cup": asdict(cup),
         "fsr": asdict(sensor.params),
         "holding_force_n": cup.holding_force_n(),

@@ -69,6 +69,11 @@ SLIP_TRIAL_S = 0.5
 # Table III prints one trial per row; each row is run again with this many more trial seeds
 # (another knock time and sensor noise each) for how much a row varies from trial to trial.
 TABLE_III_REPEATS = 8
+# Where the pads are placed on the wall's texture, a fraction of its wavelength (envs.simulate_trial's
+# texture_phase).  Every trial above is placed at 0, where the calibration was chosen; each Table III
+# row's own trial (its seed, so its knock time and noise) is run again placed at each of these, and
+# at a placement drawn from its seed, as a cup placed by hand would be.
+TEXTURE_PHASES = (0.25, 0.5, 0.75)
 DECLINE_WINDOW_S = 0.1  # dF = pre-knock level minus the lowest reading this long after the slip onset
 PRE_KNOCK_S = 0.05  # the pre-knock level is the mean over this long before the knock
 VALIDATION_DISTURBANCE_N = 2.0  # Table IV: extra 2 N tests
@@ -90,6 +95,7 @@ class WeightGroup:
 
 
 _KNOCK_STREAM = 1  # the knock time's stream of a trial's seed
+_TEXTURE_STREAM = 2  # the drawn placement's stream of a trial's seed
 
 
 def knock_time_s(trial_seed: int) -> float:
@@ -99,6 +105,12 @@ def knock_time_s(trial_seed: int) -> float:
     from the same seed is unchanged.
     """
     return IMPULSE_TIME_S + float(np.random.default_rng([trial_seed, _KNOCK_STREAM]).uniform(0.0, KNOCK_JITTER_S))
+
+
+def texture_phase_drawn(trial_seed: int) -> float:
+    """A placement on the wall's texture (a fraction of its wavelength) drawn from its own
+    stream of the trial's seed, so the knock time and the noise are the seed's as before."""
+    return float(np.random.default_rng([trial_seed, _TEXTURE_STREAM]).uniform(0.0, 1.0))
 
 
 def first_knock_sample(knock_s: float) -> int:
@@ -198,9 +210,13 @@ def friction_decline_bound_n(mass_kg: float) -> float:
     return math.sin(math.radians(FSR_TILT_DEG)) * mass_kg * GRAVITY_M_S2 / 2.0
 
 
-def slip_trial(material: str, mass_kg: float, grasp_force_n, disturbance_n: float, seed: int, duration_s: float = SLIP_TRIAL_S) -> dict:
+def slip_trial(
+    material: str, mass_kg: float, grasp_force_n, disturbance_n: float, seed: int, duration_s: float = SLIP_TRIAL_S, texture_phase: float = 0.0
+) -> dict:
     """One trial read as the slip paper reads it: d1^2 max, grip decline, detection time."""
-    record = simulate_trial(material, mass_kg, grasp_force_n, disturbance_n, duration_s=duration_s, seed=seed, impulse_time_s=knock_time_s(seed))
+    record = simulate_trial(
+        material, mass_kg, grasp_force_n, disturbance_n, duration_s=duration_s, seed=seed, impulse_time_s=knock_time_s(seed), texture_phase=texture_phase
+    )
     fsr = record.fsr_n
     detector = SlipDetector(threshold=SLIP_THRESHOLD_D1SQ, fs_hz=FS_HZ, start_time_s=record.time_s[0])
     declared_at = None
@@ -225,6 +241,7 @@ def slip_trial(material: str, mass_kg: float, grasp_force_n, disturbance_n: floa
         "disturbing_force_n": disturbance_n,
         "seed": seed,
         "knock_s": record.impulse_time_s,
+        "texture_phase": texture_phase,
         "slipped": onset is not None,
         "slip_onset_s": onset,
         "d1sq_max": float(d1sq.max()),
@@ -243,12 +260,14 @@ def run_slip_protocol(seed: int, quick: bool, progress) -> dict:
     disturbances = SLIP_DISTURBANCES_N[::3] if quick else SLIP_DISTURBANCES_N
     plan = [(m, mass, d) for m, mass in objects for d in disturbances]
     n_repeats = 2 if quick else TABLE_III_REPEATS
-    n_steps = len(plan) * (1 + n_repeats) + len(objects) * (1 + len(NO_SLIP_DISTURBANCES_N) + 1)
+    n_no_slip = len(objects) * (len(NO_SLIP_DISTURBANCES_N) + 1) * (1 + n_repeats)
+    n_steps = len(plan) * (1 + n_repeats + len(TEXTURE_PHASES) + 1) + len(objects) + n_no_slip
     step = 0
-    trials, repeats = [], []
+    trials, repeats, placements = [], [], []
     for index, (material, mass, disturbance) in enumerate(plan):
         grasp = SLIP_GRASP_FACTOR * CupParameters.from_material(material, mass).holding_force_n()
-        row = slip_trial(material, mass, grasp, disturbance, seed * 100_000 + 10_000 + index)
+        row_seed = seed * 100_000 + 10_000 + index
+        row = slip_trial(material, mass, grasp, disturbance, row_seed)
         row["grasp_force_n"] = grasp
         p = printed[(material, mass, disturbance)]
         row.update(paper_d1sq_max=float(p["d1sq_max"]), paper_delta_f_n=float(p["grip_force_decline_N"]), paper_detection_ms=float(p["detection_time_ms"]))
@@ -259,6 +278,12 @@ def run_slip_protocol(seed: int, quick: bool, progress) -> dict:
             row = slip_trial(material, mass, grasp, disturbance, seed * 100_000 + 40_000 + index * TABLE_III_REPEATS + k)
             row.update(grasp_force_n=grasp, kind=f"repeat {k + 1}")
             repeats.append(row)
+            step += 1
+            progress(step, n_steps, "slip")
+        for phase in (*TEXTURE_PHASES, None):
+            row = slip_trial(material, mass, grasp, disturbance, row_seed, texture_phase=texture_phase_drawn(row_seed) if phase is None else phase)
+            row.update(grasp_force_n=grasp, kind="placement drawn" if phase is None else f"placement {phase:g}")
+            placements.append(row)
             step += 1
             progress(step, n_steps, "slip")
     fit_rows = [t for t in trials if t["slipped"] and t["delta_f_n"] is not None]
@@ -278,24 +303,23 @@ def run_slip_protocol(seed: int, quick: bool, progress) -> dict:
         validation.append(row)
         step += 1
         progress(step, n_steps, "slip")
-    no_slip = []
+    no_slip, no_slip_repeats = [], []
     for index, (material, mass) in enumerate(objects):
         holding = CupParameters.from_material(material, mass).holding_force_n()
-        for k, disturbance in enumerate(NO_SLIP_DISTURBANCES_N):
-            row = slip_trial(material, mass, NO_SLIP_GRASP_FACTOR * holding, disturbance, seed * 100_000 + 30_000 + 10 * index + k)
-            row["kind"] = f"knock {disturbance:g} N"
-            no_slip.append(row)
-            step += 1
-            progress(step, n_steps, "slip")
         n = int(round(2 * LOAD_UNLOAD_S * FS_HZ))
         low, high = (f * holding for f in LOAD_UNLOAD_FACTORS)
         ramp = np.concatenate([np.linspace(low, high, n // 2), np.linspace(high, low, n - n // 2)])
-        row = slip_trial(material, mass, ramp, 0.0, seed * 100_000 + 30_000 + 10 * index + 9, duration_s=n / FS_HZ)
-        row["kind"] = "load/unload"
-        no_slip.append(row)
-        step += 1
-        progress(step, n_steps, "slip")
-    return {"trials": trials, "repeats": repeats, "fit": fit, "validation": validation, "no_slip": no_slip}
+        kinds = [(f"knock {d:g} N", NO_SLIP_GRASP_FACTOR * holding, d, SLIP_TRIAL_S, k) for k, d in enumerate(NO_SLIP_DISTURBANCES_N)]
+        for kind, grasp, disturbance, duration_s, slot in (*kinds, ("load/unload", ramp, 0.0, n / FS_HZ, 9)):
+            # Each no-slip trial is repeated as the Table III rows are, each repeat with its own seed.
+            seeds = [seed * 100_000 + 30_000 + 10 * index + slot] + [seed * 100_000 + 50_000 + (10 * index + slot) * TABLE_III_REPEATS + r for r in range(n_repeats)]
+            for r, trial_seed in enumerate(seeds):
+                row = slip_trial(material, mass, grasp, disturbance, trial_seed, duration_s=duration_s)
+                row["kind"] = kind
+                (no_slip if r == 0 else no_slip_repeats).append(row)
+                step += 1
+                progress(step, n_steps, "slip")
+    return {"trials": trials, "repeats": repeats, "placements": placements, "fit": fit, "validation": validation, "no_slip": no_slip, "no_slip_repeats": no_slip_repeats}
 
 
 # -- figures ----------------------------------------------------------------------------
@@ -378,7 +402,34 @@ def plot_slips(slip: dict, out: Path) -> list[str]:
     fig.savefig(out / "fig11_decline.png", dpi=120)
     plt.close(fig)
     names.append("fig11_decline.png")
+    names.append(plot_d1sq_classes(slip, out, plt))
     return names
+
+
+def plot_d1sq_classes(slip: dict, out: Path, plt) -> str:
+    """Every Table III trial that slips and every no-slip trial that holds (with their repeats),
+    one row of points per knock or kind, against the threshold."""
+    groups = [(f"slips, {d:g} N knock", [t for t in slip["trials"] + slip["repeats"] if t["slipped"] and t["disturbing_force_n"] == d]) for d in SLIP_DISTURBANCES_N]
+    holds = [t for t in slip["no_slip"] + slip["no_slip_repeats"] if not t["slipped"]]
+    groups += [(f"holds, {kind}", [t for t in holds if t["kind"] == kind]) for kind in dict.fromkeys(t["kind"] for t in holds)]
+    groups = [(label, rows) for label, rows in groups if rows]
+    fig, ax = plt.subplots(figsize=(7, 0.45 * len(groups) + 1.4), constrained_layout=True)
+    jitter = np.random.default_rng(0)  # spreads the points of a row vertically, for the eye only
+    colours = {"metal": "C7", "plastic": "C0", "paper": "C1"}
+    for y, (label, rows) in enumerate(groups):
+        for material, colour in colours.items():
+            x = [max(t["d1sq_max"], 1e-6) for t in rows if t["material"] == material]
+            ax.plot(x, y + jitter.uniform(-0.25, 0.25, len(x)), "o", ms=2.5, alpha=0.6, color=colour, label=material if y == 0 else None)
+    ax.axvline(SLIP_THRESHOLD_D1SQ, color="k", ls="--", lw=0.8, label="threshold 0.01")
+    ax.set_xscale("log")
+    ax.set_yticks(range(len(groups)), [label for label, _ in groups])
+    ax.invert_yaxis()
+    ax.set_xlabel("$d_1^2$ max")
+    ax.set_title("Trials that slip against trials that hold, with their repeats", fontsize=10)
+    ax.legend(fontsize=7, loc="lower right")
+    fig.savefig(out / "d1sq_classes.png", dpi=120)
+    plt.close(fig)
+    return "d1sq_classes.png"
 
 
 # -- report -----------------------------------------------------------------------------
@@ -424,10 +475,17 @@ def write_report(out: Path, weight_trials, weight_table, slip, info, figures, el
         writer.writeheader()
         writer.writerows(slip["trials"])
     with (out / "slip_trials.csv").open("w", newline="") as fh:
-        columns = ["set", "kind", "material", "mass_kg", "grasp_force_n", "disturbing_force_n", "seed", "knock_s", "slipped", "slip_onset_s", "d1sq_max", "detected", "detection_ms", "delta_f_n"]
+        columns = [
+            "set", "kind", "material", "mass_kg", "grasp_force_n", "disturbing_force_n", "seed", "knock_s", "texture_phase", "slipped", "slip_onset_s",
+            "d1sq_max", "detected", "detection_ms", "delta_f_n",
+        ]  # fmt: skip
         writer = csv.DictWriter(fh, columns, extrasaction="ignore")
         writer.writeheader()
-        for name, rows in (("table_iii", slip["trials"]), ("table_iii_repeat", slip["repeats"]), ("table_iv", slip["validation"]), ("no_slip", slip["no_slip"])):
+        sets = (
+            ("table_iii", slip["trials"]), ("table_iii_repeat", slip["repeats"]), ("table_iii_placement", slip["placements"]),
+            ("table_iv", slip["validation"]), ("no_slip", slip["no_slip"]), ("no_slip_repeat", slip["no_slip_repeats"]),
+        )  # fmt: skip
+        for name, rows in sets:
             for row in rows:
                 writer.writerow({"set": name, "kind": row.get("kind", "knock"), **row})
     fit = slip["fit"]
@@ -527,6 +585,27 @@ def write_report(out: Path, weight_trials, weight_table, slip, info, figures, el
             f"| {material} | {float(mass):.3f} | {' / '.join(_fmt(x) for x in v['median_d1sq_max'])} | {_fmt(v['d1sq_grows'])} | {paper_d1} | "
             f"{' / '.join(_fmt(x, 2) for x in v['median_delta_f_n'])} | {_fmt(v['decline_grows'])} | {paper_df} |"
         )
+    placements = summary["texture_placements"]
+    lines += [
+        "",
+        "### Where the pads rest on the wall's texture",
+        "",
+        "The wall's texture makes the friction limit swing along the wall (`texture_wavelength_m`, `friction_ripple`), and every trial "
+        "above places the pads at the same point of it: phase 0, where the friction is its mean and a slide first runs into a dip. "
+        "Here each row's own trial (same seed, knock time and noise) is placed elsewhere: at a quarter, half and three quarters of a "
+        "wavelength (0.5 also has the mean friction at rest, with an asperity ahead), and at a placement drawn from its seed, as a cup "
+        "placed by hand would be. Slips per disturbing force "
+        + " / ".join(f"{d:g}" for d in forces)
+        + " N, and the median d1² max of those slips:",
+        "",
+        "| placement | rows that slip | declared | slips by F_d | median d1² max of the slips by F_d |",
+        "|---|---|---|---|---|",
+    ]
+    for name, v in placements.items():
+        lines.append(
+            f"| {name} | {v['slipped']} of {v['rows']} | {v['slips_detected']} | {' / '.join(str(n) for n in v['slipped_by_disturbing_force'].values())} | "
+            f"{' / '.join(_fmt(x) for x in v['median_d1sq_max_of_slips_by_disturbing_force'].values())} |"
+        )
     lines += ["", "## The decline model refitted (eq. 6, F-test)", ""]
     if fit_json:
         lines.append(
@@ -560,6 +639,26 @@ def write_report(out: Path, weight_trials, weight_table, slip, info, figures, el
             f"| {r['material']} | {r['mass_kg']:.3f} | {r['kind']} | {_fmt(r['slipped'])} | {r['d1sq_max']:.5f} | {_fmt(r['d1sq_max'] > SLIP_THRESHOLD_D1SQ)} | "
             f"{_fmt(eq7)} | {_fmt(r['d1sq_max'] > eq7_zero_d1sq())} |"
         )
+    separability = summary["slip_separability"]
+    if "separable" in separability:
+        lines += [
+            "",
+            "### Slips against the trials that hold",
+            "",
+            f"Every Table III trial that slips ({separability['slips']}, each row's trial and its repeats) against every no-slip trial that holds "
+            f"({separability['holds']}, each one's trial and {TABLE_III_REPEATS if not info['quick'] else 2} repeats with other seeds). "
+            f"At the paper's threshold, {separability['slips_at_or_below_threshold']} of the slips stay at or below it and {separability['holds_above_threshold']} "
+            f"of the trials that hold cross it. The lowest slip is {separability['lowest_slip_d1sq_max']:.4f} ({separability['lowest_slip']}), the highest hold "
+            f"{separability['highest_hold_d1sq_max']:.4f} ({separability['highest_hold']}): "
+            + (
+                "every slip is above every hold, so some threshold separates them."
+                if separability["separable"]
+                else f"they overlap, so no threshold separates them; the best, {separability['best_threshold']:.4f}, still misclassifies "
+                f"{separability['best_threshold_errors']} of the {separability['slips'] + separability['holds']} trials."
+            ),
+            "",
+            "![](d1sq_classes.png)",
+        ]
     lines += ["", "## Summary", ""]
     lines += [f"- {k}: {v}" for k, v in summary.items()]
     lines += ["", "## Figures", ""] + [f"![]({name})" for name in figures if name.startswith("slip_")]
@@ -643,6 +742,34 @@ def departures(summary: dict, slip: dict) -> str:
             "change in the reading, where the cup breaks loose, lasts about a sample, so whether it falls within a pair or across two "
             "sets much of a trial's d1² max."
         )
+    placements = summary["texture_placements"]
+    if len(placements) > 1:
+        at = placements["0"]
+
+        def counts(v):
+            return f"{v['slipped']} of {v['rows']} rows slip ({' / '.join(str(n) for n in v['slipped_by_disturbing_force'].values())} at " + " / ".join(v["slipped_by_disturbing_force"]) + ")"
+
+        others = "; ".join(f"placed {'by a draw from each trial' + chr(39) + 's seed' if name == 'drawn' else 'at ' + name}: {counts(v)}" for name, v in placements.items() if name != "0")
+        lines.append(
+            f"- **Which knocks slip depends on where the pads rest on the wall's texture.** Every trial here places them at phase 0, where "
+            f"the friction is its mean and a slide first runs into a dip, and there {counts(at)}; {others}. At phase 0.5 the friction at "
+            "rest is the same, but a slide first runs up an asperity, which holds the cup against a light knock. The texture's swing "
+            "is large (the friction limit dips and rises by "
+            + ", ".join(f"{m.name} {m.friction_ripple:.0%}" for m in MATERIALS.values())
+            + " around its mean), and it is the slips' vibration here, so the calibration, chosen with every grasp placed at phase 0, "
+            "holds for that placement only."
+        )
+    separability = summary["slip_separability"]
+    if separability.get("separable") is False:
+        lines.append(
+            f"- **d1² max alone does not tell every slip from every knock that holds.** Over the Table III trials and their repeats and the no-slip "
+            f"trials and theirs, the lowest slip is {separability['lowest_slip_d1sq_max']:.4f} ({separability['lowest_slip']}) and the highest hold "
+            f"{separability['highest_hold_d1sq_max']:.4f} ({separability['highest_hold']}); the best threshold, {separability['best_threshold']:.4f}, "
+            f"misclassifies {separability['best_threshold_errors']} of {separability['slips'] + separability['holds']}, and the paper's 0.01 "
+            f"{separability['slips_at_or_below_threshold'] + separability['holds_above_threshold']}. A light slip on a soft cup changes the reading "
+            f"slowly (the paper cups ring at {_ring_hz_range('paper')} Hz), while a knock on a light, stiff cup rings it fast (the metal cups at "
+            f"{_ring_hz_range('metal')} Hz, the plastic ones at {_ring_hz_range('plastic')} Hz), and the level-1 Haar transform passes more of a faster change."
+        )
     if missed:
         lines.append(
             f"- **{len(missed)} {'slip is' if len(missed) == 1 else 'slips are'} not declared.** "
@@ -721,6 +848,8 @@ def summarize(weight_table, slip) -> dict:
         "no_slip_trials_with_eq7_above_zero": sum(1 for r in slip["no_slip"] if r["d1sq_max"] > eq7_zero_d1sq()),
         "table_iii_shape": shape,
         "table_iii_repeated": repeated,
+        "texture_placements": texture_placements(slip),
+        "slip_separability": slip_separability(slip),
         # Declines over the largest the friction alone can make on a straight wall (above 1: the squeeze fell).
         "decline_over_friction_bound": {
             "simulated": _ratio_range(simulated_declines),
@@ -795,6 +924,70 @@ def table_iii_repeated(slip: dict) -> dict:
         "rows_with_undeclared_slips": undeclared,
         "by_object": by_object,
     }
+
+
+def texture_placements(slip: dict) -> dict:
+    """Table III's own trials (one per row) at each placement on the wall's texture: how many
+    slip and are declared, and the median d1^2 max of the slips, at each disturbing force.
+    "0" is the table itself; the other placements rerun each row's trial with its seed."""
+    groups = {"0": slip["trials"]}
+    for t in slip["placements"]:
+        groups.setdefault(t["kind"].removeprefix("placement "), []).append(t)
+    forces = sorted({t["disturbing_force_n"] for t in slip["trials"]})
+    result = {}
+    for name, rows in groups.items():
+        slipped = [t for t in rows if t["slipped"]]
+        result[name] = {
+            "rows": len(rows),
+            "slipped": len(slipped),
+            "slips_detected": sum(1 for t in slipped if t["detected"]),
+            "slipped_by_disturbing_force": {f"{d:g} N": sum(1 for t in slipped if t["disturbing_force_n"] == d) for d in forces},
+            "median_d1sq_max_of_slips_by_disturbing_force": {f"{d:g} N": _median_or_none(t["d1sq_max"] for t in slipped if t["disturbing_force_n"] == d) for d in forces},
+        }
+    return result
+
+
+def best_threshold(slip_d1sq, hold_d1sq) -> dict:
+    """The d1^2 threshold that misclassifies the fewest trials, a slip being declared when its
+    d1^2 max exceeds it: a slip at or below it, or a trial that holds above it, is an error.
+    The candidates are 0 and every value given; of tied ones, the lowest."""
+    slips, holds = np.sort(np.asarray(slip_d1sq, dtype=float)), np.sort(np.asarray(hold_d1sq, dtype=float))
+    candidates = np.unique(np.concatenate([[0.0], slips, holds]))
+    errors = np.searchsorted(slips, candidates, side="right") + (len(holds) - np.searchsorted(holds, candidates, side="right"))
+    best = int(np.argmin(errors))
+    return {"threshold": float(candidates[best]), "errors": int(errors[best])}
+
+
+def slip_separability(slip: dict) -> dict:
+    """How well d1^2 max alone tells the Table III trials that slip (each row's own trial and
+    its repeats) from the no-slip trials that hold (each one's own and its repeats)."""
+    slips = [t for t in slip["trials"] + slip["repeats"] if t["slipped"]]
+    holds = [t for t in slip["no_slip"] + slip["no_slip_repeats"] if not t["slipped"]]
+    if not slips or not holds:
+        return {"slips": len(slips), "holds": len(holds)}
+    lowest = min(slips, key=lambda t: t["d1sq_max"])
+    highest = max(holds, key=lambda t: t["d1sq_max"])
+    best = best_threshold([t["d1sq_max"] for t in slips], [t["d1sq_max"] for t in holds])
+    return {
+        "slips": len(slips),
+        "holds": len(holds),
+        "slips_at_or_below_threshold": sum(1 for t in slips if t["d1sq_max"] <= SLIP_THRESHOLD_D1SQ),
+        "holds_above_threshold": sum(1 for t in holds if t["d1sq_max"] > SLIP_THRESHOLD_D1SQ),
+        "lowest_slip_d1sq_max": lowest["d1sq_max"],
+        "lowest_slip": f"{lowest['material']} {lowest['mass_kg']:.3f} kg, {lowest['disturbing_force_n']:g} N knock",
+        "highest_hold_d1sq_max": highest["d1sq_max"],
+        "highest_hold": f"{highest['material']} {highest['mass_kg']:.3f} kg, {highest['kind']}",
+        "separable": lowest["d1sq_max"] > highest["d1sq_max"],
+        "best_threshold": best["threshold"],
+        "best_threshold_errors": best["errors"],
+    }
+
+
+def _ring_hz_range(material: str) -> str:
+    """The range of the slip paper's cups of one material's ringing frequencies, sqrt(2 k_e / m) / 2 pi (Hz)."""
+    k_e = MATERIALS[material].stiffness_n_per_m
+    hz = [math.sqrt(2.0 * k_e / mass) / (2.0 * math.pi) for m, mass in SLIP_OBJECTS if m == material]
+    return f"{min(hz):.0f}-{max(hz):.0f}"
 
 
 def _non_decreasing(series) -> bool:

@@ -141,3 +141,34 @@ def test_the_repeated_table_is_read_off_the_slip_trials(two_runs):
         for d, median in zip(at, v["median_d1sq_max"]):
             values = [float(r["d1sq_max"]) for r in rows if r["material"] == material and float(r["mass_kg"]) == float(mass) and float(r["disturbing_force_n"]) == d]
             assert len(values) == 3 and median == pytest.approx(statistics.median(values), abs=1e-4)
+
+
+def test_the_best_threshold_is_counted_by_hand():
+    from eval.paper import best_threshold
+
+    # Thresholds 0, 0.001, 0.003, 0.008, 0.012, 0.02, 0.05 misclassify 3, 2, 1, 2, 1, 2, 3
+    # (slips at or below, holds above); the lowest of the tied is taken.
+    assert best_threshold([0.02, 0.008, 0.05], [0.001, 0.012, 0.003]) == {"threshold": 0.003, "errors": 1}
+    assert best_threshold([0.02, 0.05], [0.001, 0.012]) == {"threshold": 0.012, "errors": 0}
+
+
+def test_separability_and_placements_are_read_off_the_slip_trials(two_runs):
+    summary = json.loads((two_runs[0] / "run.json").read_text())["summary"]
+    rows = list(csv.DictReader((two_runs[0] / "slip_trials.csv").open()))
+    slips = [float(r["d1sq_max"]) for r in rows if r["set"] in ("table_iii", "table_iii_repeat") and r["slipped"] == "True"]
+    holds = [float(r["d1sq_max"]) for r in rows if r["set"] in ("no_slip", "no_slip_repeat") and r["slipped"] == "False"]
+    sep = summary["slip_separability"]
+    assert (sep["slips"], sep["holds"]) == (len(slips), len(holds)) and len(holds) == 27  # --quick: 9 no-slip trials, 2 repeats each
+    assert sep["lowest_slip_d1sq_max"] == pytest.approx(min(slips), rel=1e-6) and sep["highest_hold_d1sq_max"] == pytest.approx(max(holds), rel=1e-6)
+    assert sep["holds_above_threshold"] == sum(v > 0.01 for v in holds) and sep["separable"] == (min(slips) > max(holds))
+    no_slip_seeds = [r["seed"] for r in rows if r["set"] in ("no_slip", "no_slip_repeat")]
+    assert len(set(no_slip_seeds)) == len(no_slip_seeds)
+    placed = [r for r in rows if r["set"] == "table_iii_placement"]
+    table = {r["seed"]: r for r in rows if r["set"] == "table_iii"}
+    for name in ("0.25", "0.5", "0.75", "drawn"):
+        at = [r for r in placed if r["kind"] == f"placement {name}"]
+        assert len(at) == len(table) and all(r["seed"] in table and r["knock_s"] == table[r["seed"]]["knock_s"] for r in at)
+        assert summary["texture_placements"][name]["slipped"] == sum(r["slipped"] == "True" for r in at)
+        if name != "drawn":
+            assert {float(r["texture_phase"]) for r in at} == {float(name)}
+    assert summary["texture_placements"]["0"]["slipped"] == sum(r["slipped"] == "True" for r in table.values())

@@ -41,12 +41,16 @@ def test_trial_is_reproducible_and_seed_changes_only_the_noise():
         ({"duration_s": 0.0}, "duration_s"),
         ({"mass_kg": 0.0}, "mass_kg"),
         ({"material": "glass"}, "material"),
+        ({"texture_phase": 1.0}, "texture_phase"),
+        ({"texture_phase": -0.1}, "texture_phase"),
     ],
 )
 def test_bad_trial_arguments_name_the_parameter(kwargs, name):
     args = {"material": "plastic", "mass_kg": 0.2, "grasp_force_n": 2.0, "impulse_n": 1.0, **kwargs}
     with pytest.raises(ValueError, match=name):
-        simulate_trial(args.pop("material"), args.pop("mass_kg"), args.pop("grasp_force_n"), args.pop("impulse_n"), duration_s=args.pop("duration_s", 0.3))
+        simulate_trial(
+            args.pop("material"), args.pop("mass_kg"), args.pop("grasp_force_n"), args.pop("impulse_n"), duration_s=args.pop("duration_s", 0.3), **args
+        )
 
 
 def run_demo(*args):
@@ -99,3 +103,20 @@ def test_a_longer_hit_at_the_same_peak_rings_a_slow_cup_harder():
         assert record.slip_onset_s is None
         rings.append(np.ptp(record.true_force_n[230:330]))
     assert rings[0] < 0.6 * rings[1] and 1.3 * rings[1] < rings[2]
+
+
+def test_where_the_pads_rest_on_the_texture_decides_whether_a_light_knock_slips():
+    # The 0.265 kg paper cup at 1.12 x its holding force (eval.paper's slip grasp), knocked with 1 N.
+    # Placed at phase 0 (the default) a slide first runs into a dip of the wall's texture and the
+    # cup slips; at 0.5 the friction at rest is the same but an asperity lies ahead, and it holds.
+    from envs.hand_model import CupParameters
+
+    grasp = 1.12 * CupParameters.from_material("paper", 0.265).holding_force_n()
+    default = simulate_trial("paper", 0.265, grasp, 1.0, duration_s=0.4, noise=False)
+    at_zero = simulate_trial("paper", 0.265, grasp, 1.0, duration_s=0.4, noise=False, texture_phase=0.0)
+    np.testing.assert_array_equal(default.true_force_n, at_zero.true_force_n)
+    assert default.params["texture_phase"] == 0.0
+    half = simulate_trial("paper", 0.265, grasp, 1.0, duration_s=0.4, noise=False, texture_phase=0.5)
+    assert default.slip_onset_s is not None and half.slip_onset_s is None
+    # Before the knock the two read the same load to within a millinewton: the same friction at rest.
+    assert np.abs(default.true_force_n[:190] - half.true_force_n[:190]).max() < 1e-3

@@ -9,7 +9,10 @@ striker's contact time; or {material: s}; absent: 5 ms for every cup), grasp_fac
 protocol's grasp over the least holding force, eval.paper.SLIP_GRASP_FACTOR), knock_s (s, when the
 striker's hit starts in each recording, eval.paper.IMPULSE_TIME_S; 0.2 s unless given), knock_jitter_s
 (s, eval.paper.KNOCK_JITTER_S, the width of each trial's draw of its knock time; absent: 0, a
-fixed knock, as every line before the draw was added ran).  The
+fixed knock, as every line before the draw was added ran), texture_phase (where every trial's pads are
+placed on the wall's texture, a fraction of its wavelength, or "drawn" for eval.paper.texture_phase_drawn
+of each trial's seed; absent: 0, as every line before the placement was added ran; eval.paper's own
+placement trials keep theirs).  The
 overrides are applied to the module constants before any trial runs; nothing reads or
 changes the signals.  A research script for issue 4's calibration, not part of the package.
 """
@@ -46,10 +49,26 @@ def with_contact(material, *args, **kwargs):
     contact = cfg.get("contact_s", 0.005)
     contact = contact[material] if isinstance(contact, dict) else contact
     kwargs.setdefault("impulse_duration_s", cfg.get("materials", {}).get(material, {}).get("striker_contact_s", contact))
+    kwargs.setdefault("texture_phase", placement(kwargs.get("seed", 0)))
     return simulate_trial(material, *args, **kwargs)
 
 
+def placement(seed):
+    phase = cfg.get("texture_phase", 0.0)
+    return ep.texture_phase_drawn(seed) if phase == "drawn" else phase
+
+
 ep.simulate_trial = with_contact
+slip_trial = ep.slip_trial
+
+
+def with_placement(*args, texture_phase=None, **kwargs):
+    # eval.paper's placement trials name theirs; every other trial takes cfg's.
+    seed = args[4] if len(args) > 4 else kwargs["seed"]
+    return slip_trial(*args, texture_phase=placement(seed) if texture_phase is None else texture_phase, **kwargs)
+
+
+ep.slip_trial = with_placement
 for name, fields in cfg.get("materials", {}).items():
     hm.MATERIALS[name] = dataclasses.replace(hm.MATERIALS[name], **fields)
 sim = tr.shared_simulator()
@@ -74,6 +93,17 @@ result = {
     "d1g": sum(v["d1sq_grows"] for v in shape),
     "dFg": sum(v["decline_grows"] for v in shape),
 }
+repeated = ep.table_iii_repeated(slip)
+result.update(  # over every trial of each row (Table III's own and its repeats), and the no-slip trials' largest d1^2
+    rep_slipped=repeated["slipped"],
+    rep_detected=repeated["slips_detected"],
+    rep_d1g=repeated["objects_whose_median_d1sq_grows"],
+    rep_dFg=repeated["objects_whose_median_decline_grows"],
+    rep_undeclared=repeated["rows_with_undeclared_slips"],
+    ns_max_d1sq=max(t["d1sq_max"] for t in slip["no_slip"]),
+    separability={k: v for k, v in ep.slip_separability(slip).items() if k not in ("lowest_slip", "highest_hold")},
+    placements={name: v["slipped"] for name, v in ep.texture_placements(slip).items()},
+)
 line = json.dumps(result)
 print(line)
 if len(sys.argv) > 2:
