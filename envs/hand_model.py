@@ -60,6 +60,15 @@ simulator and never by touching the signals the estimators read, so that:
   pad's friction, and so the reading, at ``v/wavelength`` (0.25-1.7 kHz at the slips'
   10-50 mm/s; the FSR's 1 ms average keeps the lower part), which is what the level-1
   Haar energy sees.
+
+  Every grasp places the pads at the same point of the texture (``grasp``'s
+  ``texture_phase`` = 0: the mean friction, with a dip ahead), and the calibration above
+  was chosen there.  It holds for that placement only: the texture's swing that makes a
+  slip vibrate also holds a pad that rests below an asperity.  Rerun placed at 0.5 (the
+  same friction at rest, an asperity ahead), 12 of Table III's 36 knocks slip and none of
+  the 1 N ones; placed by a draw from each trial's seed, 14 (``python -m eval.paper``,
+  "Where the pads rest on the wall's texture"; smaller swings with the placement drawn:
+  ``results/calibration_search/levers.txt``).
 """
 
 from __future__ import annotations
