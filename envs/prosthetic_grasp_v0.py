@@ -19,7 +19,7 @@ from envs.disturbances import (
 )
 from envs import interface as itf
 from envs.fsr import FSR402
-from envs.hand_model import SAMPLE_PERIOD_S, SLIP_ONSET_DISTANCE_M, HandSimulator, equivalent_stiffness_from_axial
+from envs.hand_model import SAMPLE_PERIOD_S, SLIP_ONSET_DISTANCE_M, HandSimulator, check_texture_phase, equivalent_stiffness_from_axial
 from envs.scenarios import Scenario, get_scenario_set
 
 MIN_COMMAND_N = 0.05  # the motor is never asked to open the hand: it would drop the cup
@@ -85,8 +85,9 @@ class ProstheticGraspEnv(gym.Env):
 
     ## Starting State
 
-    A cup is drawn from the ``scenario`` set, grasped at $F_d$, handed over and settled
-    (0.15 s, not part of the episode).  Impulses and a pour are scheduled at random.
+    A cup is drawn from the ``scenario`` set, grasped at $F_d$ with the pads placed at
+    ``texture_phase`` on its wall's texture, handed over and settled (0.15 s, not part of
+    the episode).  Impulses and a pour are scheduled at random.
 
     ## Episode End
 
@@ -119,6 +120,7 @@ class ProstheticGraspEnv(gym.Env):
     | ``sensor_noise`` | True | | FSR noise on |
     | ``impulse_rate_hz`` | 1.5 | 1/s | mean rate of striker hits |
     | ``impulse_force_range_n`` | (0.5, 12.0) | N | range of the hits' peak forces (within 0-20) |
+    | ``texture_phase`` | 0.0 | | where the pads are placed on the wall's texture, a fraction of its wavelength in [0, 1) (``HandSimulator.grasp``); None draws it per episode from ``np_random``. Which light knocks slip depends on it (``python -m eval.paper``); the shipped policy was trained at 0 |
     | ``impulse_duration_s`` | 0.005 | s | the striker's contact time on every cup; None takes each cup's ``striker_contact_s``, the calibrated one ``simulate_trial`` uses (the shipped policy was trained with 0.005) |
     | ``pour_probability`` | 0.5 | | chance that liquid is poured in during an episode |
     | ``pour_rate_range_kg_s`` | (0.1, 0.5) | kg/s | range of pour rates |
@@ -143,7 +145,8 @@ class ProstheticGraspEnv(gym.Env):
 
     ## Version History
 
-    * v0: initial release (knocks 0.5-12 N, pours 0.1-0.5 kg/s with probability 0.5).
+    * v0: initial release (knocks 0.5-12 N, pours 0.1-0.5 kg/s with probability 0.5);
+      ``texture_phase`` added later, its default the placement every episode had before.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 100}
@@ -159,6 +162,7 @@ class ProstheticGraspEnv(gym.Env):
         impulse_rate_hz: float = 1.5,
         impulse_force_range_n: tuple[float, float] = (0.5, 12.0),
         impulse_duration_s: float | None = DEFAULT_IMPULSE_DURATION_S,
+        texture_phase: float | None = 0.0,
         pour_probability: float = 0.5,
         pour_rate_range_kg_s: tuple[float, float] = (0.1, 0.5),
         pour_duration_range_s: tuple[float, float] = (0.2, 0.8),
@@ -181,6 +185,8 @@ class ProstheticGraspEnv(gym.Env):
         _check_interval("impulse_force_range_n", impulse_force_range_n, 0.0, STRIKER_MAX_FORCE_N, "N")
         # None: each episode's cup brings its own contact time, which CupParameters checks.
         validate_impulse(impulse_force_range_n[1], DEFAULT_IMPULSE_DURATION_S if impulse_duration_s is None else impulse_duration_s, "impulse_force_range_n")
+        if texture_phase is not None:
+            check_texture_phase(texture_phase)
         _check_number("impulse_rate_hz", impulse_rate_hz, 0.0, 50.0, "1/s")
         _check_number("pour_probability", pour_probability, 0.0, 1.0, "")
         _check_interval("pour_rate_range_kg_s", pour_rate_range_kg_s, 0.0, 2.0, "kg/s")
@@ -208,6 +214,7 @@ class ProstheticGraspEnv(gym.Env):
         self.impulse_rate_hz = float(impulse_rate_hz)
         self.impulse_force_range_n = tuple(float(v) for v in impulse_force_range_n)
         self.impulse_duration_s = None if impulse_duration_s is None else float(impulse_duration_s)
+        self.texture_phase = None if texture_phase is None else float(texture_phase)
         self.pour_probability = float(pour_probability)
         self.pour_rate_range_kg_s = tuple(float(v) for v in pour_rate_range_kg_s)
         self.pour_duration_range_s = tuple(float(v) for v in pour_duration_range_s)
@@ -253,8 +260,9 @@ class ProstheticGraspEnv(gym.Env):
         rng = self.np_random
         self.scenario = self.scenario_set.sample(rng)
         self._schedule_disturbances(rng)
+        self._episode_texture_phase = float(rng.uniform(0.0, 1.0)) if self.texture_phase is None else self.texture_phase
         self.sim.configure(self.scenario.cup)
-        self.sim.grasp(self.scenario.desired_force_n)
+        self.sim.grasp(self.scenario.desired_force_n, self._episode_texture_phase)
         self.fsr.reset(rng, self.scenario.fsr)
         self._onsets.reset()
         self._last_action_n = 0.0
@@ -267,6 +275,7 @@ class ProstheticGraspEnv(gym.Env):
             self._push_sample(self.fsr.read(self.sim.true_force_n))
         info = self._scenario_info(self.sim.cup_mass_kg)
         info["disturbances"] = [imp.as_event() for imp in self._impulses] + ([self._pour.as_event()] if self._pour else [])
+        info["texture_phase"] = self._episode_texture_phase
         return self._get_obs(), info
 
     def step(self, action):

@@ -130,6 +130,7 @@ def test_wrong_action_shape_is_a_clear_error(env):
         ({"pour_probability": 1.5}, "pour_probability"),
         ({"drop_penalty": -1.0}, "drop_penalty"),
         ({"render_mode": "human"}, "render_mode"),
+        ({"texture_phase": 1.0}, "texture_phase"),
     ],
 )
 def test_bad_kwargs_raise_value_error_naming_the_parameter(kwargs, name):
@@ -248,3 +249,21 @@ def test_impulse_duration_none_takes_each_cups_calibrated_contact_time():
         _, info = fixed.reset(seed=seed)
         assert all(e["duration_s"] == 0.005 for e in info["disturbances"] if e["kind"] == "impulse")
     assert materials == {"metal", "plastic", "paper"}  # so the contact times differ between episodes
+
+
+def test_texture_phase_places_the_pads_and_none_draws_it_per_episode():
+    default = gym.make(ENV_ID, scenario="paper")
+    at_zero = gym.make(ENV_ID, scenario="paper", texture_phase=0.0)
+    half = gym.make(ENV_ID, scenario="paper", texture_phase=0.5)
+    drawn = gym.make(ENV_ID, scenario="paper", texture_phase=None)
+    obs_default, info = default.reset(seed=3)
+    obs_zero, _ = at_zero.reset(seed=3)
+    np.testing.assert_array_equal(obs_default, obs_zero)
+    assert info["texture_phase"] == 0.0 and half.reset(seed=3)[1]["texture_phase"] == 0.5
+    from envs import interface as itf
+
+    sim = half.unwrapped.sim  # the thumb pad's place on the texture, after the hand-over: where it was put
+    assert sim.pad_state[0, itf.STATE_SLID_PATH] == pytest.approx(0.5 * sim.pads[0, itf.PAD_TEXTURE_WAVELENGTH], rel=1e-3)
+    phases = [drawn.reset(seed=seed)[1]["texture_phase"] for seed in range(6)]
+    assert len(set(phases)) == 6 and all(0.0 <= p < 1.0 for p in phases)
+    assert drawn.reset(seed=2)[1]["texture_phase"] == phases[2]
