@@ -64,7 +64,9 @@ simulator and never by touching the signals the estimators read, so that:
   Every grasp places the pads at the same point of the texture (``grasp``'s
   ``texture_phase`` = 0: the mean friction, with a dip ahead), and the calibration above
   was chosen there.  It holds for that placement only: the texture's swing that makes a
-  slip vibrate also holds a pad that rests below an asperity.  Rerun placed at 0.5 (the
+  slip vibrate also holds a pad that rests below an asperity, and a pad placed anywhere from
+  0.05 to 0.45 of a wavelength slides during the hand-over to 0.48-0.68, so phase 0 is the
+  edge of a dip, the one placement below 0.5 that holds.  Rerun placed at 0.5 (the
   same friction at rest, an asperity ahead), 12 of Table III's 36 knocks slip and none of
   the 1 N ones; placed by a draw from each trial's seed, 14 (``python -m eval.paper``,
   "Where the pads rest on the wall's texture"; smaller swings with the placement drawn:
@@ -75,6 +77,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -270,7 +273,7 @@ def equivalent_stiffness_from_axial(axial_stiffness_n_per_m: float, taper_deg: f
 
 
 def check_texture_phase(texture_phase: float) -> None:
-    if not (isinstance(texture_phase, (int, float)) and math.isfinite(texture_phase) and 0.0 <= texture_phase < 1.0):
+    if not (isinstance(texture_phase, numbers.Real) and math.isfinite(texture_phase) and 0.0 <= texture_phase < 1.0):
         raise ValueError(f"texture_phase must be in [0, 1) (a fraction of the wall texture's wavelength), got {texture_phase!r}")
 
 
@@ -418,10 +421,11 @@ class HandSimulator:
 
         texture_phase: where the pads are placed on the wall's texture, as a fraction of its
             wavelength, in [0, 1).  0 and 0.5 both put them where the friction is its mean;
-            at 0 a slide first runs into a dip of the texture, at 0.5 up an asperity.  0 is
-            where every grasp was placed before this argument existed, and what the
-            calibration was chosen with (``python -m eval.paper`` reports what other
-            placements do).
+            at 0 a slide first runs into a dip of the texture, at 0.5 up an asperity.  A pad
+            placed where the texture cannot hold the cup slides during the hand-over to where
+            it can (``thumb_texture_phase`` says where it came to rest).  0 is where every
+            grasp was placed before this argument existed, and what the calibration was
+            chosen with (``python -m eval.paper`` reports what other placements do).
         """
         if self.cup is None:
             raise RuntimeError("configure() a cup before grasp()")
@@ -568,6 +572,13 @@ class HandSimulator:
         """Put the striker where a picture should show it (rendering only)."""
         top = float(self.data.qpos[self._cup_qpos + 2]) + CUP_HEIGHT_M / 2
         self.data.mocap_pos[self._striker_mocap, 2] = top + 0.03 + (0.0 if self._striker_down else 0.01)
+
+    @property
+    def thumb_texture_phase(self) -> float:
+        """Where the thumb's pad is on the wall's texture now, as a fraction of its wavelength:
+        where ``grasp`` placed it plus what it has slid since, the hand-over included (a pad
+        placed on a dip slides to where the texture holds it)."""
+        return float(self.pad_state[0, itf.STATE_SLID_PATH] / self.pads[0, itf.PAD_TEXTURE_WAVELENGTH]) % 1.0
 
     @property
     def motor_force_n(self) -> float:

@@ -106,7 +106,8 @@ class ProstheticGraspEnv(gym.Env):
     ``samples`` (sensor samples simulated this step), ``slip_velocity_m_s``, ``slip_distance_m`` (total),
     ``slip_onset_s`` (first, or None), ``slip_onsets_s``, ``disturbance_events`` (started
     this step), ``dropped``, ``crushed``, ``time_s``, and the ``reward_<term>`` values.
-    ``reset`` returns the scenario and the whole disturbance schedule.
+    ``reset`` returns the scenario, the whole disturbance schedule, and ``texture_phase`` (where the pads
+    were placed) and ``texture_phase_at_rest`` (where the thumb's pad came to rest after the hand-over).
 
     ## Arguments
 
@@ -120,7 +121,7 @@ class ProstheticGraspEnv(gym.Env):
     | ``sensor_noise`` | True | | FSR noise on |
     | ``impulse_rate_hz`` | 1.5 | 1/s | mean rate of striker hits |
     | ``impulse_force_range_n`` | (0.5, 12.0) | N | range of the hits' peak forces (within 0-20) |
-    | ``texture_phase`` | 0.0 | | where the pads are placed on the wall's texture, a fraction of its wavelength in [0, 1) (``HandSimulator.grasp``); None draws it per episode from ``np_random``. Which light knocks slip depends on it (``python -m eval.paper``); the shipped policy was trained at 0 |
+    | ``texture_phase`` | 0.0 | | where the pads are placed on the wall's texture, a fraction of its wavelength in [0, 1) (``HandSimulator.grasp``; a pad placed where the texture cannot hold the cup slides to where it can during the hand-over). None draws it per episode from ``np_random`` (one draw more, so the sensor noise differs from a fixed placement's). Which light knocks slip depends on it (``python -m eval.paper``); the shipped policy was trained at 0 |
     | ``impulse_duration_s`` | 0.005 | s | the striker's contact time on every cup; None takes each cup's ``striker_contact_s``, the calibrated one ``simulate_trial`` uses (the shipped policy was trained with 0.005) |
     | ``pour_probability`` | 0.5 | | chance that liquid is poured in during an episode |
     | ``pour_rate_range_kg_s`` | (0.1, 0.5) | kg/s | range of pour rates |
@@ -162,7 +163,6 @@ class ProstheticGraspEnv(gym.Env):
         impulse_rate_hz: float = 1.5,
         impulse_force_range_n: tuple[float, float] = (0.5, 12.0),
         impulse_duration_s: float | None = DEFAULT_IMPULSE_DURATION_S,
-        texture_phase: float | None = 0.0,
         pour_probability: float = 0.5,
         pour_rate_range_kg_s: tuple[float, float] = (0.1, 0.5),
         pour_duration_range_s: tuple[float, float] = (0.2, 0.8),
@@ -176,6 +176,7 @@ class ProstheticGraspEnv(gym.Env):
         render_mode: str | None = None,
         width: int = 480,
         height: int = 360,
+        texture_phase: float | None = 0.0,
     ) -> None:
         self.scenario_set = get_scenario_set(scenario)
         _check_int("policy_period_ms", policy_period_ms, 1, 1000)
@@ -276,6 +277,7 @@ class ProstheticGraspEnv(gym.Env):
         info = self._scenario_info(self.sim.cup_mass_kg)
         info["disturbances"] = [imp.as_event() for imp in self._impulses] + ([self._pour.as_event()] if self._pour else [])
         info["texture_phase"] = self._episode_texture_phase
+        info["texture_phase_at_rest"] = self.sim.thumb_texture_phase
         return self._get_obs(), info
 
     def step(self, action):

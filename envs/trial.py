@@ -127,6 +127,7 @@ def simulate_trial(
     sim = shared_simulator()
     sim.configure(cup)
     sim.grasp(float(command[0]), texture_phase)
+    texture_phase_at_rest = sim.thumb_texture_phase
     onsets = SlipOnsetTracker(SLIP_ONSET_DISTANCE_M)
     time_s = np.arange(1, n + 1) * SAMPLE_PERIOD_S
     fsr_n = np.empty(n)
@@ -157,6 +158,7 @@ def simulate_trial(
         "seed": seed,
         "noise": noise,
         "texture_phase": texture_phase,
+        "texture_phase_at_rest": texture_phase_at_rest,  # the thumb pad's, after the hand-over (HandSimulator.thumb_texture_phase)
         "cup": asdict(cup),
         "fsr": asdict(sensor.params),
         "holding_force_n": cup.holding_force_n(),

@@ -242,6 +242,7 @@ def slip_trial(
         "seed": seed,
         "knock_s": record.impulse_time_s,
         "texture_phase": texture_phase,
+        "texture_phase_at_rest": record.params["texture_phase_at_rest"],
         "slipped": onset is not None,
         "slip_onset_s": onset,
         "d1sq_max": float(d1sq.max()),
@@ -409,7 +410,7 @@ def plot_slips(slip: dict, out: Path) -> list[str]:
 def plot_d1sq_classes(slip: dict, out: Path, plt) -> str:
     """Every Table III trial that slips and every no-slip trial that holds (with their repeats),
     one row of points per knock or kind, against the threshold."""
-    groups = [(f"slips, {d:g} N knock", [t for t in slip["trials"] + slip["repeats"] if t["slipped"] and t["disturbing_force_n"] == d]) for d in SLIP_DISTURBANCES_N]
+    groups = [(f"slips, knock {d:g} N", [t for t in slip["trials"] + slip["repeats"] if t["slipped"] and t["disturbing_force_n"] == d]) for d in SLIP_DISTURBANCES_N]
     holds = [t for t in slip["no_slip"] + slip["no_slip_repeats"] if not t["slipped"]]
     groups += [(f"holds, {kind}", [t for t in holds if t["kind"] == kind]) for kind in dict.fromkeys(t["kind"] for t in holds)]
     groups = [(label, rows) for label, rows in groups if rows]
@@ -476,7 +477,7 @@ def write_report(out: Path, weight_trials, weight_table, slip, info, figures, el
         writer.writerows(slip["trials"])
     with (out / "slip_trials.csv").open("w", newline="") as fh:
         columns = [
-            "set", "kind", "material", "mass_kg", "grasp_force_n", "disturbing_force_n", "seed", "knock_s", "texture_phase", "slipped", "slip_onset_s",
+            "set", "kind", "material", "mass_kg", "grasp_force_n", "disturbing_force_n", "seed", "knock_s", "texture_phase", "texture_phase_at_rest", "slipped", "slip_onset_s",
             "d1sq_max", "detected", "detection_ms", "delta_f_n",
         ]  # fmt: skip
         writer = csv.DictWriter(fh, columns, extrasaction="ignore")
@@ -593,17 +594,21 @@ def write_report(out: Path, weight_trials, weight_table, slip, info, figures, el
         "The wall's texture makes the friction limit swing along the wall (`texture_wavelength_m`, `friction_ripple`), and every trial "
         "above places the pads at the same point of it: phase 0, where the friction is its mean and a slide first runs into a dip. "
         "Here each row's own trial (same seed, knock time and noise) is placed elsewhere: at a quarter, half and three quarters of a "
-        "wavelength (0.5 also has the mean friction at rest, with an asperity ahead), and at a placement drawn from its seed, as a cup "
-        "placed by hand would be. Slips per disturbing force "
+        "wavelength (0.5 also has the mean friction at rest, with an asperity ahead; 0.75 is the asperity's top), and at a placement "
+        "drawn from its seed, as a cup placed by hand would be. A pad placed where the texture cannot hold the cup slides during the "
+        "hand-over to where it can, so the table gives where the thumb's pad came to rest (a fraction of the wavelength). Slips per "
+        "disturbing force "
         + " / ".join(f"{d:g}" for d in forces)
         + " N, and the median d1² max of those slips:",
         "",
-        "| placement | rows that slip | declared | slips by F_d | median d1² max of the slips by F_d |",
-        "|---|---|---|---|---|",
+        "| placement | thumb pad at rest | rows that slip | declared | dropped | slips by F_d | median d1² max of the slips by F_d |",
+        "|---|---|---|---|---|---|---|",
     ]
     for name, v in placements.items():
+        low, high = v["thumb_pad_at_rest"]
         lines.append(
-            f"| {name} | {v['slipped']} of {v['rows']} | {v['slips_detected']} | {' / '.join(str(n) for n in v['slipped_by_disturbing_force'].values())} | "
+            f"| {name} | {low:.2f}{'' if round(low, 2) == round(high, 2) else f'-{high:.2f}'} | {v['slipped']} of {v['rows']} | {v['slips_detected']} | {v['dropped']} | "
+            f"{' / '.join(str(n) for n in v['slipped_by_disturbing_force'].values())} | "
             f"{' / '.join(_fmt(x) for x in v['median_d1sq_max_of_slips_by_disturbing_force'].values())} |"
         )
     lines += ["", "## The decline model refitted (eq. 6, F-test)", ""]
@@ -647,8 +652,8 @@ def write_report(out: Path, weight_trials, weight_table, slip, info, figures, el
             "",
             f"Every Table III trial that slips ({separability['slips']}, each row's trial and its repeats) against every no-slip trial that holds "
             f"({separability['holds']}, each one's trial and {TABLE_III_REPEATS if not info['quick'] else 2} repeats with other seeds). "
-            f"At the paper's threshold, {separability['slips_at_or_below_threshold']} of the slips stay at or below it and {separability['holds_above_threshold']} "
-            f"of the trials that hold cross it. The lowest slip is {separability['lowest_slip_d1sq_max']:.4f} ({separability['lowest_slip']}), the highest hold "
+            f"At the paper's threshold, {separability['slips_at_or_below_threshold']} of the {separability['slips']} slips are at or below it and "
+            f"{separability['holds_above_threshold']} of the {separability['holds']} trials that hold cross it. The lowest slip is {separability['lowest_slip_d1sq_max']:.4f} ({separability['lowest_slip']}), the highest hold "
             f"{separability['highest_hold_d1sq_max']:.4f} ({separability['highest_hold']}): "
             + (
                 "every slip is above every hold, so some threshold separates them."
@@ -753,7 +758,14 @@ def departures(summary: dict, slip: dict) -> str:
         lines.append(
             f"- **Which knocks slip depends on where the pads rest on the wall's texture.** Every trial here places them at phase 0, where "
             f"the friction is its mean and a slide first runs into a dip, and there {counts(at)}; {others}. At phase 0.5 the friction at "
-            "rest is the same, but a slide first runs up an asperity, which holds the cup against a light knock. The texture's swing "
+            "rest is the same, but a slide first runs up an asperity, which holds the cup against a light knock. A pad placed in a dip "
+            "slides during the hand-over to where the texture holds it: "
+            + "; ".join(
+                f"placed {'by a draw' if name == 'drawn' else 'at ' + name}, the thumb's pad came to rest at " + "-".join(f"{x:.2f}" for x in v["thumb_pad_at_rest"])
+                for name, v in placements.items()
+                if name in ("0.25", "drawn")
+            )
+            + ". Phase 0 is the edge of a dip, the one placement below 0.5 that holds (`results/placement_check/rest_phases.txt`). The texture's swing "
             "is large (the friction limit dips and rises by "
             + ", ".join(f"{m.name} {m.friction_ripple:.0%}" for m in MATERIALS.values())
             + " around its mean), and it is the slips' vibration here, so the calibration, chosen with every grasp placed at phase 0, "
@@ -762,13 +774,14 @@ def departures(summary: dict, slip: dict) -> str:
     separability = summary["slip_separability"]
     if separability.get("separable") is False:
         lines.append(
-            f"- **d1² max alone does not tell every slip from every knock that holds.** Over the Table III trials and their repeats and the no-slip "
+            f"- **d1² max alone does not tell every slip from every trial that holds.** Over the Table III trials and their repeats and the no-slip "
             f"trials and theirs, the lowest slip is {separability['lowest_slip_d1sq_max']:.4f} ({separability['lowest_slip']}) and the highest hold "
             f"{separability['highest_hold_d1sq_max']:.4f} ({separability['highest_hold']}); the best threshold, {separability['best_threshold']:.4f}, "
-            f"misclassifies {separability['best_threshold_errors']} of {separability['slips'] + separability['holds']}, and the paper's 0.01 "
-            f"{separability['slips_at_or_below_threshold'] + separability['holds_above_threshold']}. A light slip on a soft cup changes the reading "
-            f"slowly (the paper cups ring at {_ring_hz_range('paper')} Hz), while a knock on a light, stiff cup rings it fast (the metal cups at "
-            f"{_ring_hz_range('metal')} Hz, the plastic ones at {_ring_hz_range('plastic')} Hz), and the level-1 Haar transform passes more of a faster change."
+            f"misclassifies {separability['best_threshold_errors']} of {separability['slips'] + separability['holds']}, and the paper's 0.01 misclassifies "
+            f"{separability['slips_at_or_below_threshold'] + separability['holds_above_threshold']}. The slips that stay low are light knocks on the paper cups, "
+            f"which ring at {_ring_hz_range('paper')} Hz; the holds that reach highest are knocks on the lightest metal and plastic cups (the metal cups ring at "
+            f"{_ring_hz_range('metal')} Hz, the plastic ones at {_ring_hz_range('plastic')} Hz). The level-1 Haar transform sees the change within a pair of "
+            "samples, which a faster ring makes larger at the same amplitude; that the overlap comes from this is a reading of the numbers, not a measurement."
         )
     if missed:
         lines.append(
@@ -927,9 +940,10 @@ def table_iii_repeated(slip: dict) -> dict:
 
 
 def texture_placements(slip: dict) -> dict:
-    """Table III's own trials (one per row) at each placement on the wall's texture: how many
-    slip and are declared, and the median d1^2 max of the slips, at each disturbing force.
-    "0" is the table itself; the other placements rerun each row's trial with its seed."""
+    """Table III's own trials (one per row) at each placement on the wall's texture: where the
+    thumb's pad came to rest, how many slip, are declared and drop, and the median d1^2 max of
+    the slips, at each disturbing force.  "0" is the table itself; the other placements rerun
+    each row's trial with its seed."""
     groups = {"0": slip["trials"]}
     for t in slip["placements"]:
         groups.setdefault(t["kind"].removeprefix("placement "), []).append(t)
@@ -937,9 +951,12 @@ def texture_placements(slip: dict) -> dict:
     result = {}
     for name, rows in groups.items():
         slipped = [t for t in rows if t["slipped"]]
+        rest = [t["texture_phase_at_rest"] for t in rows]
         result[name] = {
             "rows": len(rows),
+            "thumb_pad_at_rest": [min(rest), max(rest)],  # where the hand-over left it, a fraction of the wavelength
             "slipped": len(slipped),
+            "dropped": sum(1 for t in rows if t["record"].dropped),
             "slips_detected": sum(1 for t in slipped if t["detected"]),
             "slipped_by_disturbing_force": {f"{d:g} N": sum(1 for t in slipped if t["disturbing_force_n"] == d) for d in forces},
             "median_d1sq_max_of_slips_by_disturbing_force": {f"{d:g} N": _median_or_none(t["d1sq_max"] for t in slipped if t["disturbing_force_n"] == d) for d in forces},
@@ -974,7 +991,7 @@ def slip_separability(slip: dict) -> dict:
         "slips_at_or_below_threshold": sum(1 for t in slips if t["d1sq_max"] <= SLIP_THRESHOLD_D1SQ),
         "holds_above_threshold": sum(1 for t in holds if t["d1sq_max"] > SLIP_THRESHOLD_D1SQ),
         "lowest_slip_d1sq_max": lowest["d1sq_max"],
-        "lowest_slip": f"{lowest['material']} {lowest['mass_kg']:.3f} kg, {lowest['disturbing_force_n']:g} N knock",
+        "lowest_slip": f"{lowest['material']} {lowest['mass_kg']:.3f} kg, knock {lowest['disturbing_force_n']:g} N",
         "highest_hold_d1sq_max": highest["d1sq_max"],
         "highest_hold": f"{highest['material']} {highest['mass_kg']:.3f} kg, {highest['kind']}",
         "separable": lowest["d1sq_max"] > highest["d1sq_max"],

@@ -259,7 +259,9 @@ def test_texture_phase_places_the_pads_and_none_draws_it_per_episode():
     obs_default, info = default.reset(seed=3)
     obs_zero, _ = at_zero.reset(seed=3)
     np.testing.assert_array_equal(obs_default, obs_zero)
-    assert info["texture_phase"] == 0.0 and half.reset(seed=3)[1]["texture_phase"] == 0.5
+    assert info["texture_phase"] == 0.0 and info["texture_phase_at_rest"] == 0.0
+    _, info = half.reset(seed=3)
+    assert info["texture_phase"] == 0.5 and info["texture_phase_at_rest"] == pytest.approx(0.5, abs=1e-3)
     from envs import interface as itf
 
     sim = half.unwrapped.sim  # the thumb pad's place on the texture, after the hand-over: where it was put

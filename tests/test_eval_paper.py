@@ -169,6 +169,8 @@ def test_separability_and_placements_are_read_off_the_slip_trials(two_runs):
         at = [r for r in placed if r["kind"] == f"placement {name}"]
         assert len(at) == len(table) and all(r["seed"] in table and r["knock_s"] == table[r["seed"]]["knock_s"] for r in at)
         assert summary["texture_placements"][name]["slipped"] == sum(r["slipped"] == "True" for r in at)
+        rest = [float(r["texture_phase_at_rest"]) for r in at]
+        assert summary["texture_placements"][name]["thumb_pad_at_rest"] == pytest.approx([min(rest), max(rest)], abs=1e-6)
         if name != "drawn":
             assert {float(r["texture_phase"]) for r in at} == {float(name)}
     assert summary["texture_placements"]["0"]["slipped"] == sum(r["slipped"] == "True" for r in table.values())

@@ -120,3 +120,8 @@ def test_where_the_pads_rest_on_the_texture_decides_whether_a_light_knock_slips(
     assert default.slip_onset_s is not None and half.slip_onset_s is None
     # Before the knock the two read the same load to within a millinewton: the same friction at rest.
     assert np.abs(default.true_force_n[:190] - half.true_force_n[:190]).max() < 1e-3
+    assert default.params["texture_phase_at_rest"] == 0.0 and half.params["texture_phase_at_rest"] == pytest.approx(0.5, abs=1e-3)
+    # Placed at 0.25, the bottom of a dip, the texture cannot hold the cup: it slides during the
+    # hand-over to about where the friction is back to its mean, and is held there.
+    dip = simulate_trial("paper", 0.265, grasp, 0.0, duration_s=0.05, noise=False, texture_phase=0.25)
+    assert 0.45 < dip.params["texture_phase_at_rest"] < 0.55 and dip.slip_onset_s is None

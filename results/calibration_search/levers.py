@@ -5,7 +5,9 @@ the slips from the trials that hold, and what does the pads' placement on the wa
     python results/calibration_search/levers.py --table results/calibration_search/levers.jsonl > results/calibration_search/levers.txt
 
 Each set is one calibrate.py run (both papers' protocols of eval.paper, seed 0, with each Table III
-row and each no-slip trial run 9 times).  A research script for issue 4, not part of the package.
+row and each no-slip trial run 9 times).  The last column counts the Table III rows that slip with the
+pads placed as the set places every trial ("cfg": 0 unless it sets texture_phase), then at eval.paper's
+placements 0.25, 0.5, 0.75 and drawn.  A research script for issue 4, not part of the package.
 """
 import json
 import sys
@@ -48,7 +50,7 @@ def table(path: Path) -> str:
         rows[r["cfg"]["lever"]] = r
     head = (
         f"{'lever':34s} {'weight % (paper/fit)':>20s} {'III declared':>12s} {'x9 declared':>12s} {'holds > 0.01':>12s} "
-        f"{'lowest slip':>11s} {'highest hold':>12s} {'best thr errors':>15s} {'dF/d1 grow x9':>13s} {'III slip at 0/.25/.5/.75/drawn':>31s}"
+        f"{'lowest slip':>11s} {'highest hold':>12s} {'best thr errors':>15s} {'dF/d1 grow x9':>13s} {'III slip placed at cfg/.25/.5/.75/drawn':>39s}"
     )
     out = [head]
     for name in LEVERS:
@@ -60,7 +62,7 @@ def table(path: Path) -> str:
             f"{name:34s} {r['weight']['paper']:9.1f} /{r['weight']['fit']:5.2f} {r['detected']:>5d} of {r['slipped']:<3d} "
             f"{r['rep_detected']:>5d} of {r['rep_slipped']:<3d} {sep['holds_above_threshold']:>5d} of {sep['holds']:<3d} "
             f"{sep['lowest_slip_d1sq_max']:11.4f} {sep['highest_hold_d1sq_max']:12.4f} {sep['best_threshold_errors']:>8d} of {sep['slips'] + sep['holds']:<3d} "
-            f"{r['rep_dFg']:>6d} / {r['rep_d1g']:<4d} {' / '.join(str(placed[k]) for k in ('0', '0.25', '0.5', '0.75', 'drawn')):>31s}"
+            f"{r['rep_dFg']:>6d} / {r['rep_d1g']:<4d} {' / '.join(str(placed[k]) for k in ('0', '0.25', '0.5', '0.75', 'drawn')):>39s}"
         )
     return "\n".join(out)
 
