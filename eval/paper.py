@@ -69,11 +69,12 @@ SLIP_TRIAL_S = 0.5
 # Table III prints one trial per row; each row is run again with this many more trial seeds
 # (another knock time and sensor noise each) for how much a row varies from trial to trial.
 TABLE_III_REPEATS = 8
-# Where the pads are placed on the wall's texture, a fraction of its wavelength (envs.simulate_trial's
-# texture_phase).  Every trial above is placed at 0, where the calibration was chosen; each Table III
-# row's own trial (its seed, so its knock time and noise) is run again placed at each of these, and
-# at a placement drawn from its seed, as a cup placed by hand would be.
-TEXTURE_PHASES = (0.25, 0.5, 0.75)
+# Where the pads are placed on the wall's texture: a fraction of its wavelength (envs.simulate_trial's
+# texture_phase), or "drawn" from each trial's seed, as a cup placed by hand would be.  Every trial is
+# placed at --placement (0 by default, where the calibration was chosen); each Table III row's own
+# trial (its seed, so its knock time and noise) is also run placed at each of these.
+PLACEMENT_DRAWN = "drawn"
+PLACEMENTS = (0.0, 0.25, 0.5, 0.75, PLACEMENT_DRAWN)
 DECLINE_WINDOW_S = 0.1  # dF = pre-knock level minus the lowest reading this long after the slip onset
 PRE_KNOCK_S = 0.05  # the pre-knock level is the mean over this long before the knock
 VALIDATION_DISTURBANCE_N = 2.0  # Table IV: extra 2 N tests
@@ -113,6 +114,28 @@ def texture_phase_drawn(trial_seed: int) -> float:
     return float(np.random.default_rng([trial_seed, _TEXTURE_STREAM]).uniform(0.0, 1.0))
 
 
+def placement_phase(placement: float | str, trial_seed: int) -> float:
+    """The texture phase a trial is placed at: ``placement`` itself, or drawn from the seed."""
+    return texture_phase_drawn(trial_seed) if placement == PLACEMENT_DRAWN else float(placement)
+
+
+def placement_label(placement: float | str) -> str:
+    return PLACEMENT_DRAWN if placement == PLACEMENT_DRAWN else f"{placement:g}"
+
+
+def parse_placement(text: str) -> float | str:
+    """``--placement``: a fraction of the texture's wavelength in [0, 1), or "drawn"."""
+    if text == PLACEMENT_DRAWN:
+        return PLACEMENT_DRAWN
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not 0.0 <= value < 1.0:
+        raise ValueError(f"--placement must be a fraction of the texture's wavelength in [0, 1) or {PLACEMENT_DRAWN!r}, got {text!r}")
+    return value
+
+
 def first_knock_sample(knock_s: float) -> int:
     """The first sample the hit reaches: the striker's force is held over each sample at its
     value mid-sample (``envs.simulate_trial``)."""
@@ -141,14 +164,17 @@ def read_csv(name: str) -> list[dict]:
 # -- the weight paper -------------------------------------------------------------------
 
 
-def run_weight_protocol(seed: int, quick: bool, progress) -> tuple[list[dict], list[dict]]:
+def run_weight_protocol(seed: int, quick: bool, progress, placement: float | str = 0.0) -> tuple[list[dict], list[dict]]:
     groups = read_weight_groups()
     printed = {r["group"]: r for r in read_csv("weight_results.csv")}
     trials = []
     plan = [(g, f, d) for g in groups for f in (g.grasp_forces_n[-1:] if quick else g.grasp_forces_n) for d in ((2.0,) if quick else WEIGHT_DISTURBANCES_N)]
     for index, (group, force, disturbance) in enumerate(plan):
         trial_seed = seed * 100_000 + index
-        record = simulate_trial(group.material, group.mass_kg, force, disturbance, duration_s=WEIGHT_TRIAL_S, seed=trial_seed, impulse_time_s=knock_time_s(trial_seed))
+        record = simulate_trial(
+            group.material, group.mass_kg, force, disturbance, duration_s=WEIGHT_TRIAL_S, seed=trial_seed, impulse_time_s=knock_time_s(trial_seed),
+            texture_phase=placement_phase(placement, trial_seed),
+        )
         start = first_knock_sample(record.impulse_time_s)
         row = {
             "material": group.material,
@@ -158,6 +184,7 @@ def run_weight_protocol(seed: int, quick: bool, progress) -> tuple[list[dict], l
             "disturbing_force_n": disturbance,
             "seed": trial_seed,
             "knock_s": record.impulse_time_s,
+            "texture_phase": record.params["texture_phase"],
             "slipped": record.slip_onset_s is not None,
         }
         for method in MASS_METHODS:
@@ -254,7 +281,7 @@ def slip_trial(
     }
 
 
-def run_slip_protocol(seed: int, quick: bool, progress) -> dict:
+def run_slip_protocol(seed: int, quick: bool, progress, placement: float | str = 0.0) -> dict:
     printed = {(r["material"], float(r["mass_kg"]), float(r["disturbing_force_N"])): r for r in read_csv("slip_experiments.csv")}
     printed_validation = {(r["material"], float(r["mass_kg"])): r for r in read_csv("slip_model_validation.csv")}
     objects = SLIP_OBJECTS[::4] if quick else SLIP_OBJECTS
@@ -262,13 +289,17 @@ def run_slip_protocol(seed: int, quick: bool, progress) -> dict:
     plan = [(m, mass, d) for m, mass in objects for d in disturbances]
     n_repeats = 2 if quick else TABLE_III_REPEATS
     n_no_slip = len(objects) * (len(NO_SLIP_DISTURBANCES_N) + 1) * (1 + n_repeats)
-    n_steps = len(plan) * (1 + n_repeats + len(TEXTURE_PHASES) + 1) + len(objects) + n_no_slip
+    n_steps = len(plan) * (1 + n_repeats + len(PLACEMENTS)) + len(objects) + n_no_slip
+
+    def trial(material, mass, grasp, disturbance, trial_seed, **kwargs):
+        return slip_trial(material, mass, grasp, disturbance, trial_seed, texture_phase=placement_phase(placement, trial_seed), **kwargs)
+
     step = 0
     trials, repeats, placements = [], [], []
     for index, (material, mass, disturbance) in enumerate(plan):
         grasp = SLIP_GRASP_FACTOR * CupParameters.from_material(material, mass).holding_force_n()
         row_seed = seed * 100_000 + 10_000 + index
-        row = slip_trial(material, mass, grasp, disturbance, row_seed)
+        row = trial(material, mass, grasp, disturbance, row_seed)
         row["grasp_force_n"] = grasp
         p = printed[(material, mass, disturbance)]
         row.update(paper_d1sq_max=float(p["d1sq_max"]), paper_delta_f_n=float(p["grip_force_decline_N"]), paper_detection_ms=float(p["detection_time_ms"]))
@@ -276,14 +307,14 @@ def run_slip_protocol(seed: int, quick: bool, progress) -> dict:
         step += 1
         progress(step, n_steps, "slip")
         for k in range(n_repeats):
-            row = slip_trial(material, mass, grasp, disturbance, seed * 100_000 + 40_000 + index * TABLE_III_REPEATS + k)
+            row = trial(material, mass, grasp, disturbance, seed * 100_000 + 40_000 + index * TABLE_III_REPEATS + k)
             row.update(grasp_force_n=grasp, kind=f"repeat {k + 1}")
             repeats.append(row)
             step += 1
             progress(step, n_steps, "slip")
-        for phase in (*TEXTURE_PHASES, None):
-            row = slip_trial(material, mass, grasp, disturbance, row_seed, texture_phase=texture_phase_drawn(row_seed) if phase is None else phase)
-            row.update(grasp_force_n=grasp, kind="placement drawn" if phase is None else f"placement {phase:g}")
+        for at in PLACEMENTS:
+            row = slip_trial(material, mass, grasp, disturbance, row_seed, texture_phase=placement_phase(at, row_seed))
+            row.update(grasp_force_n=grasp, kind=f"placement {placement_label(at)}")
             placements.append(row)
             step += 1
             progress(step, n_steps, "slip")
@@ -292,7 +323,7 @@ def run_slip_protocol(seed: int, quick: bool, progress) -> dict:
     validation = []
     for index, (material, mass) in enumerate(objects):
         grasp = SLIP_GRASP_FACTOR * CupParameters.from_material(material, mass).holding_force_n()
-        row = slip_trial(material, mass, grasp, VALIDATION_DISTURBANCE_N, seed * 100_000 + 20_000 + index)
+        row = trial(material, mass, grasp, VALIDATION_DISTURBANCE_N, seed * 100_000 + 20_000 + index)
         row["grasp_force_n"] = grasp
         if row["slipped"] and fit is not None:
             row["predicted_delta_f_n"] = float(fit.predict(row["d1sq_max"]))
@@ -315,12 +346,15 @@ def run_slip_protocol(seed: int, quick: bool, progress) -> dict:
             # Each no-slip trial is repeated as the Table III rows are, each repeat with its own seed.
             seeds = [seed * 100_000 + 30_000 + 10 * index + slot] + [seed * 100_000 + 50_000 + (10 * index + slot) * TABLE_III_REPEATS + r for r in range(n_repeats)]
             for r, trial_seed in enumerate(seeds):
-                row = slip_trial(material, mass, grasp, disturbance, trial_seed, duration_s=duration_s)
+                row = trial(material, mass, grasp, disturbance, trial_seed, duration_s=duration_s)
                 row["kind"] = kind
                 (no_slip if r == 0 else no_slip_repeats).append(row)
                 step += 1
                 progress(step, n_steps, "slip")
-    return {"trials": trials, "repeats": repeats, "placements": placements, "fit": fit, "validation": validation, "no_slip": no_slip, "no_slip_repeats": no_slip_repeats}
+    return {
+        "placement": placement_label(placement), "trials": trials, "repeats": repeats, "placements": placements, "fit": fit, "validation": validation,
+        "no_slip": no_slip, "no_slip_repeats": no_slip_repeats,
+    }  # fmt: skip
 
 
 # -- figures ----------------------------------------------------------------------------
@@ -442,12 +476,16 @@ def f_critical(alpha: float, dof: int) -> float:
     return float(f.ppf(1.0 - alpha, 1, dof))
 
 
-def run_info(seed: int, quick: bool, argv: list[str]) -> dict:
+def run_info(seed: int, quick: bool, argv: list[str], placement: float | str = 0.0) -> dict:
     commit = git_commit()
     packages = package_versions(("prosgrasp", "mujoco", "numpy", "pywavelets", "numba", "gymnasium", "scipy", "matplotlib"))
     # The report names what determines its content; the output folder does not.
-    reproduce = "python -m eval.paper" + (" --quick" if quick else "") + f" --seed {seed}"
-    return {"command": "python -m eval.paper " + " ".join(argv), "reproduce": reproduce, "seed": seed, "quick": quick, "git_commit": commit, "python": platform.python_version(), "packages": packages}
+    label = placement_label(placement)
+    reproduce = "python -m eval.paper" + (" --quick" if quick else "") + f" --seed {seed}" + ("" if label == "0" else f" --placement {label}")
+    return {
+        "command": "python -m eval.paper " + " ".join(argv), "reproduce": reproduce, "seed": seed, "quick": quick, "placement": label,
+        "git_commit": commit, "python": platform.python_version(), "packages": packages,
+    }  # fmt: skip
 
 
 def _fmt(value, digits=4):
@@ -592,9 +630,10 @@ def write_report(out: Path, weight_trials, weight_table, slip, info, figures, el
         "### Where the pads rest on the wall's texture",
         "",
         "The wall's texture makes the friction limit swing along the wall (`texture_wavelength_m`, `friction_ripple`), and every trial "
-        "above places the pads at the same point of it: phase 0, where the friction is its mean and a slide first runs into a dip. "
-        "Here each row's own trial (same seed, knock time and noise) is placed elsewhere: at a quarter, half and three quarters of a "
-        "wavelength (0.5 also has the mean friction at rest, with an asperity ahead; 0.75 is the asperity's top), and at a placement "
+        f"above places the pads at {describe_placement(slip['placement'])} (`--placement`). "
+        "Here each row's own trial (same seed, knock time and noise) is placed at each of 0 (the mean friction, with a dip ahead; the "
+        "placement the calibration was chosen at), a quarter, half and three quarters of a wavelength (0.5 also has the mean friction "
+        "at rest, with an asperity ahead; 0.75 is the asperity's top), and at a placement "
         "drawn from its seed, as a cup placed by hand would be. A pad placed where the texture cannot hold the cup slides during the "
         "hand-over to where it can, so the table gives where the thumb's pad came to rest (a fraction of the wavelength). Slips per "
         "disturbing force "
@@ -748,16 +787,15 @@ def departures(summary: dict, slip: dict) -> str:
             "sets much of a trial's d1² max."
         )
     placements = summary["texture_placements"]
-    if len(placements) > 1:
-        at = placements["0"]
+    if placements:
 
         def counts(v):
             return f"{v['slipped']} of {v['rows']} rows slip ({' / '.join(str(n) for n in v['slipped_by_disturbing_force'].values())} at " + " / ".join(v["slipped_by_disturbing_force"]) + ")"
 
-        others = "; ".join(f"placed {'by a draw from each trial' + chr(39) + 's seed' if name == 'drawn' else 'at ' + name}: {counts(v)}" for name, v in placements.items() if name != "0")
+        each = "; ".join(f"placed {'by a draw from each trial' + chr(39) + 's seed' if name == PLACEMENT_DRAWN else 'at ' + name}: {counts(v)}" for name, v in placements.items())
         lines.append(
-            f"- **Which knocks slip depends on where the pads rest on the wall's texture.** Every trial here places them at phase 0, where "
-            f"the friction is its mean and a slide first runs into a dip, and there {counts(at)}; {others}. At phase 0.5 the friction at "
+            f"- **Which knocks slip depends on where the pads rest on the wall's texture.** Every trial here places them at "
+            f"{describe_placement(slip['placement'])}, and there {counts(placement_summary(slip['trials']))}. Each row's trial rerun {each}. At phase 0.5 the friction at "
             "rest is the same, but a slide first runs up an asperity, which holds the cup against a light knock. A pad placed in a dip "
             "slides during the hand-over to where the texture holds it: "
             + "; ".join(
@@ -940,28 +978,29 @@ def table_iii_repeated(slip: dict) -> dict:
 
 
 def texture_placements(slip: dict) -> dict:
-    """Table III's own trials (one per row) at each placement on the wall's texture: where the
-    thumb's pad came to rest, how many slip, are declared and drop, and the median d1^2 max of
-    the slips, at each disturbing force.  "0" is the table itself; the other placements rerun
-    each row's trial with its seed."""
-    groups = {"0": slip["trials"]}
+    """Table III's own trials (one per row, each with its seed) rerun at each of ``PLACEMENTS``
+    on the wall's texture: where the thumb's pad came to rest, how many slip, are declared and
+    drop, and the median d1^2 max of the slips, at each disturbing force."""
+    groups = {}
     for t in slip["placements"]:
         groups.setdefault(t["kind"].removeprefix("placement "), []).append(t)
-    forces = sorted({t["disturbing_force_n"] for t in slip["trials"]})
-    result = {}
-    for name, rows in groups.items():
-        slipped = [t for t in rows if t["slipped"]]
-        rest = [t["texture_phase_at_rest"] for t in rows]
-        result[name] = {
-            "rows": len(rows),
-            "thumb_pad_at_rest": [min(rest), max(rest)],  # where the hand-over left it, a fraction of the wavelength
-            "slipped": len(slipped),
-            "dropped": sum(1 for t in rows if t["record"].dropped),
-            "slips_detected": sum(1 for t in slipped if t["detected"]),
-            "slipped_by_disturbing_force": {f"{d:g} N": sum(1 for t in slipped if t["disturbing_force_n"] == d) for d in forces},
-            "median_d1sq_max_of_slips_by_disturbing_force": {f"{d:g} N": _median_or_none(t["d1sq_max"] for t in slipped if t["disturbing_force_n"] == d) for d in forces},
-        }
-    return result
+    return {name: placement_summary(rows) for name, rows in groups.items()}
+
+
+def placement_summary(rows: list[dict]) -> dict:
+    """One placement's Table III trials, as ``texture_placements`` gives them."""
+    forces = sorted({t["disturbing_force_n"] for t in rows})
+    slipped = [t for t in rows if t["slipped"]]
+    rest = [t["texture_phase_at_rest"] for t in rows]
+    return {
+        "rows": len(rows),
+        "thumb_pad_at_rest": [min(rest), max(rest)],  # where the hand-over left it, a fraction of the wavelength
+        "slipped": len(slipped),
+        "dropped": sum(1 for t in rows if t["record"].dropped),
+        "slips_detected": sum(1 for t in slipped if t["detected"]),
+        "slipped_by_disturbing_force": {f"{d:g} N": sum(1 for t in slipped if t["disturbing_force_n"] == d) for d in forces},
+        "median_d1sq_max_of_slips_by_disturbing_force": {f"{d:g} N": _median_or_none(t["d1sq_max"] for t in slipped if t["disturbing_force_n"] == d) for d in forces},
+    }
 
 
 def best_threshold(slip_d1sq, hold_d1sq) -> dict:
@@ -998,6 +1037,15 @@ def slip_separability(slip: dict) -> dict:
         "best_threshold": best["threshold"],
         "best_threshold_errors": best["errors"],
     }
+
+
+def describe_placement(label: str) -> str:
+    """A placement's ``placement_label``, in words."""
+    if label == PLACEMENT_DRAWN:
+        return "a placement drawn from each trial's seed"
+    if label == "0":
+        return "phase 0, where the friction is its mean and a slide first runs into a dip"
+    return f"phase {label} of the texture's wavelength"
 
 
 def _ring_hz_range(material: str) -> str:
@@ -1051,17 +1099,24 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", type=Path, default=Path("results/paper"), help="report folder")
     parser.add_argument("--quick", action="store_true", help="a small subset of every protocol (for tests)")
     parser.add_argument("--seed", type=int, default=0, help="base seed; each trial gets its own seed from it")
+    parser.add_argument(
+        "--placement", default="0", help="where every trial places the pads on the cup wall's texture: a fraction of its wavelength in [0, 1), or 'drawn' from each trial's seed"
+    )
     args = parser.parse_args(argv)
     if args.seed < 0:
         return error(f"--seed must be >= 0, got {args.seed}")
+    try:
+        placement = parse_placement(args.placement)
+    except ValueError as exc:
+        return error(str(exc))
     if not make_out_dir(args.out):
         return USAGE_ERROR
     started = time.monotonic()
     progress = progress_printer("trials")
-    weight_trials, weight_table = run_weight_protocol(args.seed, args.quick, progress)
-    slip = run_slip_protocol(args.seed, args.quick, progress)
+    weight_trials, weight_table = run_weight_protocol(args.seed, args.quick, progress, placement)
+    slip = run_slip_protocol(args.seed, args.quick, progress, placement)
     figures = plot_weight(weight_trials, args.out) + plot_slips(slip, args.out)
-    info = run_info(args.seed, args.quick, argv)
+    info = run_info(args.seed, args.quick, argv, placement)
     summary = write_report(args.out, weight_trials, weight_table, slip, info, figures, time.monotonic() - started)
     for key, value in summary.items():
         if key != "table_iii_shape":

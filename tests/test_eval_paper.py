@@ -165,7 +165,7 @@ def test_separability_and_placements_are_read_off_the_slip_trials(two_runs):
     assert len(set(no_slip_seeds)) == len(no_slip_seeds)
     placed = [r for r in rows if r["set"] == "table_iii_placement"]
     table = {r["seed"]: r for r in rows if r["set"] == "table_iii"}
-    for name in ("0.25", "0.5", "0.75", "drawn"):
+    for name in ("0", "0.25", "0.5", "0.75", "drawn"):
         at = [r for r in placed if r["kind"] == f"placement {name}"]
         assert len(at) == len(table) and all(r["seed"] in table and r["knock_s"] == table[r["seed"]]["knock_s"] for r in at)
         assert summary["texture_placements"][name]["slipped"] == sum(r["slipped"] == "True" for r in at)
@@ -173,4 +173,21 @@ def test_separability_and_placements_are_read_off_the_slip_trials(two_runs):
         assert summary["texture_placements"][name]["thumb_pad_at_rest"] == pytest.approx([min(rest), max(rest)], abs=1e-6)
         if name != "drawn":
             assert {float(r["texture_phase"]) for r in at} == {float(name)}
-    assert summary["texture_placements"]["0"]["slipped"] == sum(r["slipped"] == "True" for r in table.values())
+    # The table is placed at 0 too (the default --placement), so its rerun there is the same trial.
+    rerun = {r["seed"]: r for r in placed if r["kind"] == "placement 0"}
+    assert all(rerun[seed]["d1sq_max"] == row["d1sq_max"] and rerun[seed]["slipped"] == row["slipped"] for seed, row in table.items())
+
+
+def test_placement_places_every_trial_and_bad_values_are_one_line(tmp_path):
+    bad = subprocess.run([sys.executable, "-m", "eval.paper", "--quick", "--placement", "1.5", "--out", str(tmp_path / "bad")], capture_output=True, text=True, timeout=120)
+    assert bad.returncode == 2 and "--placement" in bad.stderr and "Traceback" not in bad.stderr and len(bad.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "bad").exists()
+    out = tmp_path / "half"
+    result = subprocess.run([sys.executable, "-m", "eval.paper", "--quick", "--placement", "0.5", "--out", str(out)], capture_output=True, text=True, timeout=600)
+    assert result.returncode == 0, result.stderr
+    info = json.loads((out / "run.json").read_text())
+    assert info["placement"] == "0.5" and info["reproduce"].endswith("--placement 0.5")
+    rows = list(csv.DictReader((out / "slip_trials.csv").open()))
+    assert {r["texture_phase"] for r in rows if r["set"] != "table_iii_placement"} == {"0.5"}
+    weight = list(csv.DictReader((out / "weight_trials.csv").open()))
+    assert {r["texture_phase"] for r in weight} == {"0.5"} and "phase 0.5 of the texture" in (out / "report.md").read_text()

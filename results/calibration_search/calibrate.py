@@ -10,9 +10,8 @@ protocol's grasp over the least holding force, eval.paper.SLIP_GRASP_FACTOR), kn
 striker's hit starts in each recording, eval.paper.IMPULSE_TIME_S; 0.2 s unless given), knock_jitter_s
 (s, eval.paper.KNOCK_JITTER_S, the width of each trial's draw of its knock time; absent: 0, a
 fixed knock, as every line before the draw was added ran), texture_phase (where every trial's pads are
-placed on the wall's texture, a fraction of its wavelength, or "drawn" for eval.paper.texture_phase_drawn
-of each trial's seed; absent: 0, as every line before the placement was added ran; eval.paper's own
-placement trials keep theirs).  The
+placed on the wall's texture: eval.paper's --placement, a fraction of its wavelength or "drawn"; absent:
+0, as every line before the placement was added ran; eval.paper's own placement trials keep theirs).  The
 overrides are applied to the module constants before any trial runs; nothing reads or
 changes the signals.  A research script for issue 4's calibration, not part of the package.
 """
@@ -49,34 +48,19 @@ def with_contact(material, *args, **kwargs):
     contact = cfg.get("contact_s", 0.005)
     contact = contact[material] if isinstance(contact, dict) else contact
     kwargs.setdefault("impulse_duration_s", cfg.get("materials", {}).get(material, {}).get("striker_contact_s", contact))
-    kwargs.setdefault("texture_phase", placement(kwargs.get("seed", 0)))
     return simulate_trial(material, *args, **kwargs)
 
 
-def placement(seed):
-    phase = cfg.get("texture_phase", 0.0)
-    return ep.texture_phase_drawn(seed) if phase == "drawn" else phase
-
-
 ep.simulate_trial = with_contact
-slip_trial = ep.slip_trial
-
-
-def with_placement(*args, texture_phase=None, **kwargs):
-    # eval.paper's placement trials name theirs; every other trial takes cfg's.
-    seed = args[4] if len(args) > 4 else kwargs["seed"]
-    return slip_trial(*args, texture_phase=placement(seed) if texture_phase is None else texture_phase, **kwargs)
-
-
-ep.slip_trial = with_placement
 for name, fields in cfg.get("materials", {}).items():
     hm.MATERIALS[name] = dataclasses.replace(hm.MATERIALS[name], **fields)
 sim = tr.shared_simulator()
 sim.model.dof_damping[sim._thumb_dof] *= cfg.get("damping", 1.0)
 
 quiet = lambda *a: None  # noqa: E731
-_, table = ep.run_weight_protocol(cfg.get("seed", 0), False, quiet)
-slip = ep.run_slip_protocol(cfg.get("seed", 0), False, quiet)
+placement = ep.parse_placement(str(cfg.get("texture_phase", 0.0)))
+_, table = ep.run_weight_protocol(cfg.get("seed", 0), False, quiet, placement)
+slip = ep.run_slip_protocol(cfg.get("seed", 0), False, quiet, placement)
 summary = ep.summarize(table, slip)
 shape = summary["table_iii_shape"].values()
 result = {

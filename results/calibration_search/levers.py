@@ -5,9 +5,9 @@ the slips from the trials that hold, and what does the pads' placement on the wa
     python results/calibration_search/levers.py --table results/calibration_search/levers.jsonl > results/calibration_search/levers.txt
 
 Each set is one calibrate.py run (both papers' protocols of eval.paper, seed 0, with each Table III
-row and each no-slip trial run 9 times).  The last column counts the Table III rows that slip with the
-pads placed as the set places every trial ("cfg": 0 unless it sets texture_phase), then at eval.paper's
-placements 0.25, 0.5, 0.75 and drawn.  A research script for issue 4, not part of the package.
+row and each no-slip trial run 9 times).  The last column counts the Table III rows that slip with each
+row's trial rerun at eval.paper's placements 0, 0.25, 0.5, 0.75 and drawn (a set's texture_phase places
+every other trial).  A research script for issue 4, not part of the package.
 """
 import json
 import sys
@@ -50,7 +50,7 @@ def table(path: Path) -> str:
         rows[r["cfg"]["lever"]] = r
     head = (
         f"{'lever':34s} {'weight % (paper/fit)':>20s} {'III declared':>12s} {'x9 declared':>12s} {'holds > 0.01':>12s} "
-        f"{'lowest slip':>11s} {'highest hold':>12s} {'best thr errors':>15s} {'dF/d1 grow x9':>13s} {'III slip placed at cfg/.25/.5/.75/drawn':>39s}"
+        f"{'lowest slip':>11s} {'highest hold':>12s} {'best thr errors':>15s} {'dF/d1 grow x9':>13s} {'III slip placed at 0/.25/.5/.75/drawn':>39s}"
     )
     out = [head]
     for name in LEVERS:
