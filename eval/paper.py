@@ -792,10 +792,10 @@ def departures(summary: dict, slip: dict) -> str:
         def counts(v):
             return f"{v['slipped']} of {v['rows']} rows slip ({' / '.join(str(n) for n in v['slipped_by_disturbing_force'].values())} at " + " / ".join(v["slipped_by_disturbing_force"]) + ")"
 
-        each = "; ".join(f"placed {'by a draw from each trial' + chr(39) + 's seed' if name == PLACEMENT_DRAWN else 'at ' + name}: {counts(v)}" for name, v in placements.items())
+        each = "; ".join(f"placed {'by a draw from each trial' + chr(39) + 's seed' if name == PLACEMENT_DRAWN else 'at ' + name}, {counts(v)}" for name, v in placements.items())
         lines.append(
             f"- **Which knocks slip depends on where the pads rest on the wall's texture.** Every trial here places them at "
-            f"{describe_placement(slip['placement'])}, and there {counts(placement_summary(slip['trials']))}. Each row's trial rerun {each}. At phase 0.5 the friction at "
+            f"{describe_placement(slip['placement'])}, and there {counts(placement_summary(slip['trials']))}. With each row's trial rerun: {each}. At phase 0.5 the friction at "
             "rest is the same, but a slide first runs up an asperity, which holds the cup against a light knock. A pad placed in a dip "
             "slides during the hand-over to where the texture holds it: "
             + "; ".join(
