@@ -64,9 +64,9 @@ simulator and never by touching the signals the estimators read, so that:
   Every grasp places the pads at the same point of the texture (``grasp``'s
   ``texture_phase`` = 0: the mean friction, with a dip ahead), and the calibration above
   was chosen there.  It holds for that placement only: the texture's swing that makes a
-  slip vibrate also holds a pad that rests below an asperity, and a pad placed anywhere from
-  0.05 to 0.45 of a wavelength slides during the hand-over to 0.48-0.68, so phase 0 is the
-  edge of a dip, the one placement below 0.5 that holds.  Rerun placed at 0.5 (the
+  slip vibrate also holds a pad that rests below an asperity, and at the slip protocol's
+  grasp (1.12 x the holding force) a pad placed anywhere from 0.05 to 0.45 of a wavelength
+  slides during the hand-over to 0.48-0.68, so phase 0 is the edge of a dip.  Rerun placed at 0.5 (the
   same friction at rest, an asperity ahead), 12 of Table III's 36 knocks slip and none of
   the 1 N ones; placed by a draw from each trial's seed, 14 (``python -m eval.paper``,
   "Where the pads rest on the wall's texture"; smaller swings with the placement drawn:

@@ -120,7 +120,11 @@ def placement_phase(placement: float | str, trial_seed: int) -> float:
 
 
 def placement_label(placement: float | str) -> str:
-    return PLACEMENT_DRAWN if placement == PLACEMENT_DRAWN else f"{placement:g}"
+    """The placement as ``--placement`` takes it back: "drawn", or the fraction in full ("0" for 0)."""
+    if placement == PLACEMENT_DRAWN:
+        return PLACEMENT_DRAWN
+    text = repr(float(placement))
+    return text.removesuffix(".0")
 
 
 def parse_placement(text: str) -> float | str:
@@ -133,7 +137,7 @@ def parse_placement(text: str) -> float | str:
         value = math.nan
     if not 0.0 <= value < 1.0:
         raise ValueError(f"--placement must be a fraction of the texture's wavelength in [0, 1) or {PLACEMENT_DRAWN!r}, got {text!r}")
-    return value
+    return value + 0.0  # -0 is 0
 
 
 def first_knock_sample(knock_s: float) -> int:
@@ -644,9 +648,8 @@ def write_report(out: Path, weight_trials, weight_table, slip, info, figures, el
         "|---|---|---|---|---|---|---|",
     ]
     for name, v in placements.items():
-        low, high = v["thumb_pad_at_rest"]
         lines.append(
-            f"| {name} | {low:.2f}{'' if round(low, 2) == round(high, 2) else f'-{high:.2f}'} | {v['slipped']} of {v['rows']} | {v['slips_detected']} | {v['dropped']} | "
+            f"| {name} | {_fmt_phase_range(v['thumb_pad_at_rest'])} | {v['slipped']} of {v['rows']} | {v['slips_detected']} | {v['dropped']} | "
             f"{' / '.join(str(n) for n in v['slipped_by_disturbing_force'].values())} | "
             f"{' / '.join(_fmt(x) for x in v['median_d1sq_max_of_slips_by_disturbing_force'].values())} |"
         )
@@ -795,15 +798,18 @@ def departures(summary: dict, slip: dict) -> str:
         each = "; ".join(f"placed {'by a draw from each trial' + chr(39) + 's seed' if name == PLACEMENT_DRAWN else 'at ' + name}, {counts(v)}" for name, v in placements.items())
         lines.append(
             f"- **Which knocks slip depends on where the pads rest on the wall's texture.** Every trial here places them at "
-            f"{describe_placement(slip['placement'])}, and there {counts(placement_summary(slip['trials']))}. With each row's trial rerun: {each}. At phase 0.5 the friction at "
+            f"{describe_placement(slip['placement'])} (the thumb's pad came to rest at {_fmt_phase_range(placement_summary(slip['trials'])['thumb_pad_at_rest'])}), "
+            f"and there {counts(placement_summary(slip['trials']))}. With each row's trial rerun: {each}. At phase 0.5 the friction at "
             "rest is the same, but a slide first runs up an asperity, which holds the cup against a light knock. A pad placed in a dip "
-            "slides during the hand-over to where the texture holds it: "
-            + "; ".join(
-                f"placed {'by a draw' if name == 'drawn' else 'at ' + name}, the thumb's pad came to rest at " + "-".join(f"{x:.2f}" for x in v["thumb_pad_at_rest"])
-                for name, v in placements.items()
-                if name in ("0.25", "drawn")
+            "slides during the hand-over to where the texture holds it"
+            + (
+                f": placed at 0.25, the thumb's pad came to rest at {_fmt_phase_range(placements['0.25']['thumb_pad_at_rest'])}, and no pad placed by a draw came "
+                f"to rest below {placements['drawn']['thumb_pad_at_rest'][0]:.2f}"
+                if "0.25" in placements and "drawn" in placements
+                else ""
             )
-            + ". Phase 0 is the edge of a dip, the one placement below 0.5 that holds (`results/placement_check/rest_phases.txt`). The texture's swing "
+            + ". At this grasp, phase 0 is the edge of a dip: placed 0.05-0.45 of a wavelength, a pad slides to 0.48-0.68 "
+            "(`results/placement_check/rest_phases.txt`). The texture's swing "
             "is large (the friction limit dips and rises by "
             + ", ".join(f"{m.name} {m.friction_ripple:.0%}" for m in MATERIALS.values())
             + " around its mean), and it is the slips' vibration here, so the calibration, chosen with every grasp placed at phase 0, "
@@ -1037,6 +1043,11 @@ def slip_separability(slip: dict) -> dict:
         "best_threshold": best["threshold"],
         "best_threshold_errors": best["errors"],
     }
+
+
+def _fmt_phase_range(pair) -> str:
+    low, high = pair
+    return f"{low:.2f}" if round(low, 2) == round(high, 2) else f"{low:.2f}-{high:.2f}"
 
 
 def describe_placement(label: str) -> str:
