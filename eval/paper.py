@@ -612,7 +612,7 @@ def write_report(out: Path, weight_trials, weight_table, slip, info, figures, el
         f"The striker is not synchronised with the acquisition card, so each trial's knock starts at a time drawn from its seed over "
         f"{KNOCK_JITTER_S * 1e3:g} ms (`knock_s` in `slip_trials.csv`). Each row above is one such trial, as in the paper; here every row is run "
         f"{repeated['trials_per_row'] - 1} more times with other seeds. Over the {repeated['trials']} trials, {repeated['slipped']} slip and "
-        f"{repeated['slips_detected']} of those are declared. Per object, the median over each row's {repeated['trials_per_row']} trials (ΔF: over those that slip) at "
+        f"{repeated['slips_detected']} of those are declared. Per object, the median over those of each row's {repeated['trials_per_row']} trials that slip, at "
         + " / ".join(f"{d:g}" for d in forces)
         + " N:",
         "",
@@ -879,7 +879,7 @@ def summarize(weight_table, slip) -> dict:
     shape = {}
     for material, mass in sorted({(t["material"], t["mass_kg"]) for t in slip["trials"]}):
         rows = sorted((t for t in slip["trials"] if t["material"] == material and t["mass_kg"] == mass), key=lambda t: t["disturbing_force_n"])
-        d1 = [t["d1sq_max"] for t in rows]
+        d1 = [t["d1sq_max"] if t["slipped"] else None for t in rows]  # a row that held is no slip's d1^2: it grows with no step
         df = [t["delta_f_n"] for t in rows]
         shape[f"{material} {mass}"] = {"d1sq_grows": _non_decreasing(d1), "decline_grows": _non_decreasing(df)}
     repeated = table_iii_repeated(slip)
@@ -946,8 +946,8 @@ def summarize(weight_table, slip) -> dict:
 
 def table_iii_repeated(slip: dict) -> dict:
     """Table III over every trial of each row (its own and the repeats): how many slips are
-    declared, and per object the median d1^2 max (over the row's trials) and the median
-    decline (over those that slipped) at each disturbing force, and whether they grow."""
+    declared, and per object the median d1^2 max and the median decline over the row's trials
+    that slipped, at each disturbing force, and whether they grow."""
     rows = slip["trials"] + slip["repeats"]
     slipped = [t for t in rows if t["slipped"]]
     grouped = {}  # (material, mass) -> disturbing force -> the row's trials, in the table's order
@@ -962,7 +962,7 @@ def table_iii_repeated(slip: dict) -> dict:
             declared = sum(1 for t in row_slips if t["detected"])
             if declared < len(row_slips):
                 undeclared[f"{material} {mass} kg at {trials[0]['disturbing_force_n']:g} N"] = f"{declared} of {len(row_slips)} declared"
-        d1 = [_median_or_none(t["d1sq_max"] for t in trials) for trials in at]
+        d1 = [_median_or_none(t["d1sq_max"] for t in trials if t["slipped"]) for trials in at]
         df = [_median_or_none(t["delta_f_n"] for t in trials if t["delta_f_n"] is not None) for trials in at]
         by_object[f"{material} {mass}"] = {
             "median_d1sq_max": d1,
@@ -1096,12 +1096,13 @@ def _ratio_range(declines_and_masses) -> list[float] | None:
 
 
 def _spearman(x, y) -> float | None:
-    """Spearman's rank correlation (None for fewer than three pairs)."""
+    """Spearman's rank correlation (None for fewer than three pairs, or where it is undefined)."""
     if len(x) < 3:
         return None
     from scipy.stats import spearmanr
 
-    return round(float(spearmanr(x, y).statistic), 3)
+    rho = float(spearmanr(x, y).statistic)
+    return None if math.isnan(rho) else round(rho, 3)  # nan: one of them is constant
 
 
 def main(argv: list[str] | None = None) -> int:

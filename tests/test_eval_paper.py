@@ -139,7 +139,10 @@ def test_the_repeated_table_is_read_off_the_slip_trials(two_runs):
         material, mass = key.split()
         at = sorted({float(r["disturbing_force_n"]) for r in rows if r["material"] == material and float(r["mass_kg"]) == float(mass)})
         for d, median in zip(at, v["median_d1sq_max"]):
-            values = [float(r["d1sq_max"]) for r in rows if r["material"] == material and float(r["mass_kg"]) == float(mass) and float(r["disturbing_force_n"]) == d]
+            values = [
+                float(r["d1sq_max"]) for r in rows
+                if r["material"] == material and float(r["mass_kg"]) == float(mass) and float(r["disturbing_force_n"]) == d and r["slipped"] == "True"
+            ]  # fmt: skip
             assert len(values) == 3 and median == pytest.approx(statistics.median(values), abs=1e-4)
 
 
