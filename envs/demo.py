@@ -10,13 +10,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 from pathlib import Path
 
 import numpy as np
 
-from features import SLIP_THRESHOLD_D1SQ, haar_d1_energy
+from features import SLIP_THRESHOLD_D1SQ, frequency_from_mass, haar_d1_energy
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -48,7 +47,7 @@ def summarize(record) -> dict:
         "grasp_force_n": params["grasp_force_n"],
         "impulse_n": params["impulse_n"],
         "holding_force_n": round(params["holding_force_n"], 4),
-        "predicted_frequency_hz": round(math.sqrt(2 * cup["stiffness_n_per_m"] / cup["mass_kg"]) / (2 * math.pi), 2),
+        "predicted_frequency_hz": round(frequency_from_mass(cup["mass_kg"], cup["stiffness_n_per_m"]), 2),
         "slip_onset_s": record.slip_onset_s,
         "max_d1sq": float(d1sq.max()),
         "d1sq_above_threshold": bool(d1sq.max() > SLIP_THRESHOLD_D1SQ),

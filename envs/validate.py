@@ -30,7 +30,7 @@ import numpy as np
 from envs.hand_model import GRAVITY_M_S2, MATERIALS, CupParameters
 from envs.scenarios import PAPER_OBJECTS
 from envs.trial import simulate_trial
-from features import estimate_mass, haar_d1_energy
+from features import estimate_mass, frequency_from_mass, haar_d1_energy
 
 FS_HZ = 1000.0
 
@@ -49,7 +49,7 @@ def frequencies() -> list[dict]:
     rows = []
     for material, group, mass, forces in PAPER_OBJECTS:
         k_e = CupParameters.from_material(material, mass).stiffness_n_per_m
-        expected = math.sqrt(2 * k_e / mass) / (2 * math.pi)
+        expected = frequency_from_mass(mass, k_e)
         record = simulate_trial(material, mass, max(forces), 2.0, duration_s=0.6, noise=False)
         f, zeta = damped_sine_frequency_hz(record.true_force_n[208:508])
         rows.append(

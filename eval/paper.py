@@ -38,7 +38,9 @@ from envs.cli import USAGE_ERROR, error, git_commit, make_out_dir, package_versi
 from envs.hand_model import FSR_TILT_DEG, GRAVITY_M_S2, MATERIALS, SAMPLE_PERIOD_S, CupParameters
 from envs.trial import simulate_trial
 from eval import PAPER_TABLES
-from features import MASS_METHODS, PAPER_A1, PAPER_A2, SLIP_THRESHOLD_D1SQ, SlipDetector, estimate_mass, fit_grip_decline, haar_d1_energy, predict_grip_decline
+from features import (
+    MASS_METHODS, PAPER_A1, PAPER_A2, SLIP_THRESHOLD_D1SQ, SlipDetector, estimate_mass, fit_grip_decline, frequency_from_mass, haar_d1_energy, predict_grip_decline,
+)  # fmt: skip
 
 FS_HZ = 1.0 / SAMPLE_PERIOD_S
 IMPULSE_TIME_S = 0.2  # the striker's hit starts this long into each recording (s) ...
@@ -1060,9 +1062,9 @@ def describe_placement(label: str) -> str:
 
 
 def _ring_hz_range(material: str) -> str:
-    """The range of the slip paper's cups of one material's ringing frequencies, sqrt(2 k_e / m) / 2 pi (Hz)."""
+    """The range of the slip paper's cups of one material's ringing frequencies (Hz)."""
     k_e = MATERIALS[material].stiffness_n_per_m
-    hz = [math.sqrt(2.0 * k_e / mass) / (2.0 * math.pi) for m, mass in SLIP_OBJECTS if m == material]
+    hz = [frequency_from_mass(mass, k_e) for m, mass in SLIP_OBJECTS if m == material]
     return f"{min(hz):.0f}-{max(hz):.0f}"
 
 

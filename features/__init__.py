@@ -19,7 +19,7 @@ from features.slip import (
 )
 from features.stiffness import StiffnessEstimate, estimate_stiffness
 from features.streaming import ImpulseOnsetDetector, StreamingMassEstimator
-from features.weight import MASS_METHODS, MassEstimate, estimate_mass, mass_from_frequency
+from features.weight import MASS_METHODS, MassEstimate, estimate_mass, frequency_from_mass, mass_from_frequency
 from features.observations import FEATURE_GROUPS, FeatureObservation, validate_feature_groups
 
 __all__ = [
@@ -40,6 +40,7 @@ __all__ = [
     "fit_grip_decline",
     "haar_d1_energy",
     "haar_d1_energy_per_sample",
+    "frequency_from_mass",
     "mass_from_frequency",
     "predict_grip_decline",
     "slip_declarations",

@@ -62,6 +62,12 @@ class MassEstimate:
         return self.window_start / self.fs_hz, (self.window_start + self.window_length) / self.fs_hz
 
 
+def frequency_from_mass(mass_kg: float, stiffness_n_per_m: float) -> float:
+    """Eq. 15 the other way: the ring of ``mass_kg`` on two contacts of stiffness k_e,
+    ``sqrt(2*k_e/m)/(2*pi)`` (Hz)."""
+    return math.sqrt(2 * stiffness_n_per_m / mass_kg) / (2 * math.pi)
+
+
 def mass_from_frequency(frequency_hz: float, stiffness_n_per_m: float) -> float:
     """Eq. 15: ``m = k_e*T**2/(2*pi**2)`` with ``T = 1/frequency``; two contacts of stiffness k_e."""
     return stiffness_n_per_m / (2.0 * math.pi**2 * frequency_hz**2)

@@ -165,3 +165,13 @@ def test_onset_detector_finds_knocks_and_ignores_load_ramps(capsys):
     assert false_onsets == 0
     for group, hits in found.items():
         assert len(hits) == 1 and 198 <= hits[0] <= 206, group
+
+
+def test_frequency_from_mass_is_eq15_the_other_way():
+    from features import frequency_from_mass, mass_from_frequency
+
+    # The shared papers' README: 0.420 kg metal -> 113.7 Hz, 0.235 kg plastic -> 90.9 Hz, 0.105 kg paper -> 68.5 Hz.
+    assert frequency_from_mass(0.420, 107117.0) == pytest.approx(113.7, abs=0.05)
+    assert frequency_from_mass(0.235, 38343.0) == pytest.approx(90.9, abs=0.05)
+    assert frequency_from_mass(0.105, 9738.0) == pytest.approx(68.5, abs=0.05)
+    assert mass_from_frequency(frequency_from_mass(0.3, 20000.0), 20000.0) == pytest.approx(0.3, rel=1e-12)
