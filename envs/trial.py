@@ -21,7 +21,6 @@ from envs.hand_model import (
     SLIP_ONSET_DISTANCE_M,
     CupParameters,
     HandSimulator,
-    check_texture_phase,
 )
 
 MAX_DURATION_S = 60.0
@@ -117,7 +116,6 @@ def simulate_trial(
     if impulse_duration_s is None:
         impulse_duration_s = cup.striker_contact_s
     validate_impulse(impulse_n, impulse_duration_s)
-    check_texture_phase(texture_phase)
     if impulse_n > 0 and not (0.0 <= impulse_time_s < duration_s):
         raise ValueError(f"impulse_time_s must be in [0, duration_s={duration_s}) s, got {impulse_time_s!r}")
     sensor = FSR402(fsr, noise=noise)

@@ -305,11 +305,11 @@ def run_slip_protocol(seed: int, quick: bool, progress, placement: float | str =
     for index, (material, mass, disturbance) in enumerate(plan):
         grasp = SLIP_GRASP_FACTOR * CupParameters.from_material(material, mass).holding_force_n()
         row_seed = seed * 100_000 + 10_000 + index
-        row = trial(material, mass, grasp, disturbance, row_seed)
-        row["grasp_force_n"] = grasp
+        table_row = trial(material, mass, grasp, disturbance, row_seed)
+        table_row["grasp_force_n"] = grasp
         p = printed[(material, mass, disturbance)]
-        row.update(paper_d1sq_max=float(p["d1sq_max"]), paper_delta_f_n=float(p["grip_force_decline_N"]), paper_detection_ms=float(p["detection_time_ms"]))
-        trials.append(row)
+        table_row.update(paper_d1sq_max=float(p["d1sq_max"]), paper_delta_f_n=float(p["grip_force_decline_N"]), paper_detection_ms=float(p["detection_time_ms"]))
+        trials.append(table_row)
         step += 1
         progress(step, n_steps, "slip")
         for k in range(n_repeats):
@@ -319,7 +319,11 @@ def run_slip_protocol(seed: int, quick: bool, progress, placement: float | str =
             step += 1
             progress(step, n_steps, "slip")
         for at in PLACEMENTS:
-            row = slip_trial(material, mass, grasp, disturbance, row_seed, texture_phase=placement_phase(at, row_seed))
+            phase = placement_phase(at, row_seed)
+            if phase == table_row["texture_phase"]:  # the row's own seed placed as the table was: that trial again
+                row = {k: v for k, v in table_row.items() if not k.startswith("paper_")}
+            else:
+                row = slip_trial(material, mass, grasp, disturbance, row_seed, texture_phase=phase)
             row.update(grasp_force_n=grasp, kind=f"placement {placement_label(at)}")
             placements.append(row)
             step += 1
@@ -793,6 +797,7 @@ def departures(summary: dict, slip: dict) -> str:
         )
     placements = summary["texture_placements"]
     if placements:
+        as_run = placement_summary(slip["trials"])
 
         def counts(v):
             return f"{v['slipped']} of {v['rows']} rows slip ({' / '.join(str(n) for n in v['slipped_by_disturbing_force'].values())} at " + " / ".join(v["slipped_by_disturbing_force"]) + ")"
@@ -800,8 +805,8 @@ def departures(summary: dict, slip: dict) -> str:
         each = "; ".join(f"placed {'by a draw from each trial' + chr(39) + 's seed' if name == PLACEMENT_DRAWN else 'at ' + name}, {counts(v)}" for name, v in placements.items())
         lines.append(
             f"- **Which knocks slip depends on where the pads rest on the wall's texture.** Every trial here places them at "
-            f"{describe_placement(slip['placement'])} (the thumb's pad came to rest at {_fmt_phase_range(placement_summary(slip['trials'])['thumb_pad_at_rest'])}), "
-            f"and there {counts(placement_summary(slip['trials']))}. With each row's trial rerun: {each}. At phase 0.5 the friction at "
+            f"{describe_placement(slip['placement'])} (the thumb's pad came to rest at {_fmt_phase_range(as_run['thumb_pad_at_rest'])}), "
+            f"and there {counts(as_run)}. With each row's trial rerun: {each}. At phase 0.5 the friction at "
             "rest is the same, but a slide first runs up an asperity, which holds the cup against a light knock. A pad placed in a dip "
             "slides during the hand-over to where the texture holds it"
             + (

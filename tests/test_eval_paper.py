@@ -176,7 +176,7 @@ def test_separability_and_placements_are_read_off_the_slip_trials(two_runs):
         assert summary["texture_placements"][name]["thumb_pad_at_rest"] == pytest.approx([min(rest), max(rest)], abs=1e-6)
         if name != "drawn":
             assert {float(r["texture_phase"]) for r in at} == {float(name)}
-    # The table is placed at 0 too (the default --placement), so its rerun there is the same trial.
+    # The table is placed at 0 too (the default --placement), so its rerun there is the table's own trial, not simulated again.
     rerun = {r["seed"]: r for r in placed if r["kind"] == "placement 0"}
     assert all(rerun[seed]["d1sq_max"] == row["d1sq_max"] and rerun[seed]["slipped"] == row["slipped"] for seed, row in table.items())
 
