@@ -77,7 +77,7 @@ result = {
     "d1g": sum(v["d1sq_grows"] for v in shape),
     "dFg": sum(v["decline_grows"] for v in shape),
 }
-repeated = ep.table_iii_repeated(slip)
+repeated = summary["table_iii_repeated"]
 result.update(  # over every trial of each row (Table III's own and its repeats), and the no-slip trials' largest d1^2
     rep_slipped=repeated["slipped"],
     rep_detected=repeated["slips_detected"],
@@ -85,8 +85,8 @@ result.update(  # over every trial of each row (Table III's own and its repeats)
     rep_dFg=repeated["objects_whose_median_decline_grows"],
     rep_undeclared=repeated["rows_with_undeclared_slips"],
     ns_max_d1sq=max(t["d1sq_max"] for t in slip["no_slip"]),
-    separability={k: v for k, v in ep.slip_separability(slip).items() if k not in ("lowest_slip", "highest_hold")},
-    placements={name: v["slipped"] for name, v in ep.texture_placements(slip).items()},
+    separability={k: v for k, v in summary["slip_separability"].items() if k not in ("lowest_slip", "highest_hold")},
+    placements={name: v["slipped"] for name, v in summary["texture_placements"].items()},
 )
 line = json.dumps(result)
 print(line)
