@@ -325,10 +325,13 @@ torch.set_num_threads(1)
 import gymnasium as gym
 import envs
 from stable_baselines3 import PPO, SAC
+from stable_baselines3.common.logger import Logger
 algo, steps = sys.argv[1], int(sys.argv[2])
 env = gym.make(envs.ENV_ID)
 model = (PPO(\"MlpPolicy\", env, n_steps=512, batch_size=64, seed=0, device=\"cpu\") if algo == \"ppo\"
          else SAC(\"MlpPolicy\", env, learning_starts=100, seed=0, device=\"cpu\"))
+# A logger with no outputs: SB3's default would leave an empty SB3-<date> folder in /tmp per run.
+model.set_logger(Logger(None, []))
 start = time.perf_counter()
 model.learn(total_timesteps=steps)
 elapsed = time.perf_counter() - start
