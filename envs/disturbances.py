@@ -35,6 +35,31 @@ class Impulse:
         return {"kind": "impulse", **asdict(self)}
 
 
+def sample_midpoint_s(k: int, sample_period_s: float) -> float:
+    """The time an input is read at for sample ``k``.  A sample covers [k, k+1) periods and
+    holds each input at its value mid-sample, so a pulse shorter than a period is not lost
+    between two sample instants."""
+    return (k + 0.5) * sample_period_s
+
+
+def first_sample_reached(time_s: float, sample_period_s: float) -> int:
+    """The first sample an input starting at ``time_s`` reaches: the first whose middle lies
+    after it (``sample_midpoint_s``)."""
+    return int(math.floor(time_s * (1.0 / sample_period_s) - 0.5)) + 1
+
+
+def striker_force_per_sample(impulses: list[Impulse], n_samples: int, sample_period_s: float) -> np.ndarray:
+    """The striker's force on each of ``n_samples`` samples, N: the sum of the hits, each
+    read mid-sample (``sample_midpoint_s``)."""
+    force_n = np.zeros(n_samples)
+    for imp in impulses:  # each covers a few samples: touch only those
+        first = int(math.floor(imp.time_s / sample_period_s))
+        last = min(n_samples, int(math.ceil((imp.time_s + imp.duration_s) / sample_period_s)) + 1)
+        for k in range(max(0, first), last):
+            force_n[k] += imp.force_n(sample_midpoint_s(k, sample_period_s))
+    return force_n
+
+
 @dataclass(frozen=True)
 class Pour:
     """Liquid poured in from ``start_s`` for ``duration_s`` at ``rate_kg_s``."""

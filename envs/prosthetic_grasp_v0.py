@@ -15,6 +15,8 @@ from envs.disturbances import (
     Impulse,
     Pour,
     SlipOnsetTracker,
+    sample_midpoint_s,
+    striker_force_per_sample,
     validate_impulse,
 )
 from envs import interface as itf
@@ -445,24 +447,17 @@ class ProstheticGraspEnv(gym.Env):
                 duration_s=float(rng.uniform(*self.pour_duration_range_s)),
                 rate_kg_s=float(rng.uniform(*self.pour_rate_range_kg_s)),
             )
-        # The schedule as per-sample inputs, so a step only indexes them.  A sample covers
-        # [k, k+1) ms and sees each input at its middle.
+        # The schedule as per-sample arrays, so a step (and the compiled sample loop) only
+        # indexes them.
         n = int(round(duration / SAMPLE_PERIOD_S))
-        self._striker_n = [0.0] * n
-        for imp in self._impulses:  # each covers a few samples: touch only those
-            first = int(math.floor(imp.time_s / SAMPLE_PERIOD_S))
-            last = min(n, int(math.ceil((imp.time_s + imp.duration_s) / SAMPLE_PERIOD_S)) + 1)
-            for k in range(max(0, first), last):
-                self._striker_n[k] += imp.force_n((k + 0.5) * SAMPLE_PERIOD_S)
-        self._pour_rate_kg_s = [0.0] * n
+        self._striker_n = striker_force_per_sample(self._impulses, n, SAMPLE_PERIOD_S)
+        self._pour_rate_kg_s = np.zeros(n)
         if self._pour is not None:
             first = max(0, int(math.floor(self._pour.start_s / SAMPLE_PERIOD_S)))
             last = min(n, int(math.ceil((self._pour.start_s + self._pour.duration_s) / SAMPLE_PERIOD_S)) + 1)
             for k in range(first, last):
-                self._pour_rate_kg_s[k] = self._pour.rate_at((k + 0.5) * SAMPLE_PERIOD_S)
+                self._pour_rate_kg_s[k] = self._pour.rate_at(sample_midpoint_s(k, SAMPLE_PERIOD_S))
         self._pour_speed_m_s = self._pour.speed_m_s if self._pour else 0.0
-        self._striker_n = np.array(self._striker_n)  # arrays, for the compiled sample loop
-        self._pour_rate_kg_s = np.array(self._pour_rate_kg_s)
         # Each event with the sample it starts in, in order; a step reports those its samples
         # reached (a cursor, so the step does not search).
         self._event_schedule: list[tuple[int, dict]] = []

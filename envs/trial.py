@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from envs.disturbances import Impulse, SlipOnsetTracker, validate_impulse
+from envs.disturbances import Impulse, SlipOnsetTracker, striker_force_per_sample, validate_impulse
 from envs.fsr import FSR402, FSRParameters
 from envs.hand_model import (
     SAMPLE_PERIOD_S,
@@ -134,10 +134,10 @@ def simulate_trial(
     drop = np.empty(n)
     thumb = np.empty(n)
     crushed = dropped = False
+    striker_n = striker_force_per_sample([impulse] if impulse is not None else [], n, SAMPLE_PERIOD_S)
     for k in range(n):
         t0 = k * SAMPLE_PERIOD_S
-        striker = impulse.force_n(t0 + SAMPLE_PERIOD_S / 2) if impulse is not None else 0.0
-        sim.step(float(command[k]), striker)
+        sim.step(float(command[k]), float(striker_n[k]))
         true_force_n[k] = sim.true_force_n
         fsr_n[k] = sensor.read(sim.true_force_n)
         slip_velocity[k] = sim.slide_velocity_m_s

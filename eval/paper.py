@@ -35,6 +35,7 @@ from pathlib import Path
 import numpy as np
 
 from envs.cli import USAGE_ERROR, error, git_commit, make_out_dir, package_versions, progress_printer
+from envs.disturbances import first_sample_reached
 from envs.hand_model import FSR_TILT_DEG, GRAVITY_M_S2, MATERIALS, SAMPLE_PERIOD_S, CupParameters
 from envs.trial import simulate_trial
 from eval import PAPER_TABLES
@@ -142,12 +143,6 @@ def parse_placement(text: str) -> float | str:
     return value + 0.0  # -0 is 0
 
 
-def first_knock_sample(knock_s: float) -> int:
-    """The first sample the hit reaches: the striker's force is held over each sample at its
-    value mid-sample (``envs.simulate_trial``)."""
-    return int(math.floor(knock_s * FS_HZ - 0.5)) + 1
-
-
 def read_weight_groups() -> list[WeightGroup]:
     with (PAPER_TABLES / "weight_experiments.csv").open(newline="") as fh:
         return [
@@ -181,7 +176,7 @@ def run_weight_protocol(seed: int, quick: bool, progress, placement: float | str
             group.material, group.mass_kg, force, disturbance, duration_s=WEIGHT_TRIAL_S, seed=trial_seed, impulse_time_s=knock_time_s(trial_seed),
             texture_phase=placement_phase(placement, trial_seed),
         )
-        start = first_knock_sample(record.impulse_time_s)
+        start = first_sample_reached(record.impulse_time_s, SAMPLE_PERIOD_S)
         row = {
             "material": group.material,
             "group": group.group,
@@ -259,7 +254,7 @@ def slip_trial(
     d1sq = haar_d1_energy(fsr)
     peak_pair = record.slip_velocity_m_s[2 * int(np.argmax(d1sq)) :][:2]
     if record.impulse_time_s is not None:
-        knock = first_knock_sample(record.impulse_time_s)
+        knock = first_sample_reached(record.impulse_time_s, SAMPLE_PERIOD_S)
         pre = float(fsr[max(0, knock - int(PRE_KNOCK_S * FS_HZ)) : knock].mean())
     else:
         pre = float(fsr[:50].mean())

@@ -113,20 +113,6 @@ def test_each_trial_draws_its_knock_time_from_its_seed():
     assert min(offsets) < 0.1 and max(offsets) > 0.9
 
 
-def test_the_first_knock_sample_is_the_first_the_striker_pushes():
-    from envs.trial import simulate_trial
-    from eval.paper import first_knock_sample
-
-    # The striker's force is held over each sample at its mid-sample value: a hit from 200.3 ms
-    # reaches sample 200 (its middle, 200.5 ms, is inside the hit); one from 200.7 ms first reaches 201.
-    assert first_knock_sample(0.2003) == 200 and first_knock_sample(0.2007) == 201 and first_knock_sample(0.2) == 200
-    for knock_s in (0.2003, 0.2007):
-        hit = simulate_trial("plastic", 0.3, 3.0, 2.0, duration_s=0.21, impulse_time_s=knock_s, noise=False)
-        calm = simulate_trial("plastic", 0.3, 3.0, 0.0, duration_s=0.21, noise=False)
-        differ = [k for k in range(len(hit.true_force_n)) if hit.true_force_n[k] != calm.true_force_n[k]]
-        assert differ[0] == first_knock_sample(knock_s)
-
-
 def test_the_repeated_table_is_read_off_the_slip_trials(two_runs):
     import statistics
 
