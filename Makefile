@@ -3,6 +3,10 @@ PYTHON ?= python3
 VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.prosgrasp-installed
+# Where pip finds the CPU build of torch. These machines keep its wheel on disk (pip's
+# find-links), so nothing is needed; elsewhere PyPI's torch is a CUDA build, so pass
+#   make test TORCH_PIP_ARGS="--index-url https://download.pytorch.org/whl/cpu"
+TORCH_PIP_ARGS ?=
 
 .PHONY: setup demo grasp-demo benchmark test clean
 
@@ -10,7 +14,7 @@ $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
 	# The CPU build of torch first: a bare "torch" requirement would pull a CUDA build.
-	$(PY) -m pip install -q torch==2.13.0
+	$(PY) -m pip install -q $(TORCH_PIP_ARGS) torch==2.13.0
 	$(PY) -m pip install -q -e ".[test,ray]"
 	touch $(STAMP)
 

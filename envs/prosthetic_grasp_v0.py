@@ -123,7 +123,6 @@ class ProstheticGraspEnv(gym.Env):
     | ``sensor_noise`` | True | | FSR noise on |
     | ``impulse_rate_hz`` | 1.5 | 1/s | mean rate of striker hits |
     | ``impulse_force_range_n`` | (0.5, 12.0) | N | range of the hits' peak forces (within 0-20) |
-    | ``texture_phase`` | 0.0 | | where the pads are placed on the wall's texture, a fraction of its wavelength in [0, 1) (``HandSimulator.grasp``; a pad placed where the texture cannot hold the cup slides to where it can during the hand-over). None draws it per episode from ``np_random`` (one draw more, so the sensor noise differs from a fixed placement's). Which light knocks slip depends on it (``python -m eval.paper``); the shipped policy was trained at 0 |
     | ``impulse_duration_s`` | 0.005 | s | the striker's contact time on every cup; None takes each cup's ``striker_contact_s``, the calibrated one ``simulate_trial`` uses (the shipped policy was trained with 0.005) |
     | ``pour_probability`` | 0.5 | | chance that liquid is poured in during an episode |
     | ``pour_rate_range_kg_s`` | (0.1, 0.5) | kg/s | range of pour rates |
@@ -137,6 +136,9 @@ class ProstheticGraspEnv(gym.Env):
     | ``crush_penalty`` | 50.0 | | one-off cost of a crush |
     | ``render_mode`` | None | | ``"rgb_array"`` renders headless (``MUJOCO_GL=egl``) |
     | ``width``, ``height`` | 480, 360 | px | render size |
+    | ``texture_phase`` | 0.0 | | where the pads are placed on the wall's texture, a fraction of its wavelength in [0, 1) (``HandSimulator.grasp``; a pad placed where the texture cannot hold the cup slides to where it can during the hand-over). None draws it per episode from ``np_random`` (one draw more, so the sensor noise differs from a fixed placement's). Which light knocks slip depends on it (``python -m eval.paper``); the shipped policy was trained at 0 |
+    | ``feature_groups`` | None | | ``gym.make`` only: ``features.FEATURE_GROUPS`` to observe instead of the raw observation (a list or a comma-separated string), through ``features.FeatureObservation`` |
+    | ``feature_options`` | None | | ``gym.make`` only, with ``feature_groups``: keyword arguments of ``features.FeatureObservation`` (``stiffness_n_per_m``, ``mass_method``, ``slip_threshold``) |
 
     The default disturbances are strong enough that a grasp at the user's force slides and
     sometimes drops (knocks to 12 N, pours to 0.5 kg/s), so policies can be told apart.

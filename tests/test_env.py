@@ -269,3 +269,23 @@ def test_texture_phase_places_the_pads_and_none_draws_it_per_episode():
     phases = [drawn.reset(seed=seed)[1]["texture_phase"] for seed in range(6)]
     assert len(set(phases)) == 6 and all(0.0 <= p < 1.0 for p in phases)
     assert drawn.reset(seed=2)[1]["texture_phase"] == phases[2]
+
+
+def test_the_docstring_arguments_table_is_the_constructors_keywords_with_their_defaults():
+    import ast
+    import inspect
+    import re
+
+    from envs.prosthetic_grasp_v0 import ProstheticGraspEnv
+
+    documented = {}
+    section = ProstheticGraspEnv.__doc__.split("## Arguments")[1].split("##")[0]
+    for line in section.splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        names = re.findall(r"``(\w+)``", cells[0]) if line.strip().startswith("| ``") else []
+        defaults = [cells[1].strip("`")] if len(names) == 1 else cells[1].split(", ") if names else []
+        documented.update({n: ast.literal_eval(d) for n, d in zip(names, defaults)})
+    signature = {n: p.default for n, p in inspect.signature(ProstheticGraspEnv.__init__).parameters.items() if n != "self"}
+    # The two that gym.make passes to the entry point (envs.make_prosthetic_grasp), not the class.
+    entry = {n: p.default for n, p in inspect.signature(envs.make_prosthetic_grasp).parameters.items() if n != "kwargs"}
+    assert documented == {**signature, **entry}
