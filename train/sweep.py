@@ -34,7 +34,7 @@ from pathlib import Path
 
 import yaml
 
-from envs.cli import USAGE_ERROR, error, json_safe, make_out_dir, write_json_atomic
+from envs.cli import USAGE_ERROR, HelpFormatter, error, json_safe, make_out_dir, write_json_atomic
 from envs.scenarios import SCENARIO_SETS
 from features.observations import validate_feature_groups
 from train.config import ALGOS, RUN_KEYS, ConfigError, TrainConfig, load_hyperparams, read_yaml
@@ -300,13 +300,13 @@ def run_ray(trials: list[dict], sweep_dir: Path, config: SweepConfig, workers: i
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
-    p = argparse.ArgumentParser(prog="python -m train.sweep", description=__doc__.split("\n\n")[0], epilog="Exit status: 0 every trial done, 1 some failed (the report is written), 2 bad options.", formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    p = argparse.ArgumentParser(prog="python -m train.sweep", description=__doc__.split("\n\n")[0], epilog="Exit status: 0 every trial done, 1 some failed (the report is written), 2 bad options.", formatter_class=HelpFormatter)
     p.add_argument("config", type=Path, help=f"sweep YAML (SweepConfig's keys); shipped: {', '.join(sorted('train/sweeps/' + f.name for f in SWEEPS_DIR.glob('*.yml')))}")
     p.add_argument("--out", type=Path, default=None, help="sweep folder; None means runs/sweeps/<the config's name>")
     p.add_argument("--backend", choices=("local", "ray"), default="local", help="local processes, or Ray Tune")
     p.add_argument("--address", default=None, help="an existing Ray cluster's address (ray backend; default: start a local one)")
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="trials run at once (with --address, set it to the cluster's CPUs)")
-    p.add_argument("--quick", action="store_true", help="the config's quick budgets: the whole pipeline in a minute or two")
+    p.add_argument("--quick", action="store_true", help="the config's quick budgets: the whole pipeline in under a minute")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     args = p.parse_args(argv)
     if args.workers < 1:
