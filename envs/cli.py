@@ -3,6 +3,7 @@ written into them (atomically: a killed run never leaves half a file)."""
 
 from __future__ import annotations
 
+import argparse
 import csv
 import json
 import math
@@ -17,6 +18,16 @@ def error(message: str) -> int:
     """Print ``error: message`` on one line and return the exit status for bad input."""
     print(f"error: {message}", file=sys.stderr)
     return USAGE_ERROR
+
+
+class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
+    """``--help`` with each option's default, except where it is None or the option is
+    required: "(default: None)" tells nothing, and such options say in words what happens."""
+
+    def _get_help_string(self, action):
+        if action.default is None or action.required:
+            return action.help
+        return super()._get_help_string(action)
 
 
 def progress_printer(unit: str = "", stream=None):
@@ -47,6 +58,27 @@ def make_out_dir(path: Path) -> bool:
         error(f"cannot create --out {path}: {exc.strerror}")
         return False
     return True
+
+
+def out_holds_another_run(path: Path, identity: dict) -> bool:
+    """True, after a one-line error, where ``--out`` already holds a ``run.json`` whose
+    ``identity`` keys differ from this run's: writing there would mix two runs' files or
+    replace a result another command made.  The same command again is allowed (it reruns
+    or resumes)."""
+    record = path / "run.json"
+    if not record.is_file():
+        return False
+    try:
+        recorded = json.loads(record.read_text())
+    except (OSError, ValueError):
+        error(f"--out {path} holds an unreadable run.json; pass another --out")
+        return True
+    differ = [key for key, value in identity.items() if key in recorded and json_safe(recorded[key]) != json_safe(value)]
+    if differ:
+        made_by = recorded.get("command", "another command")
+        error(f"--out {path} holds another run ({made_by}; its {', '.join(differ)} differ); pass another --out")
+        return True
+    return False
 
 
 def git_commit() -> str | None:

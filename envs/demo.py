@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from envs.cli import HelpFormatter
 from features import SLIP_THRESHOLD_D1SQ, frequency_from_mass, haar_d1_energy
 
 
@@ -22,7 +23,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="python -m envs.demo",
         description="Simulate one grasp of a cup that a striker knocks; print a summary and plot the FSR trace.",
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+        formatter_class=HelpFormatter,
     )
     p.add_argument("--material", default="plastic", help="cup material: metal, plastic or paper")
     p.add_argument("--mass-kg", type=float, default=0.235, help="cup mass (kg)")

@@ -15,20 +15,20 @@ import argparse
 import sys
 from pathlib import Path
 
-from envs.cli import USAGE_ERROR, error, make_out_dir, progress_printer
+from envs.cli import USAGE_ERROR, HelpFormatter, error, make_out_dir, out_holds_another_run, progress_printer
 from envs.scenarios import SCENARIO_SETS
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="python -m eval", description=__doc__.split("\n\n")[0], epilog="Exit status: 0 all policies evaluated, 1 some failed (the others are written), 2 bad options.", formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    p = argparse.ArgumentParser(prog="python -m eval", description=__doc__.split("\n\n")[0], epilog="Exit status: 0 all policies evaluated, 1 some failed (the others are written), 2 bad options.", formatter_class=HelpFormatter)
     p.add_argument("--policy", action="append", required=True, help="a run folder, a model .zip, rule-based or zero; repeat for several")
     p.add_argument("--scenarios", default="heldout", help=f"scenario set: {', '.join(sorted(SCENARIO_SETS))}")
     p.add_argument("--episodes", type=int, default=200, help="episodes per policy (scenario seeds seed .. seed+episodes-1)")
     p.add_argument("--seed", type=int, default=0, help="first scenario seed; also seeds the bootstrap")
-    p.add_argument("--out", type=Path, required=True, help="output folder")
+    p.add_argument("--out", type=Path, required=True, help="output folder; one that holds an evaluation of other scenarios, episodes or seeds is refused")
     p.add_argument("--baseline", default="rule-based", help="the policy the paired differences are taken against")
     p.add_argument("--video", type=int, default=0, metavar="N", help="write videos of the first N episodes of every policy")
-    p.add_argument("--trace-episodes", type=int, default=3, help="matched episodes drawn in traces.png")
+    p.add_argument("--trace-episodes", type=int, default=None, help="matched episodes drawn in traces.png, 1-6 (default: 3, or --episodes if fewer)")
     p.add_argument("--workers", type=int, default=1, help="processes per policy (episodes split by seed; the same numbers as 1)")
     p.add_argument("--no-figures", action="store_true", help="tables only")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -46,6 +46,8 @@ def main(argv: list[str] | None = None) -> int:
         return error(f"--seed must be >= 0, got {args.seed}")
     if args.video < 0 or args.video > args.episodes:
         return error(f"--video must be between 0 and --episodes ({args.episodes}), got {args.video}")
+    if args.trace_episodes is None:
+        args.trace_episodes = min(3, args.episodes)
     if args.trace_episodes < 1 or args.trace_episodes > min(6, args.episodes):
         return error(f"--trace-episodes must be between 1 and {min(6, args.episodes)}, got {args.trace_episodes}")
     if args.workers < 1:
@@ -54,7 +56,8 @@ def main(argv: list[str] | None = None) -> int:
         return error("--policy lists the same policy twice")
     if args.baseline not in args.policy:
         print(f"note: --baseline {args.baseline} is not among the policies; no paired differences")
-    if not make_out_dir(args.out):
+    identity = {"scenarios": args.scenarios, "episodes": args.episodes, "first_seed": args.seed}
+    if out_holds_another_run(args.out, identity) or not make_out_dir(args.out):
         return USAGE_ERROR
     from eval.evaluate import evaluate
     from eval.report import short_name

@@ -1,6 +1,6 @@
 """Speed of the simulation against bare MuJoCo, measured in one process and one run.
 
-    python -m eval.bench [--quick] [--out results/bench]
+    python -m eval.bench [--quick] [--out runs/bench]
 
 Prints a table and writes ``bench.json``.  Every environment figure is paired with the
 bare physics of the same model, stepped from the same states in the same run, so the
@@ -34,6 +34,8 @@ import time
 from pathlib import Path
 
 import numpy as np
+
+from envs.cli import HelpFormatter
 
 DEFAULT_STEPS = 2000
 # The env-versus-bare sections hold one cup without knocks or pours, so the env and the
@@ -353,15 +355,15 @@ def training(ppo_steps: int, sac_steps: int) -> dict:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m eval.bench", description=__doc__.split("\n\n")[0], formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    parser = argparse.ArgumentParser(prog="python -m eval.bench", description=__doc__.split("\n\n")[0], formatter_class=HelpFormatter)
     parser.add_argument("--quick", action="store_true", help="small budgets (for tests); ratios are noisier")
-    parser.add_argument("--out", type=Path, default=Path("results/bench"), help="folder for bench.json")
+    parser.add_argument("--out", type=Path, default=Path("runs/bench"), help="folder for bench.json (the committed one is results/bench)")
     args = parser.parse_args(argv)
     steps = 100 if args.quick else DEFAULT_STEPS
     import gymnasium as gym
 
     import envs
-    from envs.cli import USAGE_ERROR, make_out_dir
+    from envs.cli import USAGE_ERROR, make_out_dir, write_json_atomic
     from features import FEATURE_GROUPS
 
     if not make_out_dir(args.out):
@@ -406,7 +408,7 @@ def main(argv: list[str] | None = None) -> int:
         "feature_layer_share_of_step": report["feature_layer"]["feature_wrapper_per_step_s"] / all_features["env_step_s"],
         "feature_layer_share_by_difference": 1.0 - default["env_step_s"] / all_features["env_step_s"],
     }
-    (args.out / "bench.json").write_text(json.dumps(report, indent=2))
+    write_json_atomic(args.out / "bench.json", report)
     print(f"{'measurement':<52} {'value':>12}")
     for section in ("prosthetic_grasp_default", "prosthetic_grasp_all_features", "inverted_pendulum_v5", "prosthetic_grasp_heldout_mix"):
         r = report[section]

@@ -25,7 +25,7 @@ import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from envs.cli import error, git_commit, json_safe, package_versions, write_csv_atomic
+from envs.cli import error, git_commit, json_safe, package_versions, write_csv_atomic, write_json_atomic
 from eval.episodes import EPISODE_COLUMNS, PolicyError, load_policy, run_episodes, run_episodes_parallel
 from eval.summary import grouped, paired_comparisons, policy_summary, win_probabilities
 
@@ -179,9 +179,9 @@ def evaluate(
         "python": platform.python_version(),
         "packages": packages,
     }
-    (out / "run.json").write_text(json.dumps(meta, indent=2))
+    write_json_atomic(out / "run.json", meta)
     summary = {"meta": meta, "policies": result.summaries, "paired": result.pairs, "win_probability_return": wins, "groups": group_summaries, "group_paired": group_pairs}
-    (out / "summary.json").write_text(json.dumps(json_safe(summary), indent=2))
+    write_json_atomic(out / "summary.json", json_safe(summary))
     from eval import report
 
     report.write_markdown(

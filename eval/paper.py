@@ -1,6 +1,6 @@
 """Re-run both papers' experiments on the simulator and write them beside the printed tables.
 
-    python -m eval.paper [--out results/paper] [--quick] [--seed 0]
+    python -m eval.paper [--out results/paper] [--quick] [--seed 0] [--placement 0]
 
 Weight paper (Tables I and II, Figs. 5-7): nine groups a-i, each at its four Table I grasp
 forces under disturbing forces of 1, 2 and 4 N, 12 trials per group, sensor noise on, a
@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import argparse
 import csv
-import json
 import math
 import platform
 import sys
@@ -34,7 +33,7 @@ from pathlib import Path
 
 import numpy as np
 
-from envs.cli import USAGE_ERROR, error, git_commit, make_out_dir, package_versions, progress_printer
+from envs.cli import USAGE_ERROR, HelpFormatter, error, git_commit, make_out_dir, out_holds_another_run, package_versions, progress_printer, write_json_atomic
 from envs.disturbances import first_sample_reached
 from envs.hand_model import FSR_TILT_DEG, GRAVITY_M_S2, MATERIALS, SAMPLE_PERIOD_S, CupParameters
 from envs.trial import simulate_trial
@@ -551,9 +550,9 @@ def write_report(out: Path, weight_trials, weight_table, slip, info, figures, el
             "significant": fit.f_statistic > critical,
             "paper": {"a1": 0.3739, "a2": 1.9181, "S": 4.9523, "U": 4.7648, "Q": 0.1864, "residual_std": 0.07632, "F": 903.32, "F_critical_1_30": 7.56},
         }
-    (out / "slip_fit.json").write_text(json.dumps(fit_json, indent=2))
+    write_json_atomic(out / "slip_fit.json", fit_json)
     summary = summarize(weight_table, slip)
-    (out / "run.json").write_text(json.dumps({**info, "elapsed_s": round(elapsed_s, 1), "summary": summary}, indent=2))
+    write_json_atomic(out / "run.json", {**info, "elapsed_s": round(elapsed_s, 1), "summary": summary})
 
     lines = [
         "# The papers' experiments in simulation",
@@ -1109,8 +1108,11 @@ def _spearman(x, y) -> float | None:
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
-    parser = argparse.ArgumentParser(prog="python -m eval.paper", description=__doc__.split("\n\n")[0], formatter_class=argparse.ArgumentDefaultsHelpFormatter)
-    parser.add_argument("--out", type=Path, default=Path("results/paper"), help="report folder")
+    parser = argparse.ArgumentParser(prog="python -m eval.paper", description=__doc__.split("\n\n")[0], formatter_class=HelpFormatter)
+    parser.add_argument(
+        "--out", type=Path, default=None,
+        help="report folder (default: runs/paper/seed<N>[-quick][-placement<P>]); one that holds another run (other --seed, --quick or --placement) is refused",
+    )  # fmt: skip
     parser.add_argument("--quick", action="store_true", help="a small subset of every protocol (for tests)")
     parser.add_argument("--seed", type=int, default=0, help="base seed; each trial gets its own seed from it")
     parser.add_argument(
@@ -1123,7 +1125,10 @@ def main(argv: list[str] | None = None) -> int:
         placement = parse_placement(args.placement)
     except ValueError as exc:
         return error(str(exc))
-    if not make_out_dir(args.out):
+    label = placement_label(placement)
+    if args.out is None:
+        args.out = Path("runs/paper") / (f"seed{args.seed}" + ("-quick" if args.quick else "") + ("" if label == "0" else f"-placement{label}"))
+    if out_holds_another_run(args.out, {"seed": args.seed, "quick": args.quick, "placement": label}) or not make_out_dir(args.out):
         return USAGE_ERROR
     started = time.monotonic()
     progress = progress_printer("trials")

@@ -71,6 +71,22 @@ def test_a_rerun_reuses_the_policies_already_evaluated(tmp_path):
     assert (out / "episodes.csv").read_text() == first and (out / "report.md").exists()
 
 
+def test_an_out_folder_holding_another_evaluation_is_refused_and_kept(tmp_path):
+    out = tmp_path / "e"
+    assert evaluate(out, "zero", extra=["--no-figures"]).returncode == 0
+    before = {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()}
+    other = run("eval", "--no-progress", "--episodes", 4, "--seed", 7, "--policy", "zero", "--no-figures", "--out", out)
+    assert other.returncode == 2 and "Traceback" not in other.stderr and len(other.stderr.strip().splitlines()) == 1
+    assert f"--out {out} holds another run" in other.stderr and "episodes" in other.stderr
+    assert {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()} == before
+
+
+def test_fewer_episodes_than_the_default_traces_need_no_trace_option(tmp_path):
+    result = run("eval", "--no-progress", "--episodes", 1, "--policy", "zero", "--out", tmp_path / "one")
+    assert result.returncode == 0, result.stderr
+    assert (tmp_path / "one" / "traces.png").exists()
+
+
 def test_bad_policies_are_reported_and_the_others_still_written(tiny_run, tmp_path):
     corrupt = tmp_path / "corrupt"
     shutil.copytree(tiny_run, corrupt)

@@ -180,3 +180,16 @@ def test_placement_places_every_trial_and_bad_values_are_one_line(tmp_path):
     assert {r["texture_phase"] for r in rows if r["set"] != "table_iii_placement"} == {"0.5"}
     weight = list(csv.DictReader((out / "weight_trials.csv").open()))
     assert {r["texture_phase"] for r in weight} == {"0.5"} and "phase 0.5 of the texture" in (out / "report.md").read_text()
+
+
+def test_an_out_folder_holding_another_run_is_refused_and_kept(two_runs):
+    a, _, _ = two_runs
+    before = {p.name: p.read_bytes() for p in a.iterdir() if p.is_file()}
+    other = subprocess.run([sys.executable, "-m", "eval.paper", "--quick", "--seed", "1", "--out", str(a)], capture_output=True, text=True, timeout=120)
+    assert other.returncode == 2 and "Traceback" not in other.stderr and len(other.stderr.strip().splitlines()) == 1
+    assert f"--out {a} holds another run" in other.stderr and "seed" in other.stderr
+    assert {p.name: p.read_bytes() for p in a.iterdir() if p.is_file()} == before
+    # The same command again reruns into it: the way a committed report is regenerated.
+    again = run(a)
+    assert again.returncode == 0, again.stderr
+    assert (a / "slip_table.csv").read_bytes() == before["slip_table.csv"]

@@ -15,14 +15,14 @@ from pathlib import Path
 
 import yaml
 
-from envs.cli import error
+from envs.cli import HelpFormatter, error
 from envs.scenarios import SCENARIO_SETS
 from features.observations import FEATURE_GROUPS
 from train.config import ALGOS, RUN_KEYS, ConfigError, TrainConfig, load_hyperparams
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="python -m train", description=__doc__.split("\n\n")[0], formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    p = argparse.ArgumentParser(prog="python -m train", description=__doc__.split("\n\n")[0], formatter_class=HelpFormatter)
     p.add_argument("--algo", default="ppo", help=f"SB3 algorithm: {', '.join(ALGOS)}")
     p.add_argument("--features", default="fsr_window", help=f"comma-separated feature groups the policy observes: {', '.join(FEATURE_GROUPS)}")
     p.add_argument("--scenarios", default="train", help=f"scenario set to train on: {', '.join(sorted(SCENARIO_SETS))}")

@@ -16,7 +16,7 @@ import json
 import sys
 from pathlib import Path
 
-from envs.cli import USAGE_ERROR, error, make_out_dir, progress_printer
+from envs.cli import USAGE_ERROR, HelpFormatter, error, make_out_dir, progress_printer
 
 DEFAULT_TIMESTEPS = 400_000
 BENCHMARK_SEED = 1_000_000  # held-out scenario seeds start here: none is a training seed
@@ -43,7 +43,7 @@ def benchmark(policy_spec: str, episodes: int, seed: int, out: Path):
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
-    parser = argparse.ArgumentParser(prog="python -m train.default_job", description=__doc__.split("\n\n")[0], formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    parser = argparse.ArgumentParser(prog="python -m train.default_job", description=__doc__.split("\n\n")[0], formatter_class=HelpFormatter)
     parser.add_argument("--timesteps", type=int, default=DEFAULT_TIMESTEPS, help="training budget of the default PPO policy")
     parser.add_argument("--episodes", type=int, default=200, help="held-out episodes per policy")
     parser.add_argument("--seed", type=int, default=BENCHMARK_SEED, help="first held-out scenario seed")
