@@ -86,6 +86,17 @@ def test_bad_sweep_configs_are_one_line_errors(tmp_path):
     bad_group = small_config(tmp_path, feature_sets={"x": ["fsr_window", "sonar"]})
     result = run(bad_group, "--quick", "--out", tmp_path / "o")
     assert result.returncode == 2 and "feature set 'x'" in result.stderr and "Traceback" not in result.stderr
+    # Refused by the config's own checks, by SB3 or by the environment: before sweep.yml exists.
+    for changes, message in (
+        ({"eval_seed": -1}, "eval_seed must be an integer >= 0"),
+        ({"train_eval_freq": "abc"}, "train_eval_freq must be an integer >= 0"),
+        ({"quick": 5}, "quick must be a mapping"),
+        ({"hyperparams": {"ppo": {"n_stepz": 3}}}, "hyperparams of ppo: PPO.__init__() got an unexpected keyword argument 'n_stepz'"),
+        ({"env_kwargs": {"impulse_rate_hz": -1}}, "env_kwargs: impulse_rate_hz must be"),
+    ):
+        refused = run(small_config(tmp_path, **changes), "--quick", "--out", tmp_path / "r")
+        assert refused.returncode == 2 and message in refused.stderr and "Traceback" not in refused.stderr, (changes, refused.stderr)
+        assert len(refused.stderr.strip().splitlines()) == 1 and not (tmp_path / "r").exists()
     missing = run(tmp_path / "nope.yml", "--out", tmp_path / "o")
     assert missing.returncode == 2 and "nope.yml" in missing.stderr
     # A folder holding another sweep is not overwritten.

@@ -1,6 +1,7 @@
 """The training CLI run for real with tiny budgets: each algorithm, bad input, resume, determinism."""
 
 import json
+import shutil
 import signal
 import subprocess
 import sys
@@ -40,6 +41,11 @@ def test_each_algorithm_trains_a_few_hundred_steps(tmp_path, algo, extra):
         (["--timesteps", "-1"], "--timesteps must be an integer >= 1"),
         (["--scenarios", "moon"], "--scenarios must be one of"),
         (["--hyperparams", "oops"], "--hyperparams takes KEY=VALUE"),
+        # Refused by SB3 itself, found by building the model once before the folder exists.
+        (["--hyperparams", "n_stepz=64"], "hyperparams of ppo: PPO.__init__() got an unexpected keyword argument 'n_stepz'"),
+        (["--hyperparams", "learning_rate=abc"], "hyperparams of ppo: The learning rate schedule must be a float or a callable"),
+        (["--hyperparams", "policy_kwargs={activation_fn: Foo}"], "policy_kwargs.activation_fn must name a torch.nn module"),
+        (["--seed", str(2**31)], "--seed must be an integer in [0, 2147483647]"),
     ],
 )
 def test_bad_input_is_one_line_before_training(tmp_path, args, message):
@@ -47,6 +53,12 @@ def test_bad_input_is_one_line_before_training(tmp_path, args, message):
     assert result.returncode == 2 and message in result.stderr
     assert result.stderr.count("\n") == 1 and "Traceback" not in result.stderr
     assert not (tmp_path / "run").exists()
+
+
+def test_a_refused_hyperparameter_leaves_no_folder_so_the_corrected_command_runs(tmp_path):
+    assert train("--timesteps", 64, "--eval-freq", 0, "--out", tmp_path / "run", "--hyperparams", "n_stepz=64").returncode == 2
+    fixed = train("--timesteps", 64, "--eval-freq", 0, "--out", tmp_path / "run", *FAST_PPO)
+    assert fixed.returncode == 0, fixed.stderr
 
 
 def test_unreadable_config_and_occupied_run_folder(tmp_path):
@@ -113,3 +125,36 @@ def test_same_seed_trains_the_same_model(tmp_path):
     assert models[0].keys() == models[1].keys()
     for key in models[0]:
         assert torch.equal(models[0][key], models[1][key]), key
+
+
+def test_resume_refuses_options_and_damaged_checkpoints_in_one_line_and_falls_back_when_one_is_gone(tmp_path):
+    run = tmp_path / "run"
+    assert train("--timesteps", 256, "--eval-freq", 0, "--checkpoint-freq", 64, "--out", run, *FAST_PPO).returncode == 0
+    record = json.loads((run / "run.json").read_text())
+
+    def refused(result, message):
+        assert result.returncode == 2 and message in result.stderr, result.stderr
+        assert result.stderr.count("\n") == 1 and "Traceback" not in result.stderr
+        assert json.loads((run / "run.json").read_text()) == record  # nothing about the run changed
+
+    refused(train("--resume", run, "--timesteps", 5000), "drop --timesteps")
+    checkpoints = run / "checkpoints"
+    latest = checkpoints / (checkpoints / "LATEST").read_text().strip()
+    steps = sorted(p.name for p in checkpoints.glob("step_*"))
+    assert latest.name == steps[-1] == "step_000000256" and len(steps) >= 2
+    (latest / "model.zip").write_bytes(b"corrupt")
+    refused(train("--resume", run), f"checkpoint {latest} cannot be loaded")
+    # With the damaged folder deleted, LATEST names nothing: the resume takes the one before.
+    shutil.rmtree(latest)
+    resumed = train("--resume", run)
+    assert resumed.returncode == 0, resumed.stderr
+    after = json.loads((run / "run.json").read_text())
+    # PPO trains whole rollouts (64 steps x 2 envs), so from step 192 it ends at 320.
+    assert after["status"] == "done" and after["steps"] == 320 and after["resumed_from"] == int(steps[-2].split("_")[1]) == 192
+
+
+def test_resume_of_an_empty_config_is_one_line(tmp_path):
+    (tmp_path / "run").mkdir()
+    (tmp_path / "run" / "config.yml").write_text("")
+    result = train("--resume", tmp_path / "run")
+    assert result.returncode == 2 and "is not a run configuration" in result.stderr and "Traceback" not in result.stderr

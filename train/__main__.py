@@ -72,22 +72,31 @@ def config_from_args(args) -> TrainConfig:
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
-    args = build_parser().parse_args(argv)
-    from train.run import load_run_config, prepare_run_dir, train
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    from train.run import check_buildable, load_run_config, prepare_run_dir, train
 
     try:
         if args.resume is not None:
+            # A resumed run keeps its own configuration: an option beside --resume would be ignored.
+            given = [a.option_strings[0] for a in parser._actions if a.dest not in ("resume", "no_progress", "help") and getattr(args, a.dest) != a.default]
+            if given:
+                raise ConfigError(f"--resume continues {args.resume} with its own config.yml; drop {', '.join(given)}")
             run_dir = args.resume
             config = load_run_config(run_dir)
         else:
             if args.out is None:
                 raise ConfigError("--out is required (or --resume RUN)")
             config = config_from_args(args)
+            check_buildable(config)
             run_dir = args.out
             prepare_run_dir(run_dir, config, argv)
     except ConfigError as exc:
         return error(str(exc))
-    result = train(config, run_dir, resume=args.resume is not None, progress=not args.no_progress)
+    try:
+        result = train(config, run_dir, resume=args.resume is not None, progress=not args.no_progress)
+    except ConfigError as exc:
+        return error(str(exc))
     fps = result.get("train_steps_per_s")
     print(f"{result['status']}: {result['steps']} steps in {run_dir}" + (f" at {fps:.0f} steps/s" if fps else ""))
     if result["status"] == "interrupted":

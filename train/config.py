@@ -23,6 +23,7 @@ ALGOS = ("ppo", "sac", "td3")
 ENV_ID = "ProstheticGrasp-v0"
 # Keys of a hyperparameter file that configure the run rather than the SB3 algorithm.
 RUN_KEYS = ("n_envs", "normalize", "n_timesteps")
+MAX_SEED = 2**31 - 1  # the evaluation environments' seeds are seed + 10000 and must stay below 2**32
 
 
 class ConfigError(ValueError):
@@ -76,6 +77,9 @@ class TrainConfig:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < low:
                 raise ConfigError(f"--{name.replace('_', '-')} must be an integer >= {low}, got {value!r}")
+        if self.seed > MAX_SEED:
+            # numpy and SB3 take 32-bit seeds, and the environments' seeds run above this one.
+            raise ConfigError(f"--seed must be an integer in [0, {MAX_SEED}], got {self.seed}")
         return self
 
     def to_dict(self) -> dict:

@@ -84,6 +84,32 @@ def _sb3_kwargs(config: TrainConfig, n_actions: int) -> dict:
     return kwargs
 
 
+def check_buildable(config: TrainConfig) -> None:
+    """Build the run's environment and SB3 model once and throw them away, so that a
+    hyperparameter or environment keyword that SB3 or the environment refuses is a one-line
+    ``ConfigError`` before a run folder exists (the run itself would only fail inside
+    ``train``, leaving a folder that blocks the corrected command)."""
+    try:
+        env = make_vec_env(config, config.scenarios, 1, config.seed)
+    except (TypeError, ValueError) as exc:
+        raise ConfigError(f"env_kwargs: {_first_line(exc)}") from None
+    try:
+        kwargs = _sb3_kwargs(config, env.action_space.shape[0])
+        policy = kwargs.pop("policy", "MlpPolicy")
+        _algo_class(config.algo)(policy, env, device="cpu", verbose=0, **kwargs)
+    except (TypeError, ValueError, AssertionError, KeyError) as exc:
+        if isinstance(exc, ConfigError):
+            raise
+        raise ConfigError(f"hyperparams of {config.algo}: {_first_line(exc)}") from None
+    finally:
+        env.close()
+
+
+def _first_line(exc: BaseException) -> str:
+    text = str(exc).strip().splitlines()
+    return text[0] if text else type(exc).__name__
+
+
 def _rng_state() -> dict:
     import torch
 
@@ -131,11 +157,20 @@ def _base_envs(vec_env):
 
 
 def latest_checkpoint(run_dir: Path) -> Path | None:
-    pointer = run_dir / "checkpoints" / "LATEST"
-    if not pointer.exists():
-        return None
-    path = run_dir / "checkpoints" / pointer.read_text().strip()
-    return path if (path / "model.zip").exists() else None
+    """The checkpoint ``LATEST`` names; if that one is gone or incomplete (a folder deleted
+    by hand), the newest complete one, so that a resume never starts over beside
+    checkpoints it could use.  None where there is none."""
+    root = run_dir / "checkpoints"
+    pointer = root / "LATEST"
+    named = [root / pointer.read_text().strip()] if pointer.is_file() else []
+    for path in named + sorted(root.glob("step_*"), reverse=True):
+        if (path / "model.zip").is_file() and (path / "rng.pkl").is_file():
+            return path
+    return None
+
+
+def _unloadable(checkpoint: Path, exc: Exception) -> ConfigError:
+    return ConfigError(f"checkpoint {checkpoint} cannot be loaded ({type(exc).__name__}: {str(exc).strip()[:120]}); delete that folder to resume from the one before it")
 
 
 class _Callbacks:
@@ -271,6 +306,8 @@ def load_run_config(run_dir: Path) -> TrainConfig:
         raise ConfigError(f"--resume {run_dir} holds no run (no config.yml)") from None
     except yaml.YAMLError as exc:
         raise ConfigError(f"{path} is not valid YAML: {str(exc).splitlines()[0]}") from None
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path} is not a run configuration (a mapping of TrainConfig's fields)")
     return TrainConfig.from_dict(data).validate()
 
 
@@ -285,18 +322,24 @@ def train(config: TrainConfig, run_dir: Path, *, resume: bool = False, progress:
     checkpoint = latest_checkpoint(run_dir) if resume else None
     if config.normalize:
         if checkpoint is not None and (checkpoint / "vecnormalize.pkl").exists():
-            train_env = VecNormalize.load(str(checkpoint / "vecnormalize.pkl"), train_env)
+            try:
+                train_env = VecNormalize.load(str(checkpoint / "vecnormalize.pkl"), train_env)
+            except Exception as exc:  # a damaged pickle raises many kinds
+                raise _unloadable(checkpoint, exc) from None
         else:
             train_env = VecNormalize(train_env, norm_obs=True, norm_reward=False)
         eval_env = VecNormalize(eval_env, norm_obs=True, norm_reward=False, training=False)
     start_steps = 0
     if checkpoint is not None:
-        model = algo_cls.load(checkpoint / "model.zip", env=train_env, device="cpu", tensorboard_log=str(run_dir / "tb"))
-        if (checkpoint / "replay_buffer.pkl").exists():
-            model.load_replay_buffer(checkpoint / "replay_buffer.pkl")
-        with (checkpoint / "rng.pkl").open("rb") as fh:
-            saved = pickle.load(fh)
-        _set_rng_state(saved["rng"])
+        try:
+            model = algo_cls.load(checkpoint / "model.zip", env=train_env, device="cpu", tensorboard_log=str(run_dir / "tb"))
+            if (checkpoint / "replay_buffer.pkl").exists():
+                model.load_replay_buffer(checkpoint / "replay_buffer.pkl")
+            with (checkpoint / "rng.pkl").open("rb") as fh:
+                saved = pickle.load(fh)
+            _set_rng_state(saved["rng"])
+        except Exception as exc:  # a damaged zip or pickle raises many kinds
+            raise _unloadable(checkpoint, exc) from None
         for env, state in zip(_base_envs(train_env), saved["env_rng"]):
             env.unwrapped.np_random.bit_generator.state = state
         start_steps = model.num_timesteps
@@ -330,7 +373,9 @@ def train(config: TrainConfig, run_dir: Path, *, resume: bool = False, progress:
         for name in ("best_model.zip", "best_vecnormalize.pkl"):
             if (run_dir / "best" / name).exists():
                 shutil.copyfile(run_dir / "best" / name, run_dir / name)
-    _update_run_json(run_dir, status=status, steps=model.num_timesteps, train_steps_per_s=fps)
+    # A resume with nothing left to train measures no speed: keep the one recorded.
+    speed = {"train_steps_per_s": fps} if model.num_timesteps > start_steps else {}
+    _update_run_json(run_dir, status=status, steps=model.num_timesteps, **speed)
     train_env.close()
     eval_env.close()
     return json.loads((run_dir / "run.json").read_text())

@@ -87,6 +87,8 @@ class SweepConfig:
         unknown = sorted(set(data) - known)
         if unknown:
             raise ConfigError(f"{path}: unknown keys {', '.join(unknown)} (allowed: {', '.join(sorted(known))})")
+        if not isinstance(data.get("quick") or {}, dict):
+            raise ConfigError(f"{path}: quick must be a mapping of sweep settings, got {data['quick']!r}")
         if quick:
             overrides = data.get("quick") or {}
             bad = sorted(set(overrides) - known)
@@ -125,9 +127,10 @@ class SweepConfig:
             raise ConfigError(f"{where}: eval_scenarios must be one of {', '.join(sorted(SCENARIO_SETS))}, got {self.eval_scenarios!r}")
         if not self.seeds or any(isinstance(s, bool) or not isinstance(s, int) or s < 0 for s in self.seeds) or len(set(self.seeds)) != len(self.seeds):
             raise ConfigError(f"{where}: seeds must be distinct integers >= 0, got {self.seeds!r}")
-        for key in ("eval_episodes", "checkpoint_freq"):
-            if not isinstance(getattr(self, key), int) or getattr(self, key) < 1:
-                raise ConfigError(f"{where}: {key} must be an integer >= 1")
+        for key, low in (("eval_episodes", 1), ("checkpoint_freq", 1), ("train_eval_freq", 0), ("eval_seed", 0)):
+            value = getattr(self, key)
+            if isinstance(value, bool) or not isinstance(value, int) or value < low:
+                raise ConfigError(f"{where}: {key} must be an integer >= {low}, got {value!r}")
         ids = [t["id"] for t in self.trials()]
         if len(set(ids)) != len(ids):
             raise ConfigError(f"{where}: feature set names {list(self.feature_sets)} give clashing trial folders; use letters, digits, + and _")
@@ -316,10 +319,19 @@ def main(argv: list[str] | None = None) -> int:
     try:
         config = SweepConfig.load(args.config, quick=args.quick)
         trials = config.trials()
+        from train.run import check_buildable
+
+        # Every trial's configuration is checked, and each kind of model built once, before
+        # sweep.yml is written: a key SB3 or the environment refuses would otherwise fail
+        # every trial and record a sweep that the corrected config may not reuse.
+        built = set()
         for trial in trials:
-            config.train_config(trial)  # every trial's configuration is checked before any runs
+            train_config = config.train_config(trial)
+            if (trial["algo"], tuple(trial["features"])) not in built:
+                check_buildable(train_config)
+                built.add((trial["algo"], tuple(trial["features"])))
     except ConfigError as exc:
-        return error(str(exc))
+        return error(f"{args.config}: {exc}" if not str(exc).startswith(str(args.config)) else str(exc))
     sweep_dir = args.out or Path("runs") / "sweeps" / config.name
     if not make_out_dir(sweep_dir):
         return USAGE_ERROR
