@@ -144,8 +144,9 @@ def simulate_trial(
         drop[k] = sim.drop_m
         thumb[k] = sim.thumb_position_m
         onsets.update(sim.slid_m, t0)
-        crushed = crushed or sim.max_pad_normal_force_n > cup.crush_force_n
-        dropped = dropped or sim.dropped
+        # Python bools: a numpy bool would reach the demo's summary.json as the string "False".
+        crushed = crushed or bool(sim.max_pad_normal_force_n > cup.crush_force_n)
+        dropped = dropped or bool(sim.dropped)
     params = {
         "material": material,
         "mass_kg": mass_kg,

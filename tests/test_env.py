@@ -74,6 +74,41 @@ def test_reward_terms_sum_to_reward_and_info_has_ground_truth(env):
         assert key in info
 
 
+def test_reward_terms_have_their_documented_values():
+    """One step of a 5 N added force on a quiet grasp, each term worked out by hand from the
+    class docstring's Rewards table and the default weights (hold 1, effort 0.05, excess 0.5,
+    slip 1 at 0.1 mm, action bound 10 N)."""
+    import math
+
+    quiet = {"impulse_rate_hz": 0, "pour_probability": 0}
+    env = gym.make(ENV_ID, **quiet)
+    env.reset(seed=0)
+    _, reward, terminated, _, info = env.step(np.array([5.0], dtype=np.float32))
+    assert not terminated and info["added_force_n"] == 5.0
+    assert info["reward_effort"] == pytest.approx(-0.05 * (5.0 / 10.0) ** 2, rel=1e-12)  # -0.0125
+    assert info["reward_hold"] == 1.0
+    assert info["reward_drop"] == 0.0 and info["reward_crush"] == 0.0
+    # No knock, no pour: the cup does not slide, and the slip term is nothing.
+    assert info["slip_distance_m"] == 0.0 and info["slip_onset_s"] is None
+    assert info["reward_slip"] == 0.0
+    # The holding force: m g (cos a - mu sin a) / (2 (sin a + mu cos a)) for this cup.
+    cup = env.unwrapped.scenario.cup
+    a, mu = math.radians(cup.taper_deg), cup.static_friction
+    holding = info["true_mass_kg"] * 9.81 * (math.cos(a) - mu * math.sin(a)) / (2 * (math.sin(a) + mu * math.cos(a)))
+    assert info["holding_force_n"] == pytest.approx(holding, rel=1e-9)
+    # The excess term uses the grip averaged over the step's 10 samples; info's grip_force_n
+    # is the last sample's.  The same episode at a 1 ms policy period reports every sample's.
+    per_sample = gym.make(ENV_ID, policy_period_ms=1, **quiet)
+    per_sample.reset(seed=0)
+    grips = [per_sample.step(np.array([5.0], dtype=np.float32))[4]["grip_force_n"] for _ in range(10)]
+    assert grips[-1] == pytest.approx(info["grip_force_n"], rel=1e-12)  # the same physics
+    grip = float(np.mean(grips))
+    assert grip > info["holding_force_n"]  # squeezing harder than needed: the term is not zero
+    x = (grip - info["holding_force_n"]) / info["holding_force_n"]
+    assert info["reward_excess"] == pytest.approx(-0.5 * x / (x + 1.0), rel=1e-9)
+    assert reward == pytest.approx(1.0 - 0.0125 - 0.5 * x / (x + 1.0), rel=1e-9)
+
+
 def test_exposes_model_data_and_frame_skip(env):
     unwrapped = env.unwrapped
     assert unwrapped.model.opt.timestep == pytest.approx(2e-4)

@@ -134,3 +134,54 @@ def test_parallel_workers_give_the_serial_numbers(tmp_path):
     result = evaluate(parallel, "rule-based", extra=["--no-figures", "--workers", "2"])
     assert result.returncode == 0, result.stderr
     assert (serial / "episodes.csv").read_text() == (parallel / "episodes.csv").read_text()
+
+
+def interquartile_mean(values):
+    """The mean of the empirical quantile function over [0.25, 0.75]: each of the n sorted
+    values holds [i/n, (i+1)/n] of it, weighted by its overlap with the middle half (for n
+    divisible by 4 this is scipy.stats.trim_mean(values, 0.25); for n = 3 the weights are
+    1/4, 1, 1/4)."""
+    import numpy as np
+
+    x = np.sort(np.asarray(values, dtype=float))
+    n = x.size
+    lo, hi = np.arange(n) / n, np.arange(1, n + 1) / n
+    overlap = np.clip(np.minimum(hi, 0.75) - np.maximum(lo, 0.25), 0.0, None)
+    return float(np.sum(overlap * x) / 0.5)
+
+
+def test_summary_agrees_with_the_episodes_and_the_episodes_with_the_env(tmp_path):
+    # Training scenarios 13-15: the zero policy drops the cup in 14 and not in 13 or 15.
+    import gymnasium as gym
+    import numpy as np
+
+    import envs
+
+    out = tmp_path / "e"
+    result = evaluate(out, "rule-based", "zero", extra=["--scenarios", "train", "--seed", 13, "--no-figures"])
+    assert result.returncode == 0, result.stderr
+    episodes = read_csv(out / "episodes.csv")
+    summary = {r["policy"]: r for r in read_csv(out / "summary.csv")}
+    assert set(summary) == {"rule-based", "zero"}
+    for policy, row in summary.items():
+        mine = [r for r in episodes if r["policy"] == policy]
+        assert [int(r["scenario_seed"]) for r in mine] == [13, 14, 15] and int(row["episodes"]) == 3
+        assert {r["dropped"] for r in mine} <= {"True", "False"}
+        dropped = [r["dropped"] == "True" for r in mine]
+        assert float(row["dropped"]) == pytest.approx(sum(dropped) / 3, abs=1e-12)
+        returns = [float(r["episode_return"]) for r in mine]
+        assert float(row["episode_return_iqm"]) == pytest.approx(interquartile_mean(returns), rel=1e-12)
+        assert float(row["episode_return"]) == pytest.approx(sum(returns) / 3, rel=1e-12)
+    assert float(summary["zero"]["dropped"]) == pytest.approx(1 / 3)  # so the mean is not trivially 0
+    # The zero policy's episodes run again here: the "train" set, reset with the scenario
+    # seed, zero added force until the episode ends, the evaluator's default options.
+    for row in (r for r in episodes if r["policy"] == "zero"):
+        env = gym.make(envs.ENV_ID, scenario="train")
+        env.reset(seed=int(row["scenario_seed"]))
+        steps, done = 0, False
+        while not done:
+            _, _, terminated, truncated, info = env.step(np.zeros(1, dtype=np.float32))
+            steps, done = steps + 1, terminated or truncated
+        assert info["slip_distance_m"] > 0
+        assert float(row["slip_distance_mm"]) == pytest.approx(info["slip_distance_m"] * 1000.0, rel=1e-12)
+        assert row["dropped"] == str(info["dropped"]) and int(row["episode_steps"]) == steps

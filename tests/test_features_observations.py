@@ -68,11 +68,28 @@ def test_bad_feature_groups_are_named(groups):
 
 
 def test_features_use_only_the_sensor_stream():
-    """Same FSR stream, different ground truth: the non-oracle features do not change."""
-    env = gym.make(envs.ENV_ID, feature_groups=["weight_fft", "slip_dwt", "grip_decline"], impulse_rate_hz=3.0)
-    env.reset(seed=5)
-    wrapper = feature_wrapper(env)
-    before = wrapper.observation(np.zeros(env.unwrapped.fsr_history_ms + 5, dtype=np.float32))
-    env.unwrapped.sim.model.body_mass[env.unwrapped.sim._cup_body] *= 2  # ground truth only
-    after = wrapper.observation(np.zeros(env.unwrapped.fsr_history_ms + 5, dtype=np.float32))
-    np.testing.assert_array_equal(before, after)
+    """Same FSR stream, different ground truth: the non-oracle features do not change.
+
+    Checked once the weight estimate exists (after a knock), so a mass feature that read the
+    simulator instead of the stream would show; the oracle, checked alongside, does change."""
+    env = gym.make(envs.ENV_ID, feature_groups=["weight_fft", "slip_dwt", "grip_decline", "true_mass"], impulse_rate_hz=3.0)
+    obs, _ = env.reset(seed=5)
+    assert obs[5] == 0.0  # layout: 5 motor entries, then weight_fft's has-estimate flag
+    for _ in range(200):
+        obs, _, terminated, truncated, _ = env.step(np.array([0.0], dtype=np.float32))
+        assert not (terminated or truncated)
+        if obs[5] == 1.0:
+            break
+    assert obs[5] == 1.0 and obs[6] > 0  # an estimate (seed 5: after the step at 0.44 s)
+    wrapper, base = feature_wrapper(env), env.unwrapped
+    raw = base._get_obs()
+    before = wrapper.observation(raw)
+    np.testing.assert_array_equal(before, obs)  # observation() of the same raw obs is the step's
+    cup = base.sim._cup_body
+    true_mass = float(base.sim.model.body_mass[cup])
+    assert before[-1] == pytest.approx(true_mass)  # the oracle entry
+    assert abs(before[6] - true_mass) > 1e-3  # the estimate is not the true mass
+    base.sim.model.body_mass[cup] *= 2  # ground truth only
+    after = wrapper.observation(raw)
+    assert after[-1] == pytest.approx(2 * true_mass)  # the oracle sees it ...
+    np.testing.assert_array_equal(before[:-1], after[:-1])  # ... nothing else does

@@ -16,13 +16,49 @@ def observation(history, desired=1.0):
     return np.concatenate([np.asarray(history, dtype=np.float32), [desired, desired, 0.1, 0.0, 0.0]]).astype(np.float32)
 
 
+def slip_history(before, after):
+    """A flat history whose newest pair steps from ``before`` to ``after``: d1^2 = (after - before)^2 / 2."""
+    history = np.full(H, before)
+    history[-1] = after
+    return history
+
+
 def test_predict_has_sb3s_signature_and_batches():
     ctrl = RuleBasedController()
     action, state = ctrl.predict(observation(np.full(H, 2.0)))
     assert action.shape == (1,) and action.dtype == np.float32 and state is None and action[0] == 0.0
-    batch = np.stack([observation(np.full(H, 2.0))] * 3)
-    actions, _ = ctrl.predict(batch, episode_start=np.array([True, True, True]))
-    assert actions.shape == (3, 1)
+    # Three environments, each row its own stream: row 0 slips at the second call, row 1
+    # stays flat, row 2 slips harder at the third; at the fifth only row 0 starts a new episode.
+    flat = observation(np.full(H, 2.0))
+    calls = [
+        ([flat, flat, flat], [True, True, True]),
+        ([observation(slip_history(2.0, 2.3)), flat, flat], [False, False, False]),
+        ([observation(np.full(H, 2.3)), flat, observation(slip_history(2.0, 2.5))], [False, False, False]),
+        ([observation(np.full(H, 2.3)), flat, observation(np.full(H, 2.5))], [False, False, False]),
+        ([flat, flat, observation(np.full(H, 2.5))], [True, False, False]),
+        ([observation(slip_history(2.0, 2.3)), flat, observation(np.full(H, 2.5))], [False, False, False]),
+    ]
+    batched = RuleBasedController()
+    alone = [RuleBasedController() for _ in range(3)]  # one controller per row, fed that row only
+    got = []
+    for rows, starts in calls:
+        actions, state = batched.predict(np.stack(rows), episode_start=np.array(starts))
+        assert actions.shape == (3, 1) and actions.dtype == np.float32 and state is None
+        for i, (row, start) in enumerate(zip(rows, starts)):
+            expected, _ = alone[i].predict(row, episode_start=np.array([start]))
+            assert actions[i, 0] == expected[0], (len(got), i)
+        got.append(actions[:, 0].tolist())
+    # By hand (eq. 7, a1 ln(d1^2) + a2): a 0.3 N step is d1^2 = 0.045, 0.5 N is 0.125.
+    small, large = 0.3739 * math.log(0.045) + 1.9181, 0.3739 * math.log(0.125) + 1.9181
+    expected = [
+        [0.0, 0.0, 0.0],
+        [small, 0.0, 0.0],
+        [small, 0.0, large],
+        [small, 0.0, large],
+        [0.0, 0.0, large],  # the new episode forgets row 0's reflex; row 2 keeps its own
+        [small, 0.0, large],
+    ]
+    np.testing.assert_allclose(got, expected, rtol=1e-6, atol=0)
 
 
 def test_a_slip_adds_the_decline_of_equation_7():

@@ -66,6 +66,38 @@ def test_demo_cli_writes_summary_trace_and_plot(tmp_path):
         assert (out / name).stat().st_size > 0
     header = (out / "trace.csv").read_text().splitlines()[0]
     assert header.startswith("time_s,fsr_n,true_force_n")
+    import csv
+    import json
+    import math
+
+    summary = json.loads((out / "summary.json").read_text())
+    with (out / "trace.csv").open() as fh:
+        trace = {k: np.array([float(v) for v in col]) for k, col in zip(header.split(","), zip(*list(csv.reader(fh))[1:]))}
+    assert len(trace["time_s"]) == 500 and trace["time_s"][-1] == pytest.approx(0.5)
+    # The defaults, echoed.
+    assert (summary["material"], summary["mass_kg"], summary["grasp_force_n"], summary["impulse_n"]) == ("plastic", 0.235, 2.0, 4.0)
+    # The ring of 0.235 kg on two plastic contacts (k_e = 38343 N/m, weight paper Table I):
+    # f = sqrt(2 k_e / m) / (2 pi) = 90.92 Hz; the knock's ringing peaks there.
+    predicted = math.sqrt(2 * 38343.0 / 0.235) / (2 * math.pi)
+    assert summary["predicted_frequency_hz"] == pytest.approx(predicted, abs=0.006)
+    assert summary["ringing_peak_hz"] == pytest.approx(predicted, rel=0.03)
+    # The least holding force, m g (cos a - mu sin a) / (2 (sin a + mu cos a)), mu = 1.5, a = 6 deg.
+    a, mu = math.radians(6.0), 1.5
+    assert summary["holding_force_n"] == pytest.approx(0.235 * 9.81 * (math.cos(a) - mu * math.sin(a)) / (2 * (math.sin(a) + mu * math.cos(a))), abs=6e-5)
+    # Numbers the trace itself gives: the FSR over the 50 ms before the knock at 0.2 s (the
+    # samples ending in (0.15, 0.2] s: a sample is stamped at its end), the largest level-1
+    # Haar energy (x[2k+1] - x[2k])^2 / 2, the cup's drop at the end.
+    fsr = trace["fsr_n"]
+    before = (trace["time_s"] > 0.15 + 1e-9) & (trace["time_s"] < 0.2 + 1e-9)
+    assert before.sum() == 50
+    assert summary["fsr_before_impulse_n"] == pytest.approx(fsr[before].mean(), abs=6e-5)
+    max_d1sq = float((((fsr[1::2] - fsr[0::2]) ** 2) / 2).max())
+    assert summary["max_d1sq"] == pytest.approx(max_d1sq, rel=1e-5)
+    assert summary["d1sq_above_threshold"] is (max_d1sq > 0.01)
+    assert summary["final_drop_mm"] == pytest.approx(trace["object_drop_m"][-1] * 1e3, abs=6e-5)
+    # A 4 N knock on a 2 N grasp (3.3 x the holding force) does not slip the cup.
+    assert summary["slip_onset_s"] is None
+    assert summary["dropped"] is False and summary["crushed"] is False  # JSON booleans, not "False"
 
 
 def test_demo_cli_bad_input_is_one_line_without_traceback(tmp_path):
