@@ -119,10 +119,11 @@ def json_safe(value):
     return value
 
 
-def write_json_atomic(path: Path, data) -> None:
-    """Write ``data`` as indented JSON through a temporary file and a rename."""
+def write_json_atomic(path: Path, data, default=None) -> None:
+    """Write ``data`` as indented JSON through a temporary file and a rename (``default`` as
+    in ``json.dumps``, for values JSON has no type for)."""
     tmp = path.with_suffix(path.suffix + ".tmp")
-    tmp.write_text(json.dumps(data, indent=2))
+    tmp.write_text(json.dumps(data, indent=2, default=default))
     os.replace(tmp, path)
 
 

@@ -9,13 +9,16 @@ cup's drop) and ``summary.json`` to ``--out``.
 from __future__ import annotations
 
 import argparse
-import json
+import re
 import sys
 from pathlib import Path
 
 import numpy as np
 
 from envs.cli import HelpFormatter
+from envs.disturbances import STRIKER_MAX_FORCE_N
+from envs.hand_model import MASS_RANGE_KG
+from envs.trial import GRASP_FORCE_RANGE_N, MAX_DURATION_S
 from features import SLIP_THRESHOLD_D1SQ, frequency_from_mass, haar_d1_energy
 
 
@@ -26,12 +29,12 @@ def build_parser() -> argparse.ArgumentParser:
         formatter_class=HelpFormatter,
     )
     p.add_argument("--material", default="plastic", help="cup material: metal, plastic or paper")
-    p.add_argument("--mass-kg", type=float, default=0.235, help="cup mass (kg)")
-    p.add_argument("--grasp-force-n", type=float, default=2.0, help="grasp force asked of the hand (N)")
-    p.add_argument("--impulse-n", type=float, default=4.0, help="striker's peak force (N, 0-20)")
-    p.add_argument("--impulse-time-s", type=float, default=0.2, help="when the striker hits (s)")
-    p.add_argument("--duration-s", type=float, default=0.6, help="recorded time (s)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the sensor noise")
+    p.add_argument("--mass-kg", type=float, default=0.235, help=f"cup mass (kg, {MASS_RANGE_KG[0]}-{MASS_RANGE_KG[1]})")
+    p.add_argument("--grasp-force-n", type=float, default=2.0, help=f"grasp force asked of the hand (N, {GRASP_FORCE_RANGE_N[0]}-{GRASP_FORCE_RANGE_N[1]})")
+    p.add_argument("--impulse-n", type=float, default=4.0, help=f"striker's peak force (N, 0-{STRIKER_MAX_FORCE_N:g}; 0: no knock)")
+    p.add_argument("--impulse-time-s", type=float, default=0.2, help="when the striker hits (s, before --duration-s)")
+    p.add_argument("--duration-s", type=float, default=0.6, help=f"recorded time (s, 0.016-{MAX_DURATION_S:g})")
+    p.add_argument("--seed", type=int, default=0, help="seed of the sensor noise (>= 0)")
     p.add_argument("--no-noise", action="store_true", help="noise-free FSR")
     p.add_argument("--out", type=Path, default=Path("runs/demo"), help="output folder")
     return p
@@ -99,10 +102,13 @@ def plot(record, path: Path) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
-    from envs.cli import USAGE_ERROR, error, make_out_dir
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    from envs.cli import USAGE_ERROR, error, make_out_dir, write_json_atomic
     from envs.trial import simulate_trial
 
+    if args.seed < 0:
+        return error(f"--seed must be >= 0, got {args.seed}")
     try:
         record = simulate_trial(
             args.material,
@@ -115,13 +121,15 @@ def main(argv: list[str] | None = None) -> int:
             impulse_time_s=args.impulse_time_s,
         )
     except ValueError as exc:
-        return error(str(exc))
+        # simulate_trial names its keyword (mass_kg); the user typed the flag (--mass-kg).
+        flags = {a.dest: a.option_strings[0] for a in parser._actions if a.option_strings}
+        return error(re.sub(r"^\w+", lambda m: flags.get(m.group(0), m.group(0)), str(exc)))
     if not make_out_dir(args.out):
         return USAGE_ERROR
     summary = summarize(record)
     record.to_csv(args.out / "trace.csv")
     plot(record, args.out / "trace.png")
-    (args.out / "summary.json").write_text(json.dumps({**summary, "params": record.params}, indent=2, default=str))
+    write_json_atomic(args.out / "summary.json", {**summary, "params": record.params}, default=str)
     width = max(len(k) for k in summary)
     for key, value in summary.items():
         print(f"{key:<{width}}  {value}")

@@ -192,9 +192,13 @@ def print_report(report: dict) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
+    from envs.cli import USAGE_ERROR, make_out_dir
+
     parser = argparse.ArgumentParser(prog="python -m envs.validate", description=__doc__.split("\n\n")[0])
     parser.add_argument("--out", type=Path, default=None, help="folder for validate.json (default: print only)")
     args = parser.parse_args(argv)
+    if args.out is not None and not make_out_dir(args.out):  # before the minutes of checks, not after
+        return USAGE_ERROR
     report = {
         "ringing_frequency": frequencies(),
         "mass_doubling": mass_doubling(),
@@ -205,7 +209,6 @@ def main(argv: list[str] | None = None) -> int:
     }
     print_report(report)
     if args.out is not None:
-        args.out.mkdir(parents=True, exist_ok=True)
         (args.out / "validate.json").write_text(json.dumps(report, indent=1, default=str))
     return 0
 

@@ -18,6 +18,8 @@ from pathlib import Path
 from envs.cli import USAGE_ERROR, HelpFormatter, error, make_out_dir, out_holds_another_run, progress_printer
 from envs.scenarios import SCENARIO_SETS
 
+MAX_SEED = 2**62  # scenario seeds are stored as 64-bit integers (episodes.parquet)
+
 
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="python -m eval", description=__doc__.split("\n\n")[0], epilog="Exit status: 0 all policies evaluated, 1 some failed (the others are written), 2 bad options.", formatter_class=HelpFormatter)
@@ -42,8 +44,8 @@ def main(argv: list[str] | None = None) -> int:
         return error(f"--scenarios must be one of {', '.join(sorted(SCENARIO_SETS))}, got {args.scenarios!r}")
     if args.episodes < 1:
         return error(f"--episodes must be >= 1, got {args.episodes}")
-    if args.seed < 0:
-        return error(f"--seed must be >= 0, got {args.seed}")
+    if not 0 <= args.seed <= MAX_SEED:
+        return error(f"--seed must be in [0, {MAX_SEED}], got {args.seed}")
     if args.video < 0 or args.video > args.episodes:
         return error(f"--video must be between 0 and --episodes ({args.episodes}), got {args.video}")
     if args.trace_episodes is None:
@@ -62,20 +64,24 @@ def main(argv: list[str] | None = None) -> int:
     from eval.evaluate import evaluate
     from eval.report import short_name
 
-    result = evaluate(
-        args.policy,
-        scenarios=args.scenarios,
-        episodes=args.episodes,
-        seed=args.seed,
-        out=args.out,
-        baseline=args.baseline,
-        video=args.video,
-        trace_episodes=args.trace_episodes,
-        figures=not args.no_figures,
-        workers=args.workers,
-        progress=None if args.no_progress else progress_printer("episodes"),
-        command="python -m eval " + " ".join(argv),
-    )
+    try:
+        result = evaluate(
+            args.policy,
+            scenarios=args.scenarios,
+            episodes=args.episodes,
+            seed=args.seed,
+            out=args.out,
+            baseline=args.baseline,
+            video=args.video,
+            trace_episodes=args.trace_episodes,
+            figures=not args.no_figures,
+            workers=args.workers,
+            progress=None if args.no_progress else progress_printer("episodes"),
+            command="python -m eval " + " ".join(argv),
+        )
+    except KeyboardInterrupt:
+        print(f"\ninterrupted: the policies finished so far are kept in {args.out}/policies; the same command reuses them", file=sys.stderr)
+        return 130
     for name, s in result.summaries.items():
         low, high = s["dropped_wilson_low"], s["dropped_wilson_high"]
         print(

@@ -188,6 +188,17 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def check_plot_path(path: Path) -> None:
+    """``--out`` must be a file whose suffix matplotlib can write, checked before the analysis."""
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    kinds = sorted(FigureCanvasBase.get_supported_filetypes())
+    if path.is_dir():
+        raise TraceError(f"--out {path} is a folder; give the plot's file name, e.g. {path / 'analysis.png'}")
+    if path.suffix.lstrip(".").lower() not in kinds:
+        raise TraceError(f"--out {path} must end in one of .{', .'.join(kinds)}")
+
+
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
@@ -197,6 +208,8 @@ def main(argv: list[str] | None = None) -> int:
             raise TraceError(f"--fs must be > 0 Hz, got {args.fs}")
         if not (math.isfinite(args.threshold) and args.threshold > 0):
             raise TraceError(f"--threshold must be > 0, got {args.threshold}")
+        if args.out is not None:
+            check_plot_path(args.out)
         trace = read_trace(args.trace, fs_hz=args.fs, time_column=args.time_column, force_column=args.force_column)
         if len(trace.force_n) < int(round((DEFAULT_SKIP_SAMPLES + PAPER_WINDOW_SAMPLES) * trace.fs_hz / 1000.0)):
             print(f"note: {len(trace.force_n)} samples are fewer than one mass-estimation window; slip events only")

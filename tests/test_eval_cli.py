@@ -185,3 +185,21 @@ def test_summary_agrees_with_the_episodes_and_the_episodes_with_the_env(tmp_path
         assert info["slip_distance_m"] > 0
         assert float(row["slip_distance_mm"]) == pytest.approx(info["slip_distance_m"] * 1000.0, rel=1e-12)
         assert row["dropped"] == str(info["dropped"]) and int(row["episode_steps"]) == steps
+
+
+def test_ctrl_c_is_one_message_and_the_finished_policies_are_kept(tmp_path):
+    import signal
+    import time
+
+    out = tmp_path / "e"
+    cmd = [sys.executable, "-m", "eval", "--no-progress", "--episodes", 150, "--policy", "zero", "--policy", "rule-based", "--no-figures", "--out", str(out)]
+    proc = subprocess.Popen(list(map(str, cmd)), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 240
+    while not list((out / "policies").glob("zero*.json")) and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert proc.poll() is None, proc.communicate()[1]  # still evaluating rule-based
+    proc.send_signal(signal.SIGINT)
+    _, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == 130 and "interrupted" in stderr and "Traceback" not in stderr
+    again = run("eval", "--no-progress", "--episodes", 150, "--policy", "zero", "--no-figures", "--out", out)
+    assert again.returncode == 0 and "reusing its 150 episodes" in again.stdout

@@ -75,3 +75,12 @@ def test_missing_file_and_bad_stiffness(tmp_path):
     assert result.returncode == 2 and "cannot read" in result.stderr and "Traceback" not in result.stderr
     result = analyze(tmp_path / "nope.csv", "--stiffness", -5)
     assert result.returncode == 2 and "--stiffness must be > 0" in result.stderr
+
+
+@pytest.mark.parametrize("name,message", [("plot.txt", "must end in one of"), ("knock.csv", "must end in one of"), (".", "is a folder")])
+def test_an_unwritable_plot_name_is_refused_before_the_analysis(trace, name, message):
+    before = trace.read_bytes()
+    result = analyze(trace, "--stiffness", 38343, "--out", trace.parent / name)
+    assert result.returncode == 2 and message in result.stderr and "Traceback" not in result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1 and "slip events" not in result.stdout
+    assert trace.read_bytes() == before  # --out naming the trace itself must not overwrite it

@@ -141,3 +141,17 @@ def test_quick_overrides_merge_into_nested_hyperparameters(tmp_path):
     full = SweepConfig.load(ABLATION)
     assert quick.hyperparams["sac"]["learning_starts"] == 50  # the quick value ...
     assert quick.hyperparams["sac"]["buffer_size"] == full.hyperparams["sac"]["buffer_size"]  # ... and the rest kept
+
+
+def test_a_damaged_result_file_reads_as_a_trial_to_run_again(tmp_path):
+    from train.sweep import _is_done, _read_result
+
+    trial = {"id": "t"}
+    path = tmp_path / "trials" / "t" / "result.json"
+    path.parent.mkdir(parents=True)
+    assert _read_result(path) == {} and not _is_done(tmp_path, trial)  # missing
+    for damaged in ("{\"status\": \"do", "[1, 2]", ""):
+        path.write_text(damaged)
+        assert _read_result(path) == {} and not _is_done(tmp_path, trial)
+    path.write_text('{"status": "done", "id": "t"}')
+    assert _read_result(path) == {"status": "done", "id": "t"} and _is_done(tmp_path, trial)

@@ -100,10 +100,19 @@ def test_demo_cli_writes_summary_trace_and_plot(tmp_path):
     assert summary["dropped"] is False and summary["crushed"] is False  # JSON booleans, not "False"
 
 
-def test_demo_cli_bad_input_is_one_line_without_traceback(tmp_path):
-    result = run_demo("--mass-kg", "-1", "--out", str(tmp_path / "x"))
+@pytest.mark.parametrize(
+    "args,message",
+    [
+        (["--mass-kg", "-1"], "error: --mass-kg must be in [0.02, 2.0] kg"),
+        (["--grasp-force-n", "0"], "error: --grasp-force-n must be in [0.05, 30.0] N"),
+        (["--duration-s", "100"], "error: --duration-s must be in [0.016, 60.0] s"),
+        (["--seed", "-1"], "error: --seed must be >= 0"),
+    ],
+)
+def test_demo_cli_bad_input_is_one_line_naming_the_flag(tmp_path, args, message):
+    result = run_demo(*args, "--out", str(tmp_path / "x"))
     assert result.returncode == 2
-    assert result.stderr.strip().count("\n") == 0 and result.stderr.startswith("error: mass_kg")
+    assert result.stderr.strip().count("\n") == 0 and result.stderr.startswith(message), result.stderr
     assert "Traceback" not in result.stderr
     assert not (tmp_path / "x").exists()
 
@@ -157,3 +166,11 @@ def test_where_the_pads_rest_on_the_texture_decides_whether_a_light_knock_slips(
     # hand-over to about where the friction is back to its mean, and is held there.
     dip = simulate_trial("paper", 0.265, grasp, 0.0, duration_s=0.05, noise=False, texture_phase=0.25)
     assert 0.45 < dip.params["texture_phase_at_rest"] < 0.55 and dip.slip_onset_s is None
+
+
+def test_validate_refuses_an_out_it_cannot_create_before_running_its_checks(tmp_path):
+    occupied = tmp_path / "a_file"
+    occupied.write_text("keep me")
+    result = subprocess.run([sys.executable, "-m", "envs.validate", "--out", str(occupied)], capture_output=True, text=True, timeout=120)
+    assert result.returncode == 2 and f"cannot create --out {occupied}" in result.stderr and "Traceback" not in result.stderr
+    assert result.stdout == "" and occupied.read_text() == "keep me"  # no check ran

@@ -180,10 +180,9 @@ def run_trial(trial: dict, sweep_dir: str, config: SweepConfig) -> dict:
     folder = Path(sweep_dir) / "trials" / trial["id"]
     folder.mkdir(parents=True, exist_ok=True)
     result_path = folder / "result.json"
-    if result_path.exists():
-        previous = json.loads(result_path.read_text())
-        if previous.get("status") == STATUS_DONE:
-            return previous
+    previous = _read_result(result_path)
+    if previous.get("status") == STATUS_DONE:
+        return previous
     started = time.perf_counter()
     run_dir = folder / "run"
     try:
@@ -242,7 +241,7 @@ def run_local(trials: list[dict], sweep_dir: Path, config: SweepConfig, workers:
                 result = future.result()
             except Exception as exc:  # a worker died hard (OOM kill, segfault): the pool is broken
                 path = sweep_dir / "trials" / trial["id"] / "result.json"
-                previous = json.loads(path.read_text()) if path.exists() else {}
+                previous = _read_result(path)
                 if previous.get("status") == STATUS_DONE:
                     result = previous  # finished before the pool broke: keep it
                 else:
@@ -352,6 +351,9 @@ def main(argv: list[str] | None = None) -> int:
             results = run_local(trials, sweep_dir, config, args.workers, not args.no_progress)
     except ConfigError as exc:
         return error(str(exc))
+    except KeyboardInterrupt:
+        print(f"\ninterrupted: the same command resumes (finished trials are skipped, the others resume from their checkpoints in {sweep_dir}/trials)", file=sys.stderr)
+        return 130
     order = {t["id"]: i for i, t in enumerate(trials)}
     results.sort(key=lambda r: order[r["id"]])
     write_report(sweep_dir, config, results, command="python -m train.sweep " + " ".join(argv))
@@ -362,12 +364,18 @@ def main(argv: list[str] | None = None) -> int:
     return 1 if failed else 0
 
 
-def _is_done(sweep_dir: Path, trial: dict) -> bool:
-    path = sweep_dir / "trials" / trial["id"] / "result.json"
+def _read_result(path: Path) -> dict:
+    """A trial's result.json; {} where it is missing or damaged (the trial then runs again,
+    resuming from its checkpoint)."""
     try:
-        return json.loads(path.read_text()).get("status") == STATUS_DONE
-    except (OSError, json.JSONDecodeError):
-        return False
+        data = json.loads(path.read_text())
+    except (OSError, ValueError):
+        return {}
+    return data if isinstance(data, dict) else {}
+
+
+def _is_done(sweep_dir: Path, trial: dict) -> bool:
+    return _read_result(sweep_dir / "trials" / trial["id"] / "result.json").get("status") == STATUS_DONE
 
 
 if __name__ == "__main__":
