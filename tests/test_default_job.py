@@ -51,6 +51,15 @@ def test_broken_policies_are_one_line_errors(tiny_run, tmp_path, breakage, messa
         (broken / "vecnormalize.pkl").unlink()
     result = run("train.default_job", "--policy", broken, "--episodes", 1, "--out", tmp_path / "out")
     assert result.returncode == 2 and message in result.stderr and "Traceback" not in result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1 and not (tmp_path / "out").exists()  # refused before the benchmark
+
+
+def test_a_budget_that_disagrees_with_the_run_is_refused(tiny_run, tmp_path):
+    both = run("train.default_job", "--policy", tiny_run, "--timesteps", 5000, "--out", tmp_path / "a")
+    assert both.returncode == 2 and "--policy skips training: drop one of them" in both.stderr
+    other = run("train.default_job", "--timesteps", 999, "--episodes", 1, "--out", tiny_run)
+    assert other.returncode == 2 and f"--out {tiny_run} holds a run of 128 steps; pass --timesteps 128" in other.stderr
+    assert "Traceback" not in both.stderr + other.stderr and not (tiny_run / "benchmark_heldout").exists()
 
 
 def test_the_shipped_policy_loads_and_runs(tmp_path):

@@ -41,22 +41,45 @@ def benchmark(policy_spec: str, episodes: int, seed: int, out: Path):
     return result
 
 
+def _recorded_timesteps(run: Path) -> int | None:
+    """The budget in ``run``'s config.yml; None where there is no readable one."""
+    import yaml
+
+    try:
+        data = yaml.safe_load((run / "config.yml").read_text())
+    except (OSError, yaml.YAMLError):
+        return None
+    return data.get("timesteps") if isinstance(data, dict) else None
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     parser = argparse.ArgumentParser(prog="python -m train.default_job", description=__doc__.split("\n\n")[0], formatter_class=HelpFormatter)
-    parser.add_argument("--timesteps", type=int, default=DEFAULT_TIMESTEPS, help="training budget of the default PPO policy")
+    parser.add_argument("--timesteps", type=int, default=DEFAULT_TIMESTEPS, help="training budget of the default PPO policy (environment steps)")
     parser.add_argument("--episodes", type=int, default=200, help="held-out episodes per policy")
     parser.add_argument("--seed", type=int, default=BENCHMARK_SEED, help="first held-out scenario seed")
     parser.add_argument("--out", type=Path, default=Path("runs/default"), help="run folder (training and benchmark)")
-    parser.add_argument("--policy", default=None, help="benchmark this run folder or model instead of training one")
+    parser.add_argument("--policy", default=None, help="benchmark this run folder or model .zip (or rule-based, zero) instead of training one")
     args = parser.parse_args(argv)
     if args.timesteps < 1 or args.episodes < 1 or args.seed < 0:
         return error("--timesteps and --episodes must be >= 1 and --seed >= 0")
     policy = args.policy
+    if policy is not None:
+        from eval.episodes import PolicyError, load_policy
+
+        if args.timesteps != DEFAULT_TIMESTEPS:
+            return error("--timesteps is the training budget, and --policy skips training: drop one of them")
+        try:  # before the benchmark's minutes, not after
+            load_policy(policy)
+        except PolicyError as exc:
+            return error(f"--policy {exc}")
     if policy is None:
         from train.__main__ import main as train_main
 
         run = args.out
+        trained_for = _recorded_timesteps(run)
+        if trained_for is not None and trained_for != args.timesteps:
+            return error(f"--out {run} holds a run of {trained_for} steps; pass --timesteps {trained_for} to continue or benchmark it, or another --out")
         if (run / "run.json").exists() and json.loads((run / "run.json").read_text()).get("status") == "done":
             print(f"{run} is already trained; benchmarking it")
         else:
