@@ -30,6 +30,18 @@ class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
         return super()._get_help_string(action)
 
 
+class ArgumentParser(argparse.ArgumentParser):
+    """The commands' parser: ``--help`` with defaults (``HelpFormatter``), and a mistyped
+    option is one ``error:`` line naming it, with exit status 2, not a usage dump."""
+
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("formatter_class", HelpFormatter)
+        super().__init__(*args, **kwargs)
+
+    def error(self, message: str):
+        self.exit(USAGE_ERROR, f"error: {message} (see {self.prog} --help)\n")
+
+
 def progress_printer(unit: str = "", stream=None):
     """``progress(done, total, label)``: a one-line bar on stderr, redrawn at most twice a second."""
     import time

@@ -8,25 +8,23 @@ cup's drop) and ``summary.json`` to ``--out``.
 
 from __future__ import annotations
 
-import argparse
 import re
 import sys
 from pathlib import Path
 
 import numpy as np
 
-from envs.cli import HelpFormatter
+from envs.cli import ArgumentParser
 from envs.disturbances import STRIKER_MAX_FORCE_N
 from envs.hand_model import MASS_RANGE_KG
 from envs.trial import GRASP_FORCE_RANGE_N, MAX_DURATION_S
 from features import SLIP_THRESHOLD_D1SQ, frequency_from_mass, haar_d1_energy
 
 
-def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(
+def build_parser() -> ArgumentParser:
+    p = ArgumentParser(
         prog="python -m envs.demo",
-        description="Simulate one grasp of a cup that a striker knocks; print a summary and plot the FSR trace.",
-        formatter_class=HelpFormatter,
+        description="Simulate one grasp of a cup that a striker knocks; print a summary and plot the FSR trace."
     )
     p.add_argument("--material", default="plastic", help="cup material: metal, plastic or paper")
     p.add_argument("--mass-kg", type=float, default=0.235, help=f"cup mass (kg, {MASS_RANGE_KG[0]}-{MASS_RANGE_KG[1]})")

@@ -18,7 +18,6 @@ Prints, and writes as ``validate.json``:
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import sys
@@ -192,9 +191,9 @@ def print_report(report: dict) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from envs.cli import USAGE_ERROR, make_out_dir
+    from envs.cli import USAGE_ERROR, ArgumentParser, make_out_dir
 
-    parser = argparse.ArgumentParser(prog="python -m envs.validate", description=__doc__.split("\n\n")[0])
+    parser = ArgumentParser(prog="python -m envs.validate", description=__doc__.split("\n\n")[0])
     parser.add_argument("--out", type=Path, default=None, help="folder for validate.json (default: print only)")
     args = parser.parse_args(argv)
     if args.out is not None and not make_out_dir(args.out):  # before the minutes of checks, not after

@@ -11,18 +11,17 @@ Running the same command again reuses the policies already evaluated there.
 
 from __future__ import annotations
 
-import argparse
 import sys
 from pathlib import Path
 
-from envs.cli import USAGE_ERROR, HelpFormatter, error, make_out_dir, out_holds_another_run, progress_printer
+from envs.cli import USAGE_ERROR, ArgumentParser, error, make_out_dir, out_holds_another_run, progress_printer
 from envs.scenarios import SCENARIO_SETS
 
 MAX_SEED = 2**62  # scenario seeds are stored as 64-bit integers (episodes.parquet)
 
 
-def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="python -m eval", description=__doc__.split("\n\n")[0], epilog="Exit status: 0 all policies evaluated, 1 some failed (the others are written), 2 bad options.", formatter_class=HelpFormatter)
+def build_parser() -> ArgumentParser:
+    p = ArgumentParser(prog="python -m eval", description=__doc__.split("\n\n")[0], epilog="Exit status: 0 all policies evaluated, 1 some failed (the others are written), 2 bad options.")
     p.add_argument("--policy", action="append", required=True, help="a run folder, a model .zip, rule-based or zero; repeat for several")
     p.add_argument("--scenarios", default="heldout", help=f"scenario set: {', '.join(sorted(SCENARIO_SETS))}")
     p.add_argument("--episodes", type=int, default=200, help="episodes per policy (scenario seeds seed .. seed+episodes-1)")

@@ -25,7 +25,6 @@ ratios hold on a noisy machine:
 
 from __future__ import annotations
 
-import argparse
 import json
 import os
 import subprocess
@@ -35,7 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
-from envs.cli import HelpFormatter
+from envs.cli import ArgumentParser
 
 DEFAULT_STEPS = 2000
 # The env-versus-bare sections hold one cup without knocks or pours, so the env and the
@@ -355,7 +354,7 @@ def training(ppo_steps: int, sac_steps: int) -> dict:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m eval.bench", description=__doc__.split("\n\n")[0], formatter_class=HelpFormatter)
+    parser = ArgumentParser(prog="python -m eval.bench", description=__doc__.split("\n\n")[0])
     parser.add_argument("--quick", action="store_true", help="small budgets (for tests); ratios are noisier")
     parser.add_argument("--out", type=Path, default=Path("runs/bench"), help="folder for bench.json (the committed one is results/bench)")
     args = parser.parse_args(argv)

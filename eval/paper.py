@@ -22,7 +22,6 @@ protocol's open choices are module constants below.  Same seed, same report.  Wr
 
 from __future__ import annotations
 
-import argparse
 import csv
 import math
 import platform
@@ -33,7 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
-from envs.cli import USAGE_ERROR, HelpFormatter, error, git_commit, make_out_dir, out_holds_another_run, package_versions, progress_printer, write_json_atomic
+from envs.cli import USAGE_ERROR, ArgumentParser, error, git_commit, make_out_dir, out_holds_another_run, package_versions, progress_printer, write_json_atomic
 from envs.disturbances import first_sample_reached
 from envs.hand_model import FSR_TILT_DEG, GRAVITY_M_S2, MATERIALS, SAMPLE_PERIOD_S, CupParameters
 from envs.trial import simulate_trial
@@ -1108,7 +1107,7 @@ def _spearman(x, y) -> float | None:
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
-    parser = argparse.ArgumentParser(prog="python -m eval.paper", description=__doc__.split("\n\n")[0], formatter_class=HelpFormatter)
+    parser = ArgumentParser(prog="python -m eval.paper", description=__doc__.split("\n\n")[0])
     parser.add_argument(
         "--out", type=Path, default=None,
         help="report folder (default: runs/paper/seed<N>[-quick][-placement<P>]); one that holds another run (other --seed, --quick or --placement) is refused",

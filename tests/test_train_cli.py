@@ -46,6 +46,8 @@ def test_each_algorithm_trains_a_few_hundred_steps(tmp_path, algo, extra):
         (["--hyperparams", "learning_rate=abc"], "hyperparams of ppo: The learning rate schedule must be a float or a callable"),
         (["--hyperparams", "policy_kwargs={activation_fn: Foo}"], "policy_kwargs.activation_fn must name a torch.nn module"),
         (["--seed", str(2**31)], "--seed must be an integer in [0, 2147483647]"),
+        (["--hyperparams", "normalize=maybe"], "hyperparams normalize must be true or false, got 'maybe'"),
+        (["--timestepz", "5"], "error: unrecognized arguments: --timestepz 5 (see python -m train --help)"),
     ],
 )
 def test_bad_input_is_one_line_before_training(tmp_path, args, message):

@@ -9,25 +9,24 @@ or ``--config FILE``); ``--hyperparams key=value`` overrides single entries.
 
 from __future__ import annotations
 
-import argparse
 import sys
 from pathlib import Path
 
 import yaml
 
-from envs.cli import HelpFormatter, error
+from envs.cli import ArgumentParser, error
 from envs.scenarios import SCENARIO_SETS
 from features.observations import FEATURE_GROUPS
 from train.config import ALGOS, RUN_KEYS, ConfigError, TrainConfig, load_hyperparams
 
 
-def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="python -m train", description=__doc__.split("\n\n")[0], formatter_class=HelpFormatter)
+def build_parser() -> ArgumentParser:
+    p = ArgumentParser(prog="python -m train", description=__doc__.split("\n\n")[0])
     p.add_argument("--algo", default="ppo", help=f"SB3 algorithm: {', '.join(ALGOS)}")
     p.add_argument("--features", default="fsr_window", help=f"comma-separated feature groups the policy observes: {', '.join(FEATURE_GROUPS)}")
     p.add_argument("--scenarios", default="train", help=f"scenario set to train on: {', '.join(sorted(SCENARIO_SETS))}")
     p.add_argument("--eval-scenarios", default="val", help="scenario set of the periodic evaluation that keeps the best model")
-    p.add_argument("--timesteps", type=int, default=100_000, help="environment steps to train for (policy steps)")
+    p.add_argument("--timesteps", type=int, default=100_000, help="environment steps to train for (policy steps; PPO trains whole rollouts of n_steps x n_envs, so it may run past this)")
     p.add_argument("--seed", type=int, default=0, help="one seed for python, numpy, torch and the environments")
     p.add_argument("--out", type=Path, default=None, help="run folder (required unless --resume)")
     p.add_argument("--resume", type=Path, default=None, help="continue the run in this folder from its last checkpoint")
@@ -40,6 +39,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--torch-threads", type=int, default=1, help="torch threads; 1 makes a seed reproduce the same model")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     return p
+
+
+def _normalize_flag(value) -> bool:
+    if not isinstance(value, bool):  # bool("maybe") would be True
+        raise ConfigError(f"hyperparams normalize must be true or false, got {value!r}")
+    return value
 
 
 def config_from_args(args) -> TrainConfig:
@@ -60,7 +65,7 @@ def config_from_args(args) -> TrainConfig:
         timesteps=args.timesteps,
         seed=args.seed,
         n_envs=args.n_envs if args.n_envs is not None else int(hyper.get("n_envs", 1)),
-        normalize=bool(hyper.get("normalize", True)),
+        normalize=_normalize_flag(hyper.get("normalize", True)),
         eval_freq=args.eval_freq,
         eval_episodes=args.eval_episodes,
         checkpoint_freq=args.checkpoint_freq,

@@ -11,12 +11,11 @@ under ``<out>/benchmark_heldout/``.
 
 from __future__ import annotations
 
-import argparse
 import json
 import sys
 from pathlib import Path
 
-from envs.cli import USAGE_ERROR, HelpFormatter, error, make_out_dir, progress_printer
+from envs.cli import USAGE_ERROR, ArgumentParser, error, make_out_dir, progress_printer
 
 DEFAULT_TIMESTEPS = 400_000
 BENCHMARK_SEED = 1_000_000  # held-out scenario seeds start here: none is a training seed
@@ -54,7 +53,7 @@ def _recorded_timesteps(run: Path) -> int | None:
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
-    parser = argparse.ArgumentParser(prog="python -m train.default_job", description=__doc__.split("\n\n")[0], formatter_class=HelpFormatter)
+    parser = ArgumentParser(prog="python -m train.default_job", description=__doc__.split("\n\n")[0])
     parser.add_argument("--timesteps", type=int, default=DEFAULT_TIMESTEPS, help="training budget of the default PPO policy (environment steps)")
     parser.add_argument("--episodes", type=int, default=200, help="held-out episodes per policy")
     parser.add_argument("--seed", type=int, default=BENCHMARK_SEED, help="first held-out scenario seed")

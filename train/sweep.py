@@ -20,7 +20,6 @@ folder must be on a filesystem every node sees, and prosgrasp installed on each)
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
 import itertools
 import json
@@ -34,7 +33,7 @@ from pathlib import Path
 
 import yaml
 
-from envs.cli import USAGE_ERROR, HelpFormatter, error, json_safe, make_out_dir, write_json_atomic
+from envs.cli import USAGE_ERROR, ArgumentParser, error, json_safe, make_out_dir, write_json_atomic
 from envs.scenarios import SCENARIO_SETS
 from features.observations import validate_feature_groups
 from train.config import ALGOS, RUN_KEYS, ConfigError, TrainConfig, load_hyperparams, read_yaml
@@ -302,7 +301,7 @@ def run_ray(trials: list[dict], sweep_dir: Path, config: SweepConfig, workers: i
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
-    p = argparse.ArgumentParser(prog="python -m train.sweep", description=__doc__.split("\n\n")[0], epilog="Exit status: 0 every trial done, 1 some failed (the report is written), 2 bad options.", formatter_class=HelpFormatter)
+    p = ArgumentParser(prog="python -m train.sweep", description=__doc__.split("\n\n")[0], epilog="Exit status: 0 every trial done, 1 some failed (the report is written), 2 bad options.")
     p.add_argument("config", type=Path, help=f"sweep YAML (SweepConfig's keys); shipped: {', '.join(sorted('train/sweeps/' + f.name for f in SWEEPS_DIR.glob('*.yml')))}")
     p.add_argument("--out", type=Path, default=None, help="sweep folder; None means runs/sweeps/<the config's name>")
     p.add_argument("--backend", choices=("local", "ray"), default="local", help="local processes, or Ray Tune")
