@@ -72,23 +72,30 @@ def make_out_dir(path: Path) -> bool:
     return True
 
 
-def out_holds_another_run(path: Path, identity: dict) -> bool:
-    """True, after a one-line error, where ``--out`` already holds a ``run.json`` whose
-    ``identity`` keys differ from this run's: writing there would mix two runs' files or
-    replace a result another command made.  The same command again is allowed (it reruns
-    or resumes)."""
+def out_holds_another_run(path: Path, command: str, identity: dict, defaults: dict | None = None) -> bool:
+    """True, after a one-line error, where ``--out`` already holds a ``run.json`` that another
+    command made (its ``command`` does not start with ``command``, e.g. ``python -m eval``), or
+    whose ``identity`` keys differ from this run's: writing there would mix two runs' files or
+    replace a result another command made.  ``defaults`` give a key's value in records written
+    before it was recorded.  The same command again is allowed (it reruns or resumes)."""
     record = path / "run.json"
     if not record.is_file():
         return False
     try:
         recorded = json.loads(record.read_text())
     except (OSError, ValueError):
+        recorded = None
+    if not isinstance(recorded, dict):
         error(f"--out {path} holds an unreadable run.json; pass another --out")
         return True
-    differ = [key for key, value in identity.items() if key in recorded and json_safe(recorded[key]) != json_safe(value)]
+    made_by = str(recorded.get("command", ""))
+    if made_by.split()[:3] != command.split()[:3]:
+        error(f"--out {path} holds a run of another command ({made_by or 'unknown'}); pass another --out")
+        return True
+    missing = object()
+    differ = [key for key, value in identity.items() if json_safe(recorded.get(key, (defaults or {}).get(key, missing))) != json_safe(value)]
     if differ:
-        made_by = recorded.get("command", "another command")
-        error(f"--out {path} holds another run ({made_by}; its {', '.join(differ)} differ); pass another --out")
+        error(f"--out {path} holds another run ({made_by}; other {', '.join(differ)}); pass another --out")
         return True
     return False
 

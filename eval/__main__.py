@@ -58,7 +58,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.baseline not in args.policy:
         print(f"note: --baseline {args.baseline} is not among the policies; no paired differences")
     identity = {"scenarios": args.scenarios, "episodes": args.episodes, "first_seed": args.seed}
-    if out_holds_another_run(args.out, identity) or not make_out_dir(args.out):
+    if out_holds_another_run(args.out, "python -m eval", identity) or not make_out_dir(args.out):
         return USAGE_ERROR
     from eval.evaluate import evaluate
     from eval.report import short_name

@@ -1127,7 +1127,9 @@ def main(argv: list[str] | None = None) -> int:
     label = placement_label(placement)
     if args.out is None:
         args.out = Path("runs/paper") / (f"seed{args.seed}" + ("-quick" if args.quick else "") + ("" if label == "0" else f"-placement{label}"))
-    if out_holds_another_run(args.out, {"seed": args.seed, "quick": args.quick, "placement": label}) or not make_out_dir(args.out):
+    identity = {"seed": args.seed, "quick": args.quick, "placement": label}
+    # Reports from before --placement existed were all placed at 0.
+    if out_holds_another_run(args.out, "python -m eval.paper", identity, defaults={"placement": "0"}) or not make_out_dir(args.out):
         return USAGE_ERROR
     started = time.monotonic()
     progress = progress_printer("trials")

@@ -81,6 +81,17 @@ def test_an_out_folder_holding_another_evaluation_is_refused_and_kept(tmp_path):
     assert {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()} == before
 
 
+def test_an_out_folder_holding_another_commands_run_is_refused(tmp_path):
+    for made_by in ({"command": "python -m train --out runs/x", "seed": 0, "status": "done"}, {"command": "python -m eval.paper --quick", "seed": 0}, ["not", "a", "record"]):
+        out = tmp_path / "held"
+        out.mkdir(exist_ok=True)
+        (out / "run.json").write_text(json.dumps(made_by))
+        result = run("eval", "--no-progress", "--episodes", 1, "--policy", "zero", "--no-figures", "--out", out)
+        assert result.returncode == 2 and "Traceback" not in result.stderr and len(result.stderr.strip().splitlines()) == 1
+        assert ("another command" if isinstance(made_by, dict) else "unreadable run.json") in result.stderr
+        assert json.loads((out / "run.json").read_text()) == made_by and sorted(p.name for p in out.iterdir()) == ["run.json"]
+
+
 def test_fewer_episodes_than_the_default_traces_need_no_trace_option(tmp_path):
     result = run("eval", "--no-progress", "--episodes", 1, "--policy", "zero", "--out", tmp_path / "one")
     assert result.returncode == 0, result.stderr

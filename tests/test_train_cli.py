@@ -47,6 +47,7 @@ def test_each_algorithm_trains_a_few_hundred_steps(tmp_path, algo, extra):
         (["--hyperparams", "policy_kwargs={activation_fn: Foo}"], "policy_kwargs.activation_fn must name a torch.nn module"),
         (["--seed", str(2**31)], "--seed must be an integer in [0, 2147483647]"),
         (["--hyperparams", "normalize=maybe"], "hyperparams normalize must be true or false, got 'maybe'"),
+        (["--hyperparams", "policy_kwargs={net_arch: [-1]}"], "hyperparams of ppo: Trying to create tensor with negative dimension"),
         (["--timestepz", "5"], "error: unrecognized arguments: --timestepz 5 (see python -m train --help)"),
     ],
 )
@@ -140,6 +141,7 @@ def test_resume_refuses_options_and_damaged_checkpoints_in_one_line_and_falls_ba
         assert json.loads((run / "run.json").read_text()) == record  # nothing about the run changed
 
     refused(train("--resume", run, "--timesteps", 5000), "drop --timesteps")
+    refused(train("--resume", run, "--seed", 0, "--features=fsr_window"), "drop --features, --seed")  # typed, even at their defaults
     checkpoints = run / "checkpoints"
     latest = checkpoints / (checkpoints / "LATEST").read_text().strip()
     steps = sorted(p.name for p in checkpoints.glob("step_*"))

@@ -41,12 +41,6 @@ def build_parser() -> ArgumentParser:
     return p
 
 
-def _normalize_flag(value) -> bool:
-    if not isinstance(value, bool):  # bool("maybe") would be True
-        raise ConfigError(f"hyperparams normalize must be true or false, got {value!r}")
-    return value
-
-
 def config_from_args(args) -> TrainConfig:
     hyper = load_hyperparams(args.algo if args.algo in ALGOS else "ppo", args.config) if args.algo in ALGOS else {}
     for item in args.hyperparams:
@@ -65,7 +59,7 @@ def config_from_args(args) -> TrainConfig:
         timesteps=args.timesteps,
         seed=args.seed,
         n_envs=args.n_envs if args.n_envs is not None else int(hyper.get("n_envs", 1)),
-        normalize=_normalize_flag(hyper.get("normalize", True)),
+        normalize=hyper.get("normalize", True),
         eval_freq=args.eval_freq,
         eval_episodes=args.eval_episodes,
         checkpoint_freq=args.checkpoint_freq,
@@ -79,12 +73,13 @@ def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     parser = build_parser()
     args = parser.parse_args(argv)
-    from train.run import check_buildable, load_run_config, prepare_run_dir, train
+    from train.run import check_buildable, check_run_dir_free, load_run_config, prepare_run_dir, train
 
     try:
         if args.resume is not None:
             # A resumed run keeps its own configuration: an option beside --resume would be ignored.
-            given = [a.option_strings[0] for a in parser._actions if a.dest not in ("resume", "no_progress", "help") and getattr(args, a.dest) != a.default]
+            typed = {word.split("=")[0] for word in argv if word.startswith("-")}
+            given = [a.option_strings[0] for a in parser._actions if a.dest not in ("resume", "no_progress", "help") and typed & set(a.option_strings)]
             if given:
                 raise ConfigError(f"--resume continues {args.resume} with its own config.yml; drop {', '.join(given)}")
             run_dir = args.resume
@@ -93,6 +88,7 @@ def main(argv: list[str] | None = None) -> int:
             if args.out is None:
                 raise ConfigError("--out is required (or --resume RUN)")
             config = config_from_args(args)
+            check_run_dir_free(args.out)  # before the seconds check_buildable takes
             check_buildable(config)
             run_dir = args.out
             prepare_run_dir(run_dir, config, argv)

@@ -77,6 +77,8 @@ class TrainConfig:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < low:
                 raise ConfigError(f"--{name.replace('_', '-')} must be an integer >= {low}, got {value!r}")
+        if not isinstance(self.normalize, bool):  # bool("maybe") would be True
+            raise ConfigError(f"hyperparams normalize must be true or false, got {self.normalize!r}")
         if self.seed > MAX_SEED:
             # numpy and SB3 take 32-bit seeds, and the environments' seeds run above this one.
             raise ConfigError(f"--seed must be an integer in [0, {MAX_SEED}], got {self.seed}")

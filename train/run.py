@@ -90,14 +90,14 @@ def check_buildable(config: TrainConfig) -> None:
     ``ConfigError`` before a run folder exists (the run itself would only fail inside
     ``train``, leaving a folder that blocks the corrected command)."""
     try:
-        env = make_vec_env(config, config.scenarios, 1, config.seed)
+        env = make_vec_env(config, config.scenarios, config.n_envs, config.seed)
     except (TypeError, ValueError) as exc:
         raise ConfigError(f"env_kwargs: {_first_line(exc)}") from None
     try:
         kwargs = _sb3_kwargs(config, env.action_space.shape[0])
         policy = kwargs.pop("policy", "MlpPolicy")
         _algo_class(config.algo)(policy, env, device="cpu", verbose=0, **kwargs)
-    except (TypeError, ValueError, AssertionError, KeyError) as exc:
+    except (TypeError, ValueError, AssertionError, KeyError, RuntimeError) as exc:  # RuntimeError: torch's, e.g. a negative layer size
         if isinstance(exc, ConfigError):
             raise
         raise ConfigError(f"hyperparams of {config.algo}: {_first_line(exc)}") from None
@@ -276,9 +276,13 @@ def _update_run_json(run_dir: Path, **changes) -> None:
     write_json_atomic(path, data)
 
 
-def prepare_run_dir(run_dir: Path, config: TrainConfig, argv: list[str]) -> None:
+def check_run_dir_free(run_dir: Path) -> None:
     if (run_dir / "config.yml").exists():
         raise ConfigError(f"--out {run_dir} already holds a run; pass --resume {run_dir} to continue it, or choose another --out")
+
+
+def prepare_run_dir(run_dir: Path, config: TrainConfig, argv: list[str]) -> None:
+    check_run_dir_free(run_dir)
     try:
         run_dir.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
@@ -338,10 +342,10 @@ def train(config: TrainConfig, run_dir: Path, *, resume: bool = False, progress:
             with (checkpoint / "rng.pkl").open("rb") as fh:
                 saved = pickle.load(fh)
             _set_rng_state(saved["rng"])
+            for env, state in zip(_base_envs(train_env), saved["env_rng"]):
+                env.unwrapped.np_random.bit_generator.state = state
         except Exception as exc:  # a damaged zip or pickle raises many kinds
             raise _unloadable(checkpoint, exc) from None
-        for env, state in zip(_base_envs(train_env), saved["env_rng"]):
-            env.unwrapped.np_random.bit_generator.state = state
         start_steps = model.num_timesteps
     else:
         kwargs = _sb3_kwargs(config, train_env.action_space.shape[0])

@@ -153,7 +153,7 @@ class SweepConfig:
             timesteps=int(self.timesteps[trial["algo"]]),
             seed=int(trial["seed"]),
             n_envs=int(hyper.get("n_envs", 1)),
-            normalize=bool(hyper.get("normalize", True)),
+            normalize=hyper.get("normalize", True),
             eval_freq=int(self.train_eval_freq),
             checkpoint_freq=int(self.checkpoint_freq),
             env_kwargs=dict(self.env_kwargs),
@@ -329,7 +329,7 @@ def main(argv: list[str] | None = None) -> int:
                 check_buildable(train_config)
                 built.add((trial["algo"], tuple(trial["features"])))
     except ConfigError as exc:
-        return error(f"{args.config}: {exc}" if not str(exc).startswith(str(args.config)) else str(exc))
+        return error(str(exc) if str(args.config) in str(exc) else f"{args.config}: {exc}")
     sweep_dir = args.out or Path("runs") / "sweeps" / config.name
     if not make_out_dir(sweep_dir):
         return USAGE_ERROR
