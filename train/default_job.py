@@ -40,17 +40,6 @@ def benchmark(policy_spec: str, episodes: int, seed: int, out: Path):
     return result
 
 
-def _recorded_timesteps(run: Path) -> int | None:
-    """The budget in ``run``'s config.yml; None where there is no readable one."""
-    import yaml
-
-    try:
-        data = yaml.safe_load((run / "config.yml").read_text())
-    except (OSError, yaml.YAMLError):
-        return None
-    return data.get("timesteps") if isinstance(data, dict) else None
-
-
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     parser = ArgumentParser(prog="python -m train.default_job", description=__doc__.split("\n\n")[0])
@@ -74,9 +63,14 @@ def main(argv: list[str] | None = None) -> int:
             return error(f"--policy {exc}")
     if policy is None:
         from train.__main__ import main as train_main
+        from train.config import ConfigError
+        from train.run import load_run_config
 
         run = args.out
-        trained_for = _recorded_timesteps(run)
+        try:
+            trained_for = load_run_config(run).timesteps
+        except ConfigError:  # no run there yet, or one that train's --resume will refuse in one line
+            trained_for = None
         if trained_for is not None and trained_for != args.timesteps:
             return error(f"--out {run} holds a run of {trained_for} steps; pass --timesteps {trained_for} to continue or benchmark it, or another --out")
         if (run / "run.json").exists() and json.loads((run / "run.json").read_text()).get("status") == "done":

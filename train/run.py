@@ -84,6 +84,14 @@ def _sb3_kwargs(config: TrainConfig, n_actions: int) -> dict:
     return kwargs
 
 
+def new_model(config: TrainConfig, env, **options):
+    """A fresh SB3 model of ``config`` on ``env``: its algorithm and hyperparameters, on the
+    CPU (``options``: seed, tensorboard_log)."""
+    kwargs = _sb3_kwargs(config, env.action_space.shape[0])
+    policy = kwargs.pop("policy", "MlpPolicy")
+    return _algo_class(config.algo)(policy, env, device="cpu", verbose=0, **options, **kwargs)
+
+
 def check_buildable(config: TrainConfig) -> None:
     """Build the run's environment and SB3 model once and throw them away, so that a
     hyperparameter or environment keyword that SB3 or the environment refuses is a one-line
@@ -94,12 +102,10 @@ def check_buildable(config: TrainConfig) -> None:
     except (TypeError, ValueError) as exc:
         raise ConfigError(f"env_kwargs: {_first_line(exc)}") from None
     try:
-        kwargs = _sb3_kwargs(config, env.action_space.shape[0])
-        policy = kwargs.pop("policy", "MlpPolicy")
-        _algo_class(config.algo)(policy, env, device="cpu", verbose=0, **kwargs)
+        new_model(config, env)
+    except ConfigError:  # the project's own checks of the hyperparameters: already one line
+        raise
     except (TypeError, ValueError, AssertionError, KeyError, RuntimeError) as exc:  # RuntimeError: torch's, e.g. a negative layer size
-        if isinstance(exc, ConfigError):
-            raise
         raise ConfigError(f"hyperparams of {config.algo}: {_first_line(exc)}") from None
     finally:
         env.close()
@@ -348,9 +354,7 @@ def train(config: TrainConfig, run_dir: Path, *, resume: bool = False, progress:
             raise _unloadable(checkpoint, exc) from None
         start_steps = model.num_timesteps
     else:
-        kwargs = _sb3_kwargs(config, train_env.action_space.shape[0])
-        policy = kwargs.pop("policy", "MlpPolicy")
-        model = algo_cls(policy, train_env, seed=config.seed, device="cpu", tensorboard_log=str(run_dir / "tb"), verbose=0, **kwargs)
+        model = new_model(config, train_env, seed=config.seed, tensorboard_log=str(run_dir / "tb"))
         # Saved inside every model file, so an evaluator can tell a model from another
         # feature set even where the observation sizes agree.
         model.prosgrasp_features = list(config.features)

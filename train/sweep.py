@@ -325,9 +325,10 @@ def main(argv: list[str] | None = None) -> int:
         built = set()
         for trial in trials:
             train_config = config.train_config(trial)
-            if (trial["algo"], tuple(trial["features"])) not in built:
+            kind = (trial["algo"], tuple(trial["features"]))
+            if kind not in built:
                 check_buildable(train_config)
-                built.add((trial["algo"], tuple(trial["features"])))
+                built.add(kind)
     except ConfigError as exc:
         return error(str(exc) if str(args.config) in str(exc) else f"{args.config}: {exc}")
     sweep_dir = args.out or Path("runs") / "sweeps" / config.name
