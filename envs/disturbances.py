@@ -12,6 +12,8 @@ from dataclasses import asdict, dataclass
 import numba
 import numpy as np
 
+from envs.layout import N_ONSET_STATE, ONSET_REPORTED, ONSET_RUN_DISTANCE_M, ONSET_RUN_START_S, ONSET_THRESHOLD_M
+
 DEFAULT_IMPULSE_DURATION_S = 0.005  # contact time of the slip paper's striker (assumed)
 STRIKER_MAX_FORCE_N = 20.0  # the disturbance generator's range is 0-20 N
 POUR_SPEED_M_S = 1.0  # speed of the poured stream at the rim
@@ -83,7 +85,6 @@ def validate_impulse(peak_force_n: float, duration_s: float, name: str = "impuls
         raise ValueError(f"impulse_duration_s must be in [0.001, 0.1] s, got {duration_s!r}")
 
 
-ONSET_RUN_START_S, ONSET_RUN_DISTANCE_M, ONSET_REPORTED, ONSET_THRESHOLD_M = range(4)  # tracker state vector
 
 
 @numba.njit(cache=True, nogil=True)
@@ -114,7 +115,7 @@ class SlipOnsetTracker:
 
     def __init__(self, threshold_m: float) -> None:
         self.threshold_m = threshold_m
-        self.state = np.zeros(4)
+        self.state = np.zeros(N_ONSET_STATE)
         self.reset()
 
     def reset(self) -> None:

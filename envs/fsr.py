@@ -26,6 +26,11 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
+from envs.layout import (
+    FSR_ACTUATION, FSR_DRIFT, FSR_GAIN, FSR_HYSTERESIS, FSR_KNEE, FSR_LSB, FSR_MAX_CODE, FSR_NOISE_ON, FSR_SATURATION,
+    FSR_STATE_ELAPSED_S, FSR_STATE_NOISE_INDEX, FSR_STATE_PLAY_N, N_FSR_PARAMS, N_FSR_STATE, SAMPLE_PERIOD_S,
+)
+
 _NOISE_BLOCK = 4096  # noise is drawn this many samples at a time
 
 
@@ -62,23 +67,19 @@ class FSRParameters:
             raise ValueError(f"FSR adc_bits must be in [4, 24], got {self.adc_bits!r}")
 
 
-# The compiled reader's parameter vector ...
-_P_ACTUATION, _P_SATURATION, _P_KNEE, _P_GAIN, _P_HYSTERESIS, _P_DRIFT, _P_NOISE_ON, _P_LSB, _P_MAX_CODE = range(9)
-# ... and its state vector.
-STATE_PLAY_N, STATE_ELAPSED_S, STATE_NOISE_INDEX = range(3)
 
 
 @numba.njit(cache=True, nogil=True)
 def _response(params, force_n):  # pragma: no cover - jitted
     f = max(0.0, force_n)
-    act = params[_P_ACTUATION]
+    act = params[FSR_ACTUATION]
     if f < act:
         f = f * f / act
-    knee = params[_P_KNEE] * params[_P_SATURATION]
+    knee = params[FSR_KNEE] * params[FSR_SATURATION]
     if f > knee:
-        span = params[_P_SATURATION] - knee
+        span = params[FSR_SATURATION] - knee
         f = knee + span * math.tanh((f - knee) / span) if span > 0 else knee
-    return f * (1.0 + params[_P_GAIN])
+    return f * (1.0 + params[FSR_GAIN])
 
 
 @numba.njit(cache=True, nogil=True)
@@ -87,30 +88,30 @@ def fsr_read(params, state, noise_block, force_n, dt_s):  # pragma: no cover - j
     operator, the elapsed time and the position in ``noise_block``, which the caller
     refills (``FSR402``) before it runs out.  Compiled, so the environment's sample loop
     (``envs.interface.advance_period``) and Python callers share one implementation."""
-    if params[_P_ACTUATION] <= force_n <= params[_P_KNEE] * params[_P_SATURATION]:
-        y = force_n * (1.0 + params[_P_GAIN])
+    if params[FSR_ACTUATION] <= force_n <= params[FSR_KNEE] * params[FSR_SATURATION]:
+        y = force_n * (1.0 + params[FSR_GAIN])
     else:
         y = _response(params, force_n)
-    h = params[_P_HYSTERESIS]
+    h = params[FSR_HYSTERESIS]
     if h > 0.0:
-        if y > state[STATE_PLAY_N] + h:
-            state[STATE_PLAY_N] = y - h
-        elif y < state[STATE_PLAY_N] - h:
-            state[STATE_PLAY_N] = y + h
-        y = state[STATE_PLAY_N]
-    state[STATE_ELAPSED_S] += dt_s
-    if params[_P_DRIFT] != 0.0 and y > 0.0:
-        y += params[_P_DRIFT] * state[STATE_ELAPSED_S]
-    if params[_P_NOISE_ON] != 0.0:
-        i = int(state[STATE_NOISE_INDEX])
+        if y > state[FSR_STATE_PLAY_N] + h:
+            state[FSR_STATE_PLAY_N] = y - h
+        elif y < state[FSR_STATE_PLAY_N] - h:
+            state[FSR_STATE_PLAY_N] = y + h
+        y = state[FSR_STATE_PLAY_N]
+    state[FSR_STATE_ELAPSED_S] += dt_s
+    if params[FSR_DRIFT] != 0.0 and y > 0.0:
+        y += params[FSR_DRIFT] * state[FSR_STATE_ELAPSED_S]
+    if params[FSR_NOISE_ON] != 0.0:
+        i = int(state[FSR_STATE_NOISE_INDEX])
         y += noise_block[i]
-        state[STATE_NOISE_INDEX] = i + 1
-    lsb = params[_P_LSB]
+        state[FSR_STATE_NOISE_INDEX] = i + 1
+    lsb = params[FSR_LSB]
     code = math.floor(y / lsb + 0.5)  # round half up, as an ADC does
     if code < 0:
         code = 0
-    elif code > params[_P_MAX_CODE]:
-        code = params[_P_MAX_CODE]
+    elif code > params[FSR_MAX_CODE]:
+        code = params[FSR_MAX_CODE]
     return code * lsb
 
 
@@ -119,40 +120,47 @@ class FSR402:
 
     def __init__(self, params: FSRParameters | None = None, *, noise: bool = True) -> None:
         self.noise = noise
-        self.state = np.zeros(3)
+        self.state = np.zeros(N_FSR_STATE)
         self.noise_block = np.zeros(_NOISE_BLOCK)
         self._rng: np.random.Generator | None = None
         self._set_params(params or FSRParameters())
-        self.state[STATE_NOISE_INDEX] = _NOISE_BLOCK
+        self.state[FSR_STATE_NOISE_INDEX] = _NOISE_BLOCK
 
     def _set_params(self, params: FSRParameters) -> None:
         params.validate()
         self.params = params
         max_code = 2**params.adc_bits - 1
-        self.vector = np.array(
-            [params.actuation_force_n, params.saturation_n, params.knee_fraction, params.gain_error, params.hysteresis_n,
-             params.drift_n_per_s, 1.0 if (self.noise and params.noise_n > 0.0) else 0.0, params.full_scale_n / max_code, max_code],
-            dtype=np.float64,
-        )
+        vector = np.zeros(N_FSR_PARAMS)
+        vector[FSR_ACTUATION] = params.actuation_force_n
+        vector[FSR_SATURATION] = params.saturation_n
+        vector[FSR_KNEE] = params.knee_fraction
+        vector[FSR_GAIN] = params.gain_error
+        vector[FSR_HYSTERESIS] = params.hysteresis_n
+        vector[FSR_DRIFT] = params.drift_n_per_s
+        vector[FSR_NOISE_ON] = 1.0 if (self.noise and params.noise_n > 0.0) else 0.0
+        vector[FSR_LSB] = params.full_scale_n / max_code
+        vector[FSR_MAX_CODE] = max_code
+        self.vector = vector
 
     def reset(self, rng: np.random.Generator, params: FSRParameters | None = None) -> None:
         if params is not None:
             self._set_params(params)
         self._rng = rng
-        self.state[:] = (0.0, 0.0, _NOISE_BLOCK)
+        self.state[:] = 0.0
+        self.state[FSR_STATE_NOISE_INDEX] = _NOISE_BLOCK
 
     def refill_noise(self) -> None:
         """Draw the next block of noise (the sensor's only use of the generator)."""
         if self._rng is None:
             raise RuntimeError("FSR402.reset(rng) must be called before read() with noise on")
         self.noise_block = self._rng.normal(0.0, self.params.noise_n, _NOISE_BLOCK)
-        self.state[STATE_NOISE_INDEX] = 0
+        self.state[FSR_STATE_NOISE_INDEX] = 0
 
     def response_n(self, force_n: float) -> float:
         """Static, noise-free response (steps 1-3): what a perfect ADC would log."""
         return float(_response(self.vector, float(force_n)))
 
-    def read(self, force_n: float, dt_s: float = 1e-3) -> float:
-        if self.vector[_P_NOISE_ON] != 0.0 and self.state[STATE_NOISE_INDEX] >= _NOISE_BLOCK:
+    def read(self, force_n: float, dt_s: float = SAMPLE_PERIOD_S) -> float:
+        if self.vector[FSR_NOISE_ON] != 0.0 and self.state[FSR_STATE_NOISE_INDEX] >= _NOISE_BLOCK:
             self.refill_noise()
         return fsr_read(self.vector, self.state, self.noise_block, float(force_n), dt_s)

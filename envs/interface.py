@@ -42,94 +42,119 @@ Per pad
   the normal load adds its own share, ``N cos(beta - a) + f sin(beta - a)``.
 
 The kernel is compiled with numba because it runs once per physics step (5 kHz).
+
+One sample, one definition
+--------------------------
+:func:`advance_period` is the physics step: per 1 ms sample, the motor voltage and the
+external forces (striker, pour, the experimenter's support), ``FRAME_SKIP`` physics
+steps of the pad kernel and ``mj_step``, and, when the period reads its sensor, the FSR
+reading into the history and the slip-onset tracking.  Its arrays are laid out in
+:mod:`envs.layout`.  The compiled path runs it with MuJoCo's C ``mj_step`` bound by symbol;
+:func:`reference_period` runs the same source in the interpreter through the Python
+bindings, with the same signature (``tests/test_compiled_sample.py`` checks that the two
+agree bit for bit).
 """
 
 from __future__ import annotations
 
 import math
+import types
 
 import numba
 import numpy as np
 
-# Columns of the per-pad parameter array.
-PAD_ANCHOR_X, PAD_ANCHOR_Y, PAD_ANCHOR_Z = 0, 1, 2  # pad point, world frame, thumb at q=0 (m)
-PAD_ON_THUMB = 3  # 1.0 if the pad moves with the thumb slide, else 0.0
-PAD_K_NORMAL = 4  # silicone normal stiffness (N/m)
-PAD_K_TANGENT = 5  # silicone shear (bristle) stiffness (N/m)
-PAD_C_NORMAL = 6  # normal damping (N*s/m)
-PAD_C_TANGENT = 7  # shear damping (N*s/m)
-PAD_MU_STATIC = 8  # static friction coefficient
-PAD_MU_KINETIC = 9  # kinetic friction coefficient
-PAD_STRIBECK_V = 10  # Stribeck velocity (m/s)
-# The sensor's axis is tilted up from the horizontal grasp axis by beta; the kernel takes
-# cos(beta) and sin(beta), not beta, because it runs 5000 times a second (a sixth of its
-# time went on computing them).
-PAD_SENSOR_COS = 11  # cos(beta)
-PAD_SENSOR_SIN = 12  # sin(beta)
-PAD_TEXTURE_WAVELENGTH = 13  # wall texture: spacing of its asperities along the sliding path (m)
-PAD_FRICTION_RIPPLE = 14  # wall texture: relative dip of the friction coefficient between asperities
-N_PAD_PARAMS = 15
-
-# Columns of the per-pad state array (carried between physics steps).
-STATE_BRISTLE_X, STATE_BRISTLE_Y, STATE_BRISTLE_Z = 0, 1, 2  # bristle stretch, world (m)
-STATE_SLIDE_SPEED = 3  # sliding speed at the last step (m/s); 0 while stuck
-STATE_SLID_PATH = 4  # distance slid along the wall since the pad touched it (m): the texture's phase
-N_PAD_STATE = 5
-
-# Columns of the per-pad output array (rewritten every physics step).
-OUT_NORMAL_FORCE = 0  # F_N on the cup wall (N)
-OUT_TANGENT_FORCE = 1  # |F_t| (N)
-OUT_SLIDING = 2  # 1.0 while the bristle is saturated and the pad slides
-OUT_SLIDE_STEP = 3  # distance slid during this step (m)
-OUT_AXIS_FORCE = 4  # force along the pad's sensor axis (the grasp axis tilted by beta): what its FSR carries (N)
-OUT_IN_CONTACT = 5  # 1.0 if the pad touches the wall
-OUT_SLIDE_VZ = 6  # vertical sliding velocity of the cup past the pad (m/s), <0 downwards
-OUT_GRIP_FORCE = 7  # force along the grasp axis: the pad's squeeze (N)
-N_PAD_OUT = 8
-
-# Per-sample accumulator (summed over a sample's physics steps; reset by the caller).
-ACC_THUMB_AXIS_FORCE = 0  # sum of the thumb pad's force along its FSR's axis (N)
-ACC_THUMB_NORMAL_FORCE = 1  # sum of the thumb pad's normal force (N)
-ACC_MAX_SLIDE_STEP = 2  # largest distance any pad slid in one physics step (m)
-ACC_THUMB_SLIDE_VZ = 3  # sum of the thumb pad's vertical sliding velocity (m/s)
-ACC_MAX_NORMAL_FORCE = 4  # largest normal force on any pad (N)
-ACC_THUMB_GRIP_FORCE = 5  # sum of the thumb pad's squeeze along the grasp axis (N)
-N_ACC = 6
-
-# Cup geometry vector.
-CUP_RADIUS_M, CUP_TAN_TAPER, CUP_HALF_HEIGHT_M = 0, 1, 2
+from envs.disturbances import onset_update
+from envs.fsr import fsr_read
+from envs.layout import (  # noqa: I001 - the names of every slot the kernel and the period read
+    ACC_MAX_NORMAL_FORCE, ACC_MAX_SLIDE_STEP, ACC_THUMB_AXIS_FORCE, ACC_THUMB_GRIP_FORCE, ACC_THUMB_NORMAL_FORCE,
+    ACC_THUMB_SLIDE_VZ, FSR_NOISE_ON, FSR_STATE_NOISE_INDEX, IDX_CUP_BODY, IDX_CUP_DOF, IDX_CUP_QPOS, IDX_DATA_PTR,
+    IDX_MODEL_PTR, IDX_MOTOR, IDX_SUBSTEPS, IDX_THUMB_DOF, IDX_THUMB_QPOS, N_PAD_OUT, N_PAD_STATE, OUT_AXIS_FORCE,
+    OUT_GRIP_FORCE, OUT_IN_CONTACT, OUT_NORMAL_FORCE, OUT_SLIDE_STEP, OUT_SLIDE_VZ, OUT_SLIDING, OUT_TANGENT_FORCE,
+    OUTP_CRUSHED, OUTP_DROPPED, OUTP_GRIP_FORCE, OUTP_GRIP_SUM, OUTP_MAX_NORMAL, OUTP_N_ONSETS, OUTP_NORMAL_FORCE,
+    OUTP_SAMPLES, OUTP_SLID, OUTP_SLID_SUM, OUTP_SLIDE_VZ, OUTP_STRIKER, OUTP_TRUE_FORCE, PAD_ANCHOR_X, PAD_ANCHOR_Y,
+    PAD_ANCHOR_Z, PAD_C_NORMAL, PAD_C_TANGENT, PAD_FRICTION_RIPPLE, PAD_K_NORMAL, PAD_K_TANGENT, PAD_MU_KINETIC,
+    PAD_MU_STATIC, PAD_ON_THUMB, PAD_SENSOR_COS, PAD_SENSOR_SIN, PAD_STRIBECK_V, PAD_TEXTURE_WAVELENGTH,
+    PER_FIRST_SAMPLE, PER_N_SAMPLES, PER_READ_SENSOR, PERIOD_DONE, PERIOD_NEED_NOISE, PERIOD_TERMINATED,
+    SCHED_POUR_KG_S, SCHED_STRIKER_N, SCHED_SUPPORT_N, SIM_ADDED_MASS_KG, SIM_CRUSH_LIMIT_N, SIM_CUP_HALF_HEIGHT_M,
+    SIM_CUP_HEIGHT_M, SIM_CUP_MASS_KG, SIM_CUP_RADIUS_M, SIM_CUP_TAN_TAPER, SIM_DROP_DISTANCE_M, SIM_DROP_M,
+    SIM_DT_S, SIM_EXTERNAL_FORCE_N, SIM_FIRST_STEP, SIM_POUR_SPEED_M_S, SIM_SAMPLE_PERIOD_S, SIM_SLID_TOTAL,
+    SIM_TIME_S, SIM_VOLTAGE_V, SIM_Z_REFERENCE, STATE_SLID_PATH, STATE_SLIDE_SPEED,
+)
 
 
-@numba.njit(cache=True, fastmath=False, nogil=True, inline="always")
-def interface_forces(qpos, qvel, addr, pads, cup, state, out, xfrc_cup, qfrc, external, acc, dt):  # pragma: no cover - jitted
-    """Compute every pad's force for one physics step and apply it.
-
-    ``addr`` = [cup qpos adr, cup dof adr, thumb qpos adr, thumb dof adr].  ``xfrc_cup`` (6,)
-    is overwritten with the pads' force and torque on the cup (world frame, at its centre
-    of mass) plus ``external[0]`` (N, upwards); ``qfrc[thumb dof]`` with the pads' force on
-    the thumb slide.  ``acc`` (``N_ACC``,) accumulates the sample's sensor quantities; it is
-    zeroed first when ``external[1]`` is 1 (the sample's first physics step), which the
-    kernel then clears.  Doing all of it here keeps the per-step Python work to one call
-    with arguments that never change.
-    """
-    cq = addr[0]
-    cd = addr[1]
-    q_thumb = qpos[addr[2]]
-    v_thumb = qvel[addr[3]]
-    px, py, pz = qpos[cq], qpos[cq + 1], qpos[cq + 2]
+@numba.njit(cache=True, nogil=True, inline="always")
+def _rotation(qpos, cq):  # pragma: no cover - jitted
+    """The cup's rotation matrix (body to world, row by row) from its free joint's quaternion."""
     w, x, y, z = qpos[cq + 3], qpos[cq + 4], qpos[cq + 5], qpos[cq + 6]
     norm = math.sqrt(w * w + x * x + y * y + z * z)
     w, x, y, z = w / norm, x / norm, y / norm, z / norm
-    # Rotation matrix of the cup (body to world).
-    r00 = 1 - 2 * (y * y + z * z)
-    r01 = 2 * (x * y - w * z)
-    r02 = 2 * (x * z + w * y)
-    r10 = 2 * (x * y + w * z)
-    r11 = 1 - 2 * (x * x + z * z)
-    r12 = 2 * (y * z - w * x)
-    r20 = 2 * (x * z - w * y)
-    r21 = 2 * (y * z + w * x)
-    r22 = 1 - 2 * (x * x + y * y)
+    return (
+        1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y),
+        2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
+        2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y),
+    )
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def _bristle_friction(pad, state, out, acc, f_n, nx, ny, nz, tx, ty, tz, dt):  # pragma: no cover - jitted
+    """The pad's friction force on the cup for tangential slip velocity (tx, ty, tz): the
+    bristle stretches while it sticks and saturates at mu(v)*F_N while it slides."""
+    # Keep the bristle in the (rotating) tangent plane, then stretch it.
+    b_n = state[0] * nx + state[1] * ny + state[2] * nz
+    b_x = state[0] - b_n * nx + tx * dt
+    b_y = state[1] - b_n * ny + ty * dt
+    b_z = state[2] - b_n * nz + tz * dt
+    k_t = pad[PAD_K_TANGENT]
+    mu_s = pad[PAD_MU_STATIC]
+    mu_k = pad[PAD_MU_KINETIC]
+    slide_prev = state[STATE_SLIDE_SPEED] / pad[PAD_STRIBECK_V]
+    # The friction limit, static and kinetic, dips between the wall's asperities; the
+    # pad's place on the texture is the distance it has slid since it touched the wall.
+    texture_phase = 2.0 * math.pi * state[STATE_SLID_PATH] / pad[PAD_TEXTURE_WAVELENGTH]
+    ripple = 1.0 - pad[PAD_FRICTION_RIPPLE] * math.sin(texture_phase)
+    limit = (mu_k + (mu_s - mu_k) * math.exp(-slide_prev * slide_prev)) * ripple * f_n
+    b_len = math.sqrt(b_x * b_x + b_y * b_y + b_z * b_z)
+    t_speed = math.sqrt(tx * tx + ty * ty + tz * tz)
+    if k_t * b_len > limit:
+        # Sliding: the bristle sits at the friction limit; the rest of the motion slips.
+        scale = limit / (k_t * b_len)
+        b_x, b_y, b_z = b_x * scale, b_y * scale, b_z * scale
+        ft_x, ft_y, ft_z = k_t * b_x, k_t * b_y, k_t * b_z
+        state[STATE_SLIDE_SPEED] = t_speed
+        state[STATE_SLID_PATH] += t_speed * dt
+        out[OUT_SLIDING] = 1.0
+        out[OUT_SLIDE_STEP] = t_speed * dt
+        out[OUT_SLIDE_VZ] = tz
+        if t_speed * dt > acc[ACC_MAX_SLIDE_STEP]:
+            acc[ACC_MAX_SLIDE_STEP] = t_speed * dt
+    else:
+        c_t = pad[PAD_C_TANGENT]
+        ft_x, ft_y, ft_z = k_t * b_x + c_t * tx, k_t * b_y + c_t * ty, k_t * b_z + c_t * tz
+        ft_len = math.sqrt(ft_x * ft_x + ft_y * ft_y + ft_z * ft_z)
+        if ft_len > limit:
+            scale = limit / ft_len
+            ft_x, ft_y, ft_z = ft_x * scale, ft_y * scale, ft_z * scale
+        state[STATE_SLIDE_SPEED] = 0.0
+    state[0], state[1], state[2] = b_x, b_y, b_z
+    return ft_x, ft_y, ft_z
+
+
+@numba.njit(cache=True, fastmath=False, nogil=True, inline="always")
+def interface_forces(qpos, qvel, index, pads, sim, state, out, xfrc_cup, qfrc, acc):  # pragma: no cover - jitted
+    """Compute every pad's force for one physics step and apply it.
+
+    ``xfrc_cup`` (6,) is overwritten with the pads' force and torque on the cup (world
+    frame, at its centre of mass) plus ``sim[SIM_EXTERNAL_FORCE_N]`` (upwards);
+    ``qfrc[thumb dof]`` with the pads' force on the thumb slide.  ``acc`` accumulates the
+    sample's sensor quantities; it is zeroed first when ``sim[SIM_FIRST_STEP]`` is 1, which
+    the kernel then clears.
+    """
+    cq = index[IDX_CUP_QPOS]
+    cd = index[IDX_CUP_DOF]
+    q_thumb = qpos[index[IDX_THUMB_QPOS]]
+    v_thumb = qvel[index[IDX_THUMB_DOF]]
+    px, py, pz = qpos[cq], qpos[cq + 1], qpos[cq + 2]
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = _rotation(qpos, cq)
     vx, vy, vz = qvel[cd], qvel[cd + 1], qvel[cd + 2]
     # Free-joint angular velocity is in the body frame; rotate it to world.
     bx, by, bz = qvel[cd + 3], qvel[cd + 4], qvel[cd + 5]
@@ -137,27 +162,25 @@ def interface_forces(qpos, qvel, addr, pads, cup, state, out, xfrc_cup, qfrc, ex
     wy = r10 * bx + r11 * by + r12 * bz
     wz = r20 * bx + r21 * by + r22 * bz
 
-    r0 = cup[CUP_RADIUS_M]
-    tan_a = cup[CUP_TAN_TAPER]
-    half_h = cup[CUP_HALF_HEIGHT_M]
+    r0 = sim[SIM_CUP_RADIUS_M]
+    tan_a = sim[SIM_CUP_TAN_TAPER]
+    half_h = sim[SIM_CUP_HALF_HEIGHT_M]
+    dt = sim[SIM_DT_S]
     cos_a = 1.0 / math.sqrt(1.0 + tan_a * tan_a)
     sin_a = tan_a * cos_a
 
     thumb_force = 0.0
     for k in range(6):
         xfrc_cup[k] = 0.0
-    xfrc_cup[2] = external[0]
-    if external[1] != 0.0:
+    xfrc_cup[2] = sim[SIM_EXTERNAL_FORCE_N]
+    if sim[SIM_FIRST_STEP] != 0.0:
         for k in range(acc.shape[0]):
             acc[k] = 0.0
-        external[1] = 0.0
+        sim[SIM_FIRST_STEP] = 0.0
     for i in range(pads.shape[0]):
         on_thumb = pads[i, PAD_ON_THUMB]
-        ax = pads[i, PAD_ANCHOR_X] + on_thumb * q_thumb
-        ay = pads[i, PAD_ANCHOR_Y]
-        az = pads[i, PAD_ANCHOR_Z]
         # Pad point relative to the cup's centre, in world and in cup coordinates.
-        dx, dy, dz = ax - px, ay - py, az - pz
+        dx, dy, dz = pads[i, PAD_ANCHOR_X] + on_thumb * q_thumb - px, pads[i, PAD_ANCHOR_Y] - py, pads[i, PAD_ANCHOR_Z] - pz
         lx = r00 * dx + r10 * dy + r20 * dz
         ly = r01 * dx + r11 * dy + r21 * dz
         lz = r02 * dx + r12 * dy + r22 * dz
@@ -185,44 +208,7 @@ def interface_forces(qpos, qvel, addr, pads, cup, state, out, xfrc_cup, qfrc, ex
         if f_n < 0.0:
             f_n = 0.0
         tx, ty, tz = ux - delta_rate * nx, uy - delta_rate * ny, uz - delta_rate * nz
-        # Keep the bristle in the (rotating) tangent plane, then stretch it.
-        b_n = state[i, 0] * nx + state[i, 1] * ny + state[i, 2] * nz
-        b_x = state[i, 0] - b_n * nx + tx * dt
-        b_y = state[i, 1] - b_n * ny + ty * dt
-        b_z = state[i, 2] - b_n * nz + tz * dt
-        k_t = pads[i, PAD_K_TANGENT]
-        mu_s = pads[i, PAD_MU_STATIC]
-        mu_k = pads[i, PAD_MU_KINETIC]
-        v_s = pads[i, PAD_STRIBECK_V]
-        slide_prev = state[i, STATE_SLIDE_SPEED] / v_s
-        # The friction limit, static and kinetic, dips between the wall's asperities; the
-        # pad's place on the texture is the distance it has slid since it touched the wall.
-        texture_phase = 2.0 * math.pi * state[i, STATE_SLID_PATH] / pads[i, PAD_TEXTURE_WAVELENGTH]
-        ripple = 1.0 - pads[i, PAD_FRICTION_RIPPLE] * math.sin(texture_phase)
-        limit = (mu_k + (mu_s - mu_k) * math.exp(-slide_prev * slide_prev)) * ripple * f_n
-        b_len = math.sqrt(b_x * b_x + b_y * b_y + b_z * b_z)
-        t_speed = math.sqrt(tx * tx + ty * ty + tz * tz)
-        if k_t * b_len > limit:
-            # Sliding: the bristle sits at the friction limit; the rest of the motion slips.
-            scale = limit / (k_t * b_len)
-            b_x, b_y, b_z = b_x * scale, b_y * scale, b_z * scale
-            ft_x, ft_y, ft_z = k_t * b_x, k_t * b_y, k_t * b_z
-            state[i, STATE_SLIDE_SPEED] = t_speed
-            state[i, STATE_SLID_PATH] += t_speed * dt
-            out[i, OUT_SLIDING] = 1.0
-            out[i, OUT_SLIDE_STEP] = t_speed * dt
-            out[i, OUT_SLIDE_VZ] = tz
-            if t_speed * dt > acc[ACC_MAX_SLIDE_STEP]:
-                acc[ACC_MAX_SLIDE_STEP] = t_speed * dt
-        else:
-            c_t = pads[i, PAD_C_TANGENT]
-            ft_x, ft_y, ft_z = k_t * b_x + c_t * tx, k_t * b_y + c_t * ty, k_t * b_z + c_t * tz
-            ft_len = math.sqrt(ft_x * ft_x + ft_y * ft_y + ft_z * ft_z)
-            if ft_len > limit:
-                scale = limit / ft_len
-                ft_x, ft_y, ft_z = ft_x * scale, ft_y * scale, ft_z * scale
-            state[i, STATE_SLIDE_SPEED] = 0.0
-        state[i, 0], state[i, 1], state[i, 2] = b_x, b_y, b_z
+        ft_x, ft_y, ft_z = _bristle_friction(pads[i], state[i], out[i], acc, f_n, nx, ny, nz, tx, ty, tz, dt)
         # Force on the cup: the wall is pushed inwards, friction resists the relative motion.
         fx = -f_n * nx - ft_x
         fy = -f_n * ny - ft_y
@@ -246,32 +232,21 @@ def interface_forces(qpos, qvel, addr, pads, cup, state, out, xfrc_cup, qfrc, ex
         out[i, OUT_GRIP_FORCE] = grip_force
         out[i, OUT_AXIS_FORCE] = pads[i, PAD_SENSOR_COS] * grip_force + pads[i, PAD_SENSOR_SIN] * fz
         out[i, OUT_IN_CONTACT] = 1.0
-    qfrc[addr[3]] = thumb_force
+    qfrc[index[IDX_THUMB_DOF]] = thumb_force
     acc[ACC_THUMB_AXIS_FORCE] += out[0, OUT_AXIS_FORCE]
     acc[ACC_THUMB_NORMAL_FORCE] += out[0, OUT_NORMAL_FORCE]
     acc[ACC_THUMB_SLIDE_VZ] += out[0, OUT_SLIDE_VZ]
     acc[ACC_THUMB_GRIP_FORCE] += out[0, OUT_GRIP_FORCE]
 
 
-def new_pad_arrays(n_pads: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Zeroed (params, state, out) arrays for ``n_pads`` pads."""
-    return (
-        np.zeros((n_pads, N_PAD_PARAMS)),
-        np.zeros((n_pads, N_PAD_STATE)),
-        np.zeros((n_pads, N_PAD_OUT)),
-    )
-
-
-def _load_mujoco_functions():
+def _mujoco_library_functions():
     """MuJoCo's own ``mj_step`` and ``mj_setConst`` for compiled code, from the library the
-    bindings loaded (None, None if it cannot be found).
+    bindings loaded (None, None if it cannot be found, or without the JIT).
 
-    Calling them from compiled code lets a whole policy period (each sample's physics
-    steps with the pad forces, and a pour's mass change) run in one call instead of
-    Python round trips.  They are bound by symbol name (numba's ``ExternalFunction``,
-    resolved in the library loaded here), not as ctypes pointers, so the compiled period
-    loop can be cached on disk like the kernel: compiling it took about a second per
-    process.  Model and data are passed as their addresses (``MjModel._address``).
+    They are bound by symbol name (numba's ``ExternalFunction``, resolved in the library
+    loaded here), not as ctypes pointers, so the compiled period loop can be cached on disk
+    like the kernel: compiling it took about a second per process.  Model and data are
+    passed as their addresses (``MjModel._address``).
     """
     import glob
     import os
@@ -279,10 +254,11 @@ def _load_mujoco_functions():
     import mujoco
     from llvmlite import binding
 
-    if numba.config.DISABLE_JIT:  # an ExternalFunction called from Python does nothing: use the Python path
+    if numba.config.DISABLE_JIT:  # an ExternalFunction called from Python does nothing
         return None, None
     folder = os.path.dirname(mujoco.__file__)
-    candidates = sorted(glob.glob(os.path.join(folder, "libmujoco.so*")) + glob.glob(os.path.join(folder, "libmujoco*.dylib")) + glob.glob(os.path.join(folder, "mujoco.dll")))
+    patterns = ("libmujoco.so*", "libmujoco*.dylib", "mujoco.dll")
+    candidates = sorted(path for pattern in patterns for path in glob.glob(os.path.join(folder, pattern)))
     if not candidates:
         return None, None
     try:
@@ -295,142 +271,171 @@ def _load_mujoco_functions():
     return numba.types.ExternalFunction("mj_step", signature), numba.types.ExternalFunction("mj_setConst", signature)
 
 
-# advance_period's stop reasons and its out vector.
-PERIOD_DONE, PERIOD_TERMINATED, PERIOD_NEED_NOISE = 0, 1, 2
-(
-    OUTP_SAMPLES, OUTP_SLID_SUM, OUTP_GRIP_SUM, OUTP_DROPPED, OUTP_CRUSHED, OUTP_TRUE_FORCE, OUTP_NORMAL_FORCE,
-    OUTP_SLIDE_VZ, OUTP_SLID, OUTP_MAX_NORMAL, OUTP_STRIKER, OUTP_N_ONSETS, OUTP_GRIP_FORCE,
-) = range(13)
-N_OUTP = 13
-# sim_state vector: the simulator's clock, drop bookkeeping and the liquid poured in.
-SIM_TIME_S, SIM_Z_REFERENCE, SIM_SLID_TOTAL, SIM_DROP_M, SIM_ADDED_MASS_KG = range(5)
-N_SIM_STATE = 5
+_mj_step, _mj_setconst = _mujoco_library_functions()
+HAVE_COMPILED_SAMPLE = _mj_step is not None
 
 
-_MJ_STEP, _MJ_SETCONST = _load_mujoco_functions()
-HAVE_COMPILED_SAMPLE = _MJ_STEP is not None
+def set_cup_mass(mj, index, sim, mass):  # pragma: no cover - jitted where called from jitted code
+    """The cup's mass and a thin-walled cylinder's inertia for it; ``mj_setConst``
+    recomputes what depends on them but resets qpos on the way, so the state is kept."""
+    qpos, body_mass, body_inertia, qpos_scratch = mj[0], mj[5], mj[6], mj[7]
+    body = index[IDX_CUP_BODY]
+    r, h = sim[SIM_CUP_RADIUS_M], sim[SIM_CUP_HEIGHT_M]
+    body_mass[body] = mass
+    i_axial = mass * r * r
+    i_lateral = mass * (r * r / 2 + h * h / 12)
+    body_inertia[body, 0] = i_lateral
+    body_inertia[body, 1] = i_lateral
+    body_inertia[body, 2] = i_axial
+    for j in range(qpos.shape[0]):
+        qpos_scratch[j] = qpos[j]
+    _mj_setconst(index[IDX_MODEL_PTR], index[IDX_DATA_PTR])
+    for j in range(qpos.shape[0]):
+        qpos[j] = qpos_scratch[j]
+
+
+def _read_sensor(sensor, out, true_force, slid, t0, dt_s):  # pragma: no cover - jitted where called from jitted code
+    """The FSR's reading into the doubled ring buffer ``history`` (written twice so that the
+    window is one slice) and the slip-onset tracking, for one sample."""
+    fsr_params, fsr_state, noise_block, history, history_index, onset_state, onsets_out = sensor
+    h = history.shape[0] // 2
+    value = fsr_read(fsr_params, fsr_state, noise_block, true_force, dt_s)
+    i = history_index[0]
+    history[i] = value
+    history[i + h] = value
+    history_index[0] = (i + 1) % h
+    onset = onset_update(onset_state, slid, t0)
+    if onset == onset:  # not NaN: an onset was confirmed
+        onsets_out[int(out[OUTP_N_ONSETS])] = onset
+        out[OUTP_N_ONSETS] += 1
+
+
+def advance_period(index, mj, contact, sim, schedule, sensor, period, out):  # pragma: no cover - jitted
+    """Up to ``period[PER_N_SAMPLES]`` sensor samples, the physics step of every caller.
+
+    index: model addresses (``IDX_*``); mj: MuJoCo's buffers ``(qpos, qvel, ctrl,
+    xfrc_applied[cup], qfrc_applied, body_mass, body_inertia, qpos_scratch)``; contact:
+    ``(pads, pad_state, pad_out, acc)``; sim: the simulator's scalars (``SIM_*``);
+    schedule: per-sample inputs (``SCHED_*``), row ``PER_FIRST_SAMPLE`` + k for sample k
+    (rows past its end are zero); sensor: ``(fsr_params, fsr_state, noise_block, history,
+    history_index, onset_state, onsets_out)``, used when ``PER_READ_SENSOR`` is 1; out: the
+    period's totals and last values (``OUTP_*``), counting on from ``OUTP_SAMPLES``.
+
+    Per sample: while liquid is poured in the cup's mass and inertia grow; the motor
+    voltage and the external force are set; ``IDX_SUBSTEPS`` physics steps of the pad
+    kernel and ``mj_step``; the sensor quantities are averaged over the sample; the FSR is
+    read; the crush and drop checks.  Stops before a sample when the FSR's noise block is
+    used up (``PERIOD_NEED_NOISE``: the caller draws the next one and calls again), after a
+    sample that crushed or dropped the cup (``PERIOD_TERMINATED``), else ``PERIOD_DONE``.
+    """
+    qpos, qvel, ctrl, xfrc_cup, qfrc = mj[0], mj[1], mj[2], mj[3], mj[4]
+    pads, pad_state, pad_out, acc = contact
+    fsr_params, fsr_state, noise_block = sensor[0], sensor[1], sensor[2]
+    substeps = index[IDX_SUBSTEPS]
+    cup_z = index[IDX_CUP_QPOS] + 2
+    read_sensor = period[PER_READ_SENSOR] != 0
+    noise_due = read_sensor and fsr_params[FSR_NOISE_ON] != 0.0
+    n_schedule = schedule.shape[0]
+    dt_s = sim[SIM_SAMPLE_PERIOD_S]
+    done = int(out[OUTP_SAMPLES])
+    while done < period[PER_N_SAMPLES]:
+        k = period[PER_FIRST_SAMPLE] + done
+        s_n, p_rate, support_n = 0.0, 0.0, 0.0
+        if k < n_schedule:
+            s_n, p_rate, support_n = schedule[k, SCHED_STRIKER_N], schedule[k, SCHED_POUR_KG_S], schedule[k, SCHED_SUPPORT_N]
+        if noise_due and fsr_state[FSR_STATE_NOISE_INDEX] >= noise_block.shape[0]:
+            return PERIOD_NEED_NOISE
+        if p_rate > 0.0:
+            sim[SIM_ADDED_MASS_KG] += p_rate * dt_s
+            set_cup_mass(mj, index, sim, sim[SIM_CUP_MASS_KG] + sim[SIM_ADDED_MASS_KG])
+        t0 = sim[SIM_TIME_S]
+        ctrl[index[IDX_MOTOR]] = sim[SIM_VOLTAGE_V]
+        sim[SIM_EXTERNAL_FORCE_N] = support_n - s_n - p_rate * sim[SIM_POUR_SPEED_M_S]
+        sim[SIM_FIRST_STEP] = 1.0
+        for _ in range(substeps):
+            interface_forces(qpos, qvel, index, pads, sim, pad_state, pad_out, xfrc_cup, qfrc, acc)
+            _mj_step(index[IDX_MODEL_PTR], index[IDX_DATA_PTR])
+        # The sensor integrates over its sample period (the FSR's polymer and the ADC's
+        # anti-alias filter are slower than the physics step).
+        true_force = max(0.0, acc[ACC_THUMB_AXIS_FORCE] / substeps)
+        slid = acc[ACC_MAX_SLIDE_STEP] * substeps
+        sim[SIM_SLID_TOTAL] += slid
+        drop_m = sim[SIM_Z_REFERENCE] - qpos[cup_z]
+        sim[SIM_DROP_M] = drop_m
+        sim[SIM_TIME_S] = t0 + dt_s
+        if read_sensor:
+            _read_sensor(sensor, out, true_force, slid, t0, dt_s)
+        out[OUTP_SLID_SUM] += slid
+        grip_force = acc[ACC_THUMB_GRIP_FORCE] / substeps
+        out[OUTP_GRIP_SUM] += grip_force
+        done += 1
+        out[OUTP_SAMPLES] = done
+        out[OUTP_TRUE_FORCE] = true_force
+        out[OUTP_GRIP_FORCE] = grip_force
+        out[OUTP_NORMAL_FORCE] = acc[ACC_THUMB_NORMAL_FORCE] / substeps
+        out[OUTP_SLIDE_VZ] = acc[ACC_THUMB_SLIDE_VZ] / substeps
+        out[OUTP_SLID] = slid
+        out[OUTP_MAX_NORMAL] = acc[ACC_MAX_NORMAL_FORCE]
+        out[OUTP_STRIKER] = s_n
+        if acc[ACC_MAX_NORMAL_FORCE] > sim[SIM_CRUSH_LIMIT_N]:
+            out[OUTP_CRUSHED] = 1.0
+        if drop_m > sim[SIM_DROP_DISTANCE_M]:
+            out[OUTP_DROPPED] = 1.0
+        if out[OUTP_CRUSHED] != 0.0 or out[OUTP_DROPPED] != 0.0:
+            return PERIOD_TERMINATED
+    return PERIOD_DONE
+
+
+# The Python source of the period and its helpers, before compilation: the reference runs it
+# in the interpreter.
+_PYTHON_SOURCE = {"set_cup_mass": set_cup_mass, "_read_sensor": _read_sensor, "advance_period": advance_period}
+
+
+def reference_functions(model, data) -> dict:
+    """``advance_period`` and ``set_cup_mass`` in the interpreter for one
+    ``MjModel``/``MjData`` pair: the same source and signatures, with MuJoCo's ``mj_step``
+    and ``mj_setConst`` called through the Python bindings (the addresses in ``index`` are
+    not used).  For checking the compiled path, for Python callers of ``set_cup_mass``, and
+    where the compiled path cannot run (no JIT, MuJoCo's library not found)."""
+    import mujoco
+
+    scope = dict(globals())
+    scope["_mj_step"] = lambda model_ptr, data_ptr: mujoco.mj_step(model, data)
+    scope["_mj_setconst"] = lambda model_ptr, data_ptr: mujoco.mj_setConst(model, data)
+    for name, function in _PYTHON_SOURCE.items():
+        scope[name] = types.FunctionType(function.__code__, scope, name)
+    return {"advance_period": scope["advance_period"], "set_cup_mass": scope["set_cup_mass"]}
+
+
+set_cup_mass = numba.njit(cache=True, nogil=True)(set_cup_mass)
+_read_sensor = numba.njit(cache=True, nogil=True)(_read_sensor)
+advance_period = numba.njit(cache=True, nogil=True)(advance_period)
+
+
+def _flush_cache_if_callees_changed(*dispatchers) -> None:
+    """numba keys a cached function on its own file's contents, but the period loop also
+    compiles in ``fsr_read``, ``onset_update`` and the layout's constants from other files:
+    flush its cache when those files change, so an edit there cannot leave a stale loop
+    behind (tests/test_compiled_sample.py would catch one: it compares with the reference)."""
+    import hashlib
+    from pathlib import Path
+
+    from envs import disturbances, fsr, layout
+
+    digest = hashlib.sha256(b"".join(Path(m.__file__).read_bytes() for m in (fsr, disturbances, layout))).hexdigest()
+    folder = getattr(getattr(dispatchers[0], "_cache", None), "_cache_path", None)
+    if folder is None:
+        return
+    stamp = Path(folder) / "interface.period_callees.sha256"
+    try:
+        if stamp.is_file() and stamp.read_text() == digest:
+            return
+        for dispatcher in dispatchers:
+            dispatcher._cache.flush()
+        stamp.write_text(digest)
+    except OSError:  # a read-only cache: nothing there can be edited either
+        pass
+
 
 if HAVE_COMPILED_SAMPLE:
-    from envs.disturbances import onset_update
-    from envs.fsr import STATE_NOISE_INDEX, fsr_read
-
-    @numba.njit(cache=True, nogil=True)
-    def advance_sample(model_ptr, data_ptr, substeps, qpos, qvel, addr, pads, cup, state, out, xfrc_cup, qfrc, external, acc, dt):  # pragma: no cover - jitted
-        """``substeps`` physics steps, each with the pad forces, entirely in compiled code."""
-        for _ in range(substeps):
-            interface_forces(qpos, qvel, addr, pads, cup, state, out, xfrc_cup, qfrc, external, acc, dt)
-            _MJ_STEP(model_ptr, data_ptr)
-
-    @numba.njit(cache=True, nogil=True)
-    def advance_period(
-        model_ptr, data_ptr, substeps, kernel_args, ctrl, motor, onsets_out, sim_state, cup_z_qpos, drop_distance_m,
-        body_mass, body_inertia, cup_body, cup_radius_m, cup_height_m, qpos_scratch,
-        cup_mass_kg, striker, pour, pour_speed_m_s, fsr_params, fsr_state, noise_block, history, history_index,
-        onset_state, crush_limit_n, voltage, first_sample, n_samples, out,
-    ):  # pragma: no cover - jitted
-        """Up to ``n_samples`` sensor samples of one policy period, in compiled code.
-
-        The arguments run from the simulator's constants (``HandSimulator`` passes them as
-        one prebuilt tuple) through the cup's and the episode's to the period's own.
-
-        Per sample, exactly as ``HandSimulator.step`` then the environment's sample
-        bookkeeping do it in Python: the motor voltage and the striker's force, the
-        physics steps with the pad forces, the FSR reading into the doubled ring buffer
-        ``history`` (``history_index[0]`` its write position), slip-onset tracking, and the
-        crush and drop checks; while liquid is poured in, the cup's mass and inertia grow
-        and ``mj_setConst`` recomputes what depends on them (``HandSimulator._set_cup_mass``).
-        Stops early, before simulating the sample, when the FSR's noise block is used up
-        (Python draws the next one), and after a sample that ends the episode.
-        Returns the stop reason; ``out`` holds the totals and the last sample's values.
-        """
-        qpos, qvel, addr, pads, cup, state, pad_out, xfrc_cup, qfrc, external, acc, dt = kernel_args
-        h = history.shape[0] // 2
-        noise_len = noise_block.shape[0]
-        noise_on = fsr_params[6] != 0.0
-        n_striker = striker.shape[0]
-        done = int(out[OUTP_SAMPLES])
-        while done < n_samples:
-            k = first_sample + done
-            s_n = striker[k] if k < n_striker else 0.0
-            p_rate = pour[k] if k < n_striker else 0.0
-            if noise_on and fsr_state[STATE_NOISE_INDEX] >= noise_len:
-                return PERIOD_NEED_NOISE
-            if p_rate > 0.0:
-                sim_state[SIM_ADDED_MASS_KG] += p_rate * 1e-3
-                mass = cup_mass_kg + sim_state[SIM_ADDED_MASS_KG]
-                body_mass[cup_body] = mass
-                i_axial = mass * cup_radius_m * cup_radius_m
-                i_lateral = mass * (cup_radius_m * cup_radius_m / 2 + cup_height_m * cup_height_m / 12)
-                body_inertia[cup_body, 0] = i_lateral
-                body_inertia[cup_body, 1] = i_lateral
-                body_inertia[cup_body, 2] = i_axial
-                for j in range(qpos.shape[0]):  # mj_setConst resets qpos: keep the state
-                    qpos_scratch[j] = qpos[j]
-                _MJ_SETCONST(model_ptr, data_ptr)
-                for j in range(qpos.shape[0]):
-                    qpos[j] = qpos_scratch[j]
-            t0 = sim_state[SIM_TIME_S]
-            ctrl[motor] = voltage
-            external[0] = 0.0 - s_n - p_rate * pour_speed_m_s
-            external[1] = 1.0
-            advance_sample(model_ptr, data_ptr, substeps, qpos, qvel, addr, pads, cup, state, pad_out, xfrc_cup, qfrc, external, acc, dt)
-            true_force = max(0.0, acc[ACC_THUMB_AXIS_FORCE] / substeps)
-            slid = acc[ACC_MAX_SLIDE_STEP] * substeps
-            sim_state[SIM_SLID_TOTAL] += slid
-            drop_m = sim_state[SIM_Z_REFERENCE] - qpos[cup_z_qpos]
-            sim_state[SIM_DROP_M] = drop_m
-            sim_state[SIM_TIME_S] = t0 + 1e-3
-            value = fsr_read(fsr_params, fsr_state, noise_block, true_force, 1e-3)
-            i = history_index[0]
-            history[i] = value
-            history[i + h] = value
-            history_index[0] = (i + 1) % h
-            onset = onset_update(onset_state, slid, t0)
-            if onset == onset:
-                onsets_out[int(out[OUTP_N_ONSETS])] = onset
-                out[OUTP_N_ONSETS] += 1
-            out[OUTP_SLID_SUM] += slid
-            grip_force = acc[ACC_THUMB_GRIP_FORCE] / substeps
-            out[OUTP_GRIP_SUM] += grip_force
-            done += 1
-            out[OUTP_SAMPLES] = done
-            out[OUTP_TRUE_FORCE] = true_force
-            out[OUTP_GRIP_FORCE] = grip_force
-            out[OUTP_NORMAL_FORCE] = acc[ACC_THUMB_NORMAL_FORCE] / substeps
-            out[OUTP_SLIDE_VZ] = acc[ACC_THUMB_SLIDE_VZ] / substeps
-            out[OUTP_SLID] = slid
-            out[OUTP_MAX_NORMAL] = acc[ACC_MAX_NORMAL_FORCE]
-            out[OUTP_STRIKER] = s_n
-            if acc[ACC_MAX_NORMAL_FORCE] > crush_limit_n:
-                out[OUTP_CRUSHED] = 1.0
-            if drop_m > drop_distance_m:
-                out[OUTP_DROPPED] = 1.0
-            if out[OUTP_CRUSHED] != 0.0 or out[OUTP_DROPPED] != 0.0:
-                return PERIOD_TERMINATED
-        return PERIOD_DONE
-
-    def _flush_cache_if_callees_changed(*dispatchers) -> None:
-        """numba keys a cached function on its own file's contents, but these loops also
-        compile in ``fsr_read`` and ``onset_update`` from two other files: flush their
-        cache when those files change, so an edit there cannot leave a stale loop behind
-        (tests/test_compiled_sample.py would catch one: it compares with the Python path)."""
-        import hashlib
-        from pathlib import Path
-
-        from envs import disturbances, fsr
-
-        digest = hashlib.sha256(b"".join(Path(module.__file__).read_bytes() for module in (fsr, disturbances))).hexdigest()
-        folder = getattr(getattr(dispatchers[0], "_cache", None), "_cache_path", None)
-        if folder is None:
-            return
-        stamp = Path(folder) / "interface.period_callees.sha256"
-        try:
-            if stamp.is_file() and stamp.read_text() == digest:
-                return
-            for dispatcher in dispatchers:
-                dispatcher._cache.flush()
-            stamp.write_text(digest)
-        except OSError:  # a read-only cache: nothing there can be edited either
-            pass
-
-    _flush_cache_if_callees_changed(advance_sample, advance_period)
+    _flush_cache_if_callees_changed(interface_forces, set_cup_mass, _read_sensor, advance_period)

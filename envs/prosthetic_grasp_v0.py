@@ -19,7 +19,7 @@ from envs.disturbances import (
     striker_force_per_sample,
     validate_impulse,
 )
-from envs import interface as itf
+from envs import layout as L
 from envs.fsr import FSR402
 from envs.hand_model import SAMPLE_PERIOD_S, SLIP_ONSET_DISTANCE_M, HandSimulator, check_texture_phase, equivalent_stiffness_from_axial
 from envs.scenarios import Scenario, get_scenario_set
@@ -248,7 +248,6 @@ class ProstheticGraspEnv(gym.Env):
         # is always one contiguous slice.
         self._history = np.zeros(2 * self.fsr_history_ms)
         self._history_pos = np.zeros(1, dtype=np.int64)  # the ring buffer's write position
-        self._period_out = np.zeros(itf.N_OUTP)
         self._obs = np.zeros(n_obs, dtype=np.float32)
         self._renderer: mujoco.Renderer | None = None
         self.scenario: Scenario | None = None
@@ -273,11 +272,12 @@ class ProstheticGraspEnv(gym.Env):
         self._last_action_n = 0.0
         self._holding_for_mass_kg = math.nan
         self._dropped = self._crushed = False
-        self._history[:] = 0.0
         self._history_pos[0] = 0
-        # The grasp is static by now; the sensor has been logging it for a while.
-        for _ in range(self.fsr_history_ms):
-            self._push_sample(self.fsr.read(self.sim.true_force_n))
+        # The grasp is static by now; the sensor has been logging it for a while (the
+        # window is written twice: see _history).
+        readings = [self.fsr.read(self.sim.true_force_n) for _ in range(self.fsr_history_ms)]
+        self._history[: self.fsr_history_ms] = readings
+        self._history[self.fsr_history_ms :] = readings
         info = self._scenario_info(self.sim.cup_mass_kg)
         info["disturbances"] = [imp.as_event() for imp in self._impulses] + ([self._pour.as_event()] if self._pour else [])
         info["texture_phase"] = self._episode_texture_phase
@@ -289,25 +289,19 @@ class ProstheticGraspEnv(gym.Env):
         command_n = max(MIN_COMMAND_N, self.scenario.desired_force_n + added_n)
         sim = self.sim
         first = self._sample_index
-        out = self._period_out
+        out = sim.period_out
         out[:] = 0.0
-        n = self.policy_period_ms
-        crush_limit = self.scenario.cup.crush_force_n
-        if sim.compiled_sample:
-            # The whole period in one compiled call; Python only draws the sensor's noise.
-            while sim.run_period(command_n, self._striker_n, self._pour_rate_kg_s, self._pour_speed_m_s, first, n, self.fsr, self._history, self._history_pos, self._onsets, crush_limit, out) == itf.PERIOD_NEED_NOISE:
-                self.fsr.refill_noise()
-        else:
-            for _ in range(n):
-                if self._python_sample(command_n, out):
-                    break
+        # The whole period in one call; Python only draws the sensor's noise.
+        args = (command_n, self._schedule, self._pour_speed_m_s, first, self.policy_period_ms, self.fsr, self._history, self._history_pos, self._onsets)
+        while sim.run_period(*args) == L.PERIOD_NEED_NOISE:
+            self.fsr.refill_noise()
         totals = out.tolist()  # Python floats from here on: cheaper scalar arithmetic
-        samples = int(totals[itf.OUTP_SAMPLES])
+        samples = int(totals[L.OUTP_SAMPLES])
         self._sample_index = first + samples
-        self._dropped = totals[itf.OUTP_DROPPED] != 0.0
-        self._crushed = totals[itf.OUTP_CRUSHED] != 0.0
+        self._dropped = totals[L.OUTP_DROPPED] != 0.0
+        self._crushed = totals[L.OUTP_CRUSHED] != 0.0
         events: list[dict] = []
-        schedule, end = self._event_schedule, min(first + samples, len(self._striker_n))  # an event past the schedule never happens
+        schedule, end = self._event_schedule, min(first + samples, len(self._schedule))  # an event past the schedule never happens
         while self._next_event < len(schedule) and schedule[self._next_event][0] < end:
             events.append(schedule[self._next_event][1])
             self._next_event += 1
@@ -317,7 +311,7 @@ class ProstheticGraspEnv(gym.Env):
             self._holding_for_mass_kg = mass_kg
             self._holding_n = self.scenario.cup.holding_force_n(mass_kg)
         holding_n = self._holding_n
-        reward, reward_info = self._get_rew(totals[itf.OUTP_SLID_SUM], totals[itf.OUTP_GRIP_SUM] / samples, holding_n, added_n)
+        reward, reward_info = self._get_rew(totals[L.OUTP_SLID_SUM], totals[L.OUTP_GRIP_SUM] / samples, holding_n, added_n)
         terminated = self._dropped or self._crushed
         info = {
             **self._scenario_info(mass_kg),
@@ -394,35 +388,6 @@ class ProstheticGraspEnv(gym.Env):
         terms = {"reward_hold": hold, "reward_slip": slip, "reward_excess": excess, "reward_effort": effort, "reward_drop": drop, "reward_crush": crush}
         return float(hold + slip + excess + effort + drop + crush), terms
 
-    def _push_sample(self, value: float) -> None:
-        h = self.fsr_history_ms
-        i = int(self._history_pos[0])
-        self._history[i] = value
-        self._history[i + h] = value
-        self._history_pos[0] = (i + 1) % h
-
-    def _python_sample(self, command_n: float, out: np.ndarray) -> bool:
-        """One sensor sample through the Python bindings, accumulated into ``out`` as
-        ``interface.advance_period`` does; True when it ends the episode."""
-        sim = self.sim
-        k = self._sample_index + int(out[itf.OUTP_SAMPLES])
-        t0 = sim.time_s
-        if k < len(self._striker_n):
-            striker_n, pour_rate = float(self._striker_n[k]), float(self._pour_rate_kg_s[k])
-        else:
-            striker_n = pour_rate = 0.0
-        sim.step(command_n, striker_n, pour_rate_kg_s=pour_rate, pour_speed_m_s=self._pour_speed_m_s)
-        self._push_sample(self.fsr.read(sim.true_force_n))
-        self._onsets.update(sim.slid_m, t0)
-        out[itf.OUTP_SAMPLES] += 1
-        out[itf.OUTP_SLID_SUM] += sim.slid_m
-        out[itf.OUTP_GRIP_SUM] += sim.grip_force_n
-        if sim.max_pad_normal_force_n > self.scenario.cup.crush_force_n:
-            out[itf.OUTP_CRUSHED] = 1.0
-        if sim.dropped:
-            out[itf.OUTP_DROPPED] = 1.0
-        return out[itf.OUTP_CRUSHED] != 0.0 or out[itf.OUTP_DROPPED] != 0.0
-
     def _validated_action(self, action) -> float:
         if type(action) is np.ndarray and action.shape == (1,):  # what SB3 and the evaluator pass
             value = float(action[0])
@@ -452,13 +417,13 @@ class ProstheticGraspEnv(gym.Env):
         # The schedule as per-sample arrays, so a step (and the compiled sample loop) only
         # indexes them.
         n = int(round(duration / SAMPLE_PERIOD_S))
-        self._striker_n = striker_force_per_sample(self._impulses, n, SAMPLE_PERIOD_S)
-        self._pour_rate_kg_s = np.zeros(n)
+        self._schedule = np.zeros((n, L.N_SCHED))
+        self._schedule[:, L.SCHED_STRIKER_N] = striker_force_per_sample(self._impulses, n, SAMPLE_PERIOD_S)
         if self._pour is not None:
             first = max(0, int(math.floor(self._pour.start_s / SAMPLE_PERIOD_S)))
             last = min(n, int(math.ceil((self._pour.start_s + self._pour.duration_s) / SAMPLE_PERIOD_S)) + 1)
             for k in range(first, last):
-                self._pour_rate_kg_s[k] = self._pour.rate_at(sample_midpoint_s(k, SAMPLE_PERIOD_S))
+                self._schedule[k, L.SCHED_POUR_KG_S] = self._pour.rate_at(sample_midpoint_s(k, SAMPLE_PERIOD_S))
         self._pour_speed_m_s = self._pour.speed_m_s if self._pour else 0.0
         # Each event with the sample it starts in, in order; a step reports those its samples
         # reached (a cursor, so the step does not search).

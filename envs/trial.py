@@ -16,12 +16,8 @@ import numpy as np
 
 from envs.disturbances import Impulse, SlipOnsetTracker, striker_force_per_sample, validate_impulse
 from envs.fsr import FSR402, FSRParameters
-from envs.hand_model import (
-    SAMPLE_PERIOD_S,
-    SLIP_ONSET_DISTANCE_M,
-    CupParameters,
-    HandSimulator,
-)
+from envs.hand_model import SLIP_ONSET_DISTANCE_M, CupParameters, HandParameters, HandSimulator
+from envs.layout import SAMPLE_PERIOD_S
 
 MAX_DURATION_S = 60.0
 GRASP_FORCE_RANGE_N = (0.05, 30.0)
@@ -61,10 +57,14 @@ class TrialRecord:
         return path
 
 
+def shared_simulator(hand: HandParameters | None = None) -> HandSimulator:
+    """One simulator per process and set of hand parameters: building the model costs time."""
+    return _simulator(hand or HandParameters())
+
+
 @functools.cache
-def shared_simulator() -> HandSimulator:
-    """One simulator per process: building the model and compiling the interface costs time."""
-    return HandSimulator()
+def _simulator(hand: HandParameters) -> HandSimulator:
+    return HandSimulator(hand=hand)
 
 
 def simulate_trial(
@@ -81,6 +81,7 @@ def simulate_trial(
     fsr: FSRParameters | None = None,
     cup_overrides: dict | None = None,
     texture_phase: float = 0.0,
+    hand: HandParameters | None = None,
 ) -> TrialRecord:
     """Grasp a cup at ``grasp_force_n``, strike it once with ``impulse_n``, record ``duration_s``.
 
@@ -102,6 +103,7 @@ def simulate_trial(
     texture_phase: where the pads are placed on the wall's texture, a fraction of its
         wavelength in [0, 1) (``HandSimulator.grasp``); 0, the default, is where every grasp
         was placed before this argument existed.
+    hand: the hand's physical parameters (``HandParameters``); default the shipped ones.
     """
     if not (math.isfinite(duration_s) and SAMPLE_PERIOD_S * 16 <= duration_s <= MAX_DURATION_S):
         raise ValueError(f"duration_s must be in [0.016, {MAX_DURATION_S}] s, got {duration_s!r}")
@@ -122,7 +124,7 @@ def simulate_trial(
     sensor.reset(np.random.default_rng(seed))
     impulse = Impulse(impulse_time_s, impulse_n, impulse_duration_s) if impulse_n > 0 else None
 
-    sim = shared_simulator()
+    sim = shared_simulator(hand)
     sim.configure(cup)
     sim.grasp(float(command[0]), texture_phase)
     texture_phase_at_rest = sim.thumb_texture_phase
@@ -198,6 +200,7 @@ def squeeze_calibration(
     seed: int = 0,
     noise: bool = True,
     cup_overrides: dict | None = None,
+    hand: HandParameters | None = None,
 ) -> SqueezeCalibration:
     """Calibrate k_e of an object by squeezing it, as the weight paper does with the FSR and
     the finger's angle sensor: ramp the grasp force over ``force_range_n``, fit force against
@@ -207,17 +210,17 @@ def squeeze_calibration(
     """
     from features.stiffness import estimate_stiffness
 
-    from envs.hand_model import FSR_TILT_DEG, equivalent_stiffness_from_axial
+    from envs.hand_model import equivalent_stiffness_from_axial
 
     low, high = force_range_n
     if not GRASP_FORCE_RANGE_N[0] <= low < high <= GRASP_FORCE_RANGE_N[1]:
         raise ValueError(f"force_range_n must be (low, high) within {GRASP_FORCE_RANGE_N} N with low < high, got {force_range_n!r}")
     n = int(round(duration_s / SAMPLE_PERIOD_S))
-    record = simulate_trial(material, mass_kg, np.linspace(low, high, n), 0.0, duration_s=duration_s, seed=seed, noise=noise, cup_overrides=cup_overrides)
+    record = simulate_trial(material, mass_kg, np.linspace(low, high, n), 0.0, duration_s=duration_s, seed=seed, noise=noise, cup_overrides=cup_overrides, hand=hand)
     # The first tenth lags the ramp while the thumb gets moving; fit the rest.
     fit = estimate_stiffness(record.fsr_n[n // 10 :], record.thumb_position_m[n // 10 :])
     # The FSR's axis is tilted up from the grasp axis, so it carries cos(tilt) of the squeeze
     # (the friction share it also carries is the weight's, which a squeeze does not change).
-    axial = fit.stiffness_n_per_m / math.cos(math.radians(FSR_TILT_DEG))
+    axial = fit.stiffness_n_per_m / math.cos(math.radians((hand or HandParameters()).fsr_tilt_deg))
     taper = record.params["cup"]["taper_deg"]
     return SqueezeCalibration(axial, equivalent_stiffness_from_axial(axial, taper), fit.r_squared, record)

@@ -184,8 +184,10 @@ def physics_parts(steps: int, rounds: int = 5) -> dict:
     sim.configure(CupParameters.from_material("metal", 0.42))
     sim.grasp(2.0)
     m, d = sim.model, sim.data
-    args = sim._kernel_args
-    mj_step_c = itf._MJ_STEP
+    qpos, qvel, _, xfrc_cup, qfrc = sim._mj[:5]
+    pads, pad_state, pad_out, acc = sim._contact
+    args = (qpos, qvel, sim.index, pads, sim.sim_state, pad_state, pad_out, xfrc_cup, qfrc, acc)
+    mj_step_c = itf._mj_step
     kernel = itf.interface_forces
 
     @numba.njit(cache=False)
@@ -194,9 +196,15 @@ def physics_parts(steps: int, rounds: int = 5) -> dict:
             mj_step_c(model_ptr, data_ptr)
 
     @numba.njit(cache=False)
-    def kernel_only(count, qpos, qvel, addr, pads, cup, state, out, xfrc_cup, qfrc, external, acc, dt):  # pragma: no cover - jitted
+    def kernel_only(count, qpos, qvel, index, pads, sim_state, state, out, xfrc_cup, qfrc, acc):  # pragma: no cover - jitted
         for _ in range(count):
-            kernel(qpos, qvel, addr, pads, cup, state, out, xfrc_cup, qfrc, external, acc, dt)
+            kernel(qpos, qvel, index, pads, sim_state, state, out, xfrc_cup, qfrc, acc)
+
+    @numba.njit(cache=False)
+    def kernel_and_mj_step(model_ptr, data_ptr, count, qpos, qvel, index, pads, sim_state, state, out, xfrc_cup, qfrc, acc):  # pragma: no cover - jitted
+        for _ in range(count):
+            kernel(qpos, qvel, index, pads, sim_state, state, out, xfrc_cup, qfrc, acc)
+            mj_step_c(model_ptr, data_ptr)
 
     def python_loop():
         for _ in range(n):
@@ -206,7 +214,7 @@ def physics_parts(steps: int, rounds: int = 5) -> dict:
         "python_mj_step_loop_s": python_loop,
         "compiled_mj_step_loop_s": lambda: mj_steps_compiled(m._address, d._address, n),
         "pad_kernel_s": lambda: kernel_only(n, *args),
-        "compiled_kernel_and_mj_step_s": lambda: itf.advance_sample(m._address, d._address, n, *args),
+        "compiled_kernel_and_mj_step_s": lambda: kernel_and_mj_step(m._address, d._address, n, *args),
     }
     for fn in parts.values():
         fn()  # compile

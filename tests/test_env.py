@@ -261,7 +261,7 @@ def test_each_disturbance_is_reported_once_and_only_if_the_episode_reaches_it(du
             n_samples += info["samples"]
             done = terminated or truncated
         starts = [int(e["time_s"] * 1000) if e["kind"] == "impulse" else int(e["start_s"] * 1000) for e in scheduled]
-        reach = min(n_samples, len(env.unwrapped._striker_n))  # the schedule covers the set duration only
+        reach = min(n_samples, len(env.unwrapped._schedule))  # the schedule covers the set duration only
         assert seen == [e for e, k in sorted(zip(scheduled, starts), key=lambda p: p[1]) if k < reach]
         reported += seen
     assert scheduled_total > 20
@@ -297,10 +297,10 @@ def test_texture_phase_places_the_pads_and_none_draws_it_per_episode():
     assert info["texture_phase"] == 0.0 and info["texture_phase_at_rest"] == 0.0
     _, info = half.reset(seed=3)
     assert info["texture_phase"] == 0.5 and info["texture_phase_at_rest"] == pytest.approx(0.5, abs=1e-3)
-    from envs import interface as itf
+    from envs import layout
 
     sim = half.unwrapped.sim  # the thumb pad's place on the texture, after the hand-over: where it was put
-    assert sim.pad_state[0, itf.STATE_SLID_PATH] == pytest.approx(0.5 * sim.pads[0, itf.PAD_TEXTURE_WAVELENGTH], rel=1e-3)
+    assert sim.pad_state[0, layout.STATE_SLID_PATH] == pytest.approx(0.5 * sim.pads[0, layout.PAD_TEXTURE_WAVELENGTH], rel=1e-3)
     phases = [drawn.reset(seed=seed)[1]["texture_phase"] for seed in range(6)]
     assert len(set(phases)) == 6 and all(0.0 <= p < 1.0 for p in phases)
     assert drawn.reset(seed=2)[1]["texture_phase"] == phases[2]
