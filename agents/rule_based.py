@@ -46,7 +46,7 @@ import math
 
 import numpy as np
 
-from envs.hand_model import GRAVITY_M_S2
+from envs.cups import GRAVITY_M_S2
 from envs.prosthetic_grasp_v0 import ProstheticGraspEnv
 from features import SLIP_THRESHOLD_D1SQ, SlipDetector, StreamingMassEstimator, predict_grip_decline
 from features.observations import DEFAULT_STIFFNESS_N_PER_M  # the plastic cup's: when the grasp gives nothing to calibrate on

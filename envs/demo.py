@@ -16,7 +16,7 @@ import numpy as np
 
 from envs.cli import ArgumentParser
 from envs.disturbances import STRIKER_MAX_FORCE_N
-from envs.hand_model import MASS_RANGE_KG
+from envs.cups import MASS_RANGE_KG
 from envs.trial import GRASP_FORCE_RANGE_N, MAX_DURATION_S
 from features import SLIP_THRESHOLD_D1SQ, frequency_from_mass, haar_d1_energy
 

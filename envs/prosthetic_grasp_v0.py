@@ -21,7 +21,9 @@ from envs.disturbances import (
 )
 from envs import layout as L
 from envs.fsr import FSR402
-from envs.hand_model import SAMPLE_PERIOD_S, SLIP_ONSET_DISTANCE_M, HandSimulator, check_texture_phase, equivalent_stiffness_from_axial
+from envs.cups import check_texture_phase, equivalent_stiffness_from_axial
+from envs.hand_model import SLIP_ONSET_DISTANCE_M, HandSimulator
+from envs.layout import SAMPLE_PERIOD_S
 from envs.scenarios import Scenario, get_scenario_set
 
 MIN_COMMAND_N = 0.05  # the motor is never asked to open the hand: it would drop the cup
@@ -196,14 +198,9 @@ class ProstheticGraspEnv(gym.Env):
         _check_number("pour_probability", pour_probability, 0.0, 1.0, "")
         _check_interval("pour_rate_range_kg_s", pour_rate_range_kg_s, 0.0, 2.0, "kg/s")
         _check_interval("pour_duration_range_s", pour_duration_range_s, 0.0, 600.0, "s")
-        for name, value in (
-            ("hold_reward", hold_reward),
-            ("slip_weight", slip_weight),
-            ("excess_force_weight", excess_force_weight),
-            ("effort_weight", effort_weight),
-            ("drop_penalty", drop_penalty),
-            ("crush_penalty", crush_penalty),
-        ):
+        weights = {"hold_reward": hold_reward, "slip_weight": slip_weight, "excess_force_weight": excess_force_weight}
+        weights.update(effort_weight=effort_weight, drop_penalty=drop_penalty, crush_penalty=crush_penalty)
+        for name, value in weights.items():
             _check_number(name, value, 0.0, 1e6, "")
         _check_number("slip_scale_mm", slip_scale_mm, 1e-6, 1e3, "mm")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:

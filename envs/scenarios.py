@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from envs.fsr import FSRParameters
-from envs.hand_model import MATERIALS, CupParameters
+from envs.cups import MATERIALS, CupParameters
 
 Interval = tuple[float, float]
 

@@ -16,7 +16,8 @@ import numpy as np
 
 from envs.disturbances import Impulse, SlipOnsetTracker, striker_force_per_sample, validate_impulse
 from envs.fsr import FSR402, FSRParameters
-from envs.hand_model import SLIP_ONSET_DISTANCE_M, CupParameters, HandParameters, HandSimulator
+from envs.cups import CupParameters, equivalent_stiffness_from_axial
+from envs.hand_model import SLIP_ONSET_DISTANCE_M, HandParameters, HandSimulator
 from envs.layout import SAMPLE_PERIOD_S
 
 MAX_DURATION_S = 60.0
@@ -108,12 +109,7 @@ def simulate_trial(
     if not (math.isfinite(duration_s) and SAMPLE_PERIOD_S * 16 <= duration_s <= MAX_DURATION_S):
         raise ValueError(f"duration_s must be in [0.016, {MAX_DURATION_S}] s, got {duration_s!r}")
     n = int(round(duration_s / SAMPLE_PERIOD_S))
-    command = np.broadcast_to(np.asarray(grasp_force_n, dtype=float), (n,)) if np.ndim(grasp_force_n) == 0 else np.asarray(grasp_force_n, dtype=float)
-    if command.shape != (n,):
-        raise ValueError(f"grasp_force_n must be a scalar or have {n} samples (duration_s*1000), got shape {command.shape}")
-    low, high = GRASP_FORCE_RANGE_N
-    if not (np.all(np.isfinite(command)) and command.min() >= low and command.max() <= high):
-        raise ValueError(f"grasp_force_n must be in [{low}, {high}] N, got values in [{command.min()}, {command.max()}]")
+    command = _grasp_profile(grasp_force_n, n)
     cup = CupParameters.from_material(material, mass_kg, **(cup_overrides or {}))
     if impulse_duration_s is None:
         impulse_duration_s = cup.striker_contact_s
@@ -150,19 +146,12 @@ def simulate_trial(
         crushed = crushed or bool(sim.max_pad_normal_force_n > cup.crush_force_n)
         dropped = dropped or bool(sim.dropped)
     params = {
-        "material": material,
-        "mass_kg": mass_kg,
+        "material": material, "mass_kg": mass_kg,
         "grasp_force_n": float(command[0]) if np.ndim(grasp_force_n) == 0 else "profile",
-        "impulse_n": impulse_n,
-        "impulse_duration_s": impulse_duration_s,
-        "duration_s": duration_s,
-        "seed": seed,
-        "noise": noise,
-        "texture_phase": texture_phase,
+        "impulse_n": impulse_n, "impulse_duration_s": impulse_duration_s, "duration_s": duration_s,
+        "seed": seed, "noise": noise, "texture_phase": texture_phase,
         "texture_phase_at_rest": texture_phase_at_rest,  # the thumb pad's, after the hand-over (HandSimulator.thumb_texture_phase)
-        "cup": asdict(cup),
-        "fsr": asdict(sensor.params),
-        "holding_force_n": cup.holding_force_n(),
+        "cup": asdict(cup), "fsr": asdict(sensor.params), "holding_force_n": cup.holding_force_n(),
     }
     return TrialRecord(
         time_s=time_s,
@@ -179,6 +168,18 @@ def simulate_trial(
         crushed=crushed,
         params=params,
     )
+
+
+def _grasp_profile(grasp_force_n: float | np.ndarray, n: int) -> np.ndarray:
+    """The grasp force asked of the hand on each of ``n`` samples, checked."""
+    scalar = np.ndim(grasp_force_n) == 0
+    command = np.broadcast_to(np.asarray(grasp_force_n, dtype=float), (n,)) if scalar else np.asarray(grasp_force_n, dtype=float)
+    if command.shape != (n,):
+        raise ValueError(f"grasp_force_n must be a scalar or have {n} samples (duration_s*1000), got shape {command.shape}")
+    low, high = GRASP_FORCE_RANGE_N
+    if not (np.all(np.isfinite(command)) and command.min() >= low and command.max() <= high):
+        raise ValueError(f"grasp_force_n must be in [{low}, {high}] N, got values in [{command.min()}, {command.max()}]")
+    return command
 
 
 @dataclass(frozen=True)
@@ -210,7 +211,6 @@ def squeeze_calibration(
     """
     from features.stiffness import estimate_stiffness
 
-    from envs.hand_model import equivalent_stiffness_from_axial
 
     low, high = force_range_n
     if not GRASP_FORCE_RANGE_N[0] <= low < high <= GRASP_FORCE_RANGE_N[1]:

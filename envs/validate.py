@@ -26,7 +26,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from envs.hand_model import GRAVITY_M_S2, MATERIALS, CupParameters
+from envs.cups import GRAVITY_M_S2, MATERIALS, CupParameters
 from envs.scenarios import PAPER_OBJECTS
 from envs.trial import simulate_trial
 from features import estimate_mass, frequency_from_mass, haar_d1_energy

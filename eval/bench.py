@@ -171,7 +171,8 @@ def physics_parts(steps: int, rounds: int = 5) -> dict:
     import numba
 
     from envs import interface as itf
-    from envs.hand_model import CupParameters, HandSimulator
+    from envs.cups import CupParameters
+    from envs.hand_model import HandSimulator
 
     import gymnasium as gym
 

@@ -5,7 +5,7 @@ import math
 import pytest
 
 from envs.disturbances import Impulse, Pour, SlipOnsetTracker, first_sample_reached, striker_force_per_sample, validate_impulse
-from envs.hand_model import SAMPLE_PERIOD_S
+from envs.layout import SAMPLE_PERIOD_S
 
 
 def test_impulse_is_a_half_sine():

@@ -123,7 +123,7 @@ def test_demo_cli_help():
 
 
 def test_the_striker_contact_time_is_the_materials_unless_given():
-    from envs.hand_model import MATERIALS
+    from envs.cups import MATERIALS
 
     for material in ("metal", "plastic", "paper"):
         record = simulate_trial(material, 0.3, 2.0, 1.0, duration_s=0.05, impulse_time_s=0.01, noise=False)
@@ -150,7 +150,7 @@ def test_where_the_pads_rest_on_the_texture_decides_whether_a_light_knock_slips(
     # The 0.265 kg paper cup at 1.12 x its holding force (eval.paper's slip grasp), knocked with 1 N.
     # Placed at phase 0 (the default) a slide first runs into a dip of the wall's texture and the
     # cup slips; at 0.5 the friction at rest is the same but an asperity lies ahead, and it holds.
-    from envs.hand_model import CupParameters
+    from envs.cups import CupParameters
 
     grasp = 1.12 * CupParameters.from_material("paper", 0.265).holding_force_n()
     default = simulate_trial("paper", 0.265, grasp, 1.0, duration_s=0.4, noise=False)
