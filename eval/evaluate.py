@@ -81,6 +81,55 @@ def evaluate(
     commit = git_commit()
     packages = package_versions(("prosgrasp", "stable-baselines3", "torch", "gymnasium", "mujoco", "numpy"))
     code_version = {"git_commit": commit, **packages}
+    loaded = _run_policies(policy_specs, result, scenarios, seeds, out, workers, env_kwargs, code_version, progress)
+
+    all_rows = [r for rows in result.rows.values() for r in rows]
+    write_csv_atomic(out / "episodes.csv", all_rows, EPISODE_COLUMNS)
+    _write_parquet(out / "episodes.parquet", all_rows)
+    for name, rows in result.rows.items():
+        result.summaries[name] = policy_summary(rows, seed=seed)
+    write_csv_atomic(out / "summary.csv", [{"policy": n, **s} for n, s in result.summaries.items()])
+    result.pairs = paired_comparisons(result.rows, baseline, seed=seed)
+    group_summaries, group_pairs = grouped(result.rows, baseline, seed=seed)
+    write_csv_atomic(out / "paired.csv", [{"group_by": "all", "group": "all", **r} for r in result.pairs] + group_pairs)
+    write_csv_atomic(out / "groups.csv", group_summaries)
+    wins = win_probabilities(result.rows) if result.rows else {}
+
+    figure_files, video_files, output_errors = [], [], {}
+    if figures and result.rows:
+        figure_files = _write_figures(result, group_summaries, loaded, scenarios, trace_episodes, env_kwargs, out, output_errors)
+    if video and result.rows:
+        video_files = _write_videos(result, loaded, scenarios, seeds[:video], env_kwargs, out, output_errors)
+
+    meta = {
+        "command": command,
+        "scenarios": scenarios,
+        "episodes": episodes,
+        "first_seed": seed,
+        "baseline": baseline,
+        "policies": list(policy_specs),
+        "env_kwargs": env_kwargs,
+        "failures": result.failures,
+        "output_errors": output_errors,
+        "git_commit": commit,
+        "python": platform.python_version(),
+        "packages": packages,
+    }
+    write_json_atomic(out / "run.json", meta)
+    summary = {"meta": meta, "policies": result.summaries, "paired": result.pairs, "win_probability_return": wins, "groups": group_summaries, "group_paired": group_pairs}
+    write_json_atomic(out / "summary.json", json_safe(summary))
+    from eval import report
+
+    report.write_markdown(
+        out / "report.md", command=command, meta=meta, summaries=result.summaries, pairs=result.pairs, wins=wins,
+        group_summaries=group_summaries, group_pairs=group_pairs, failures=result.failures, figures=figure_files, videos=video_files,
+    )
+    return result
+
+
+def _run_policies(policy_specs, result, scenarios, seeds, out, workers, env_kwargs, code_version, progress) -> dict:
+    """Each policy's episode rows into ``result`` (reused from ``out/policies`` where the
+    same policy files, options and code made them); returns the policies that loaded."""
     loaded = {}
     for spec in policy_specs:
         try:
@@ -116,79 +165,52 @@ def evaluate(
         tmp = cache.with_suffix(".tmp")
         tmp.write_text(json.dumps({"key": key, "rows": rows}))
         tmp.replace(cache)
+    return loaded
 
-    all_rows = [r for rows in result.rows.values() for r in rows]
-    write_csv_atomic(out / "episodes.csv", all_rows, EPISODE_COLUMNS)
-    _write_parquet(out / "episodes.parquet", all_rows)
-    for name, rows in result.rows.items():
-        result.summaries[name] = policy_summary(rows, seed=seed)
-    write_csv_atomic(out / "summary.csv", [{"policy": n, **s} for n, s in result.summaries.items()])
-    result.pairs = paired_comparisons(result.rows, baseline, seed=seed)
-    group_summaries, group_pairs = grouped(result.rows, baseline, seed=seed)
-    write_csv_atomic(out / "paired.csv", [{"group_by": "all", "group": "all", **r} for r in result.pairs] + group_pairs)
-    write_csv_atomic(out / "groups.csv", group_summaries)
-    wins = win_probabilities(result.rows) if result.rows else {}
 
-    figure_files, video_files, output_errors = [], [], {}
-    if figures and result.rows:
-        from eval import report
-
-        # The tables are written; a figure or a video that fails is recorded, not fatal.
-        plots = {
-            "metrics.png": lambda: report.plot_metrics(result.summaries, out / "metrics.png"),
-            "tradeoff.png": lambda: report.plot_tradeoff(result.summaries, group_summaries, out / "tradeoff.png"),
-        }
-
-        def traces_figure():
-            trace_seeds = _informative_seeds(result.rows, trace_episodes)
-            traces = {name: run_episodes(loaded[name], scenarios, trace_seeds, env_kwargs=env_kwargs, trace_seeds=trace_seeds)[1] for name in result.rows}
-            report.plot_traces(traces, trace_seeds, out / "traces.png")
-
-        plots = {"traces.png": traces_figure, **plots}
-        for name, make in plots.items():
-            try:
-                make()
-                figure_files.append(name)
-            except Exception as exc:
-                output_errors[name] = f"{type(exc).__name__}: {exc}"
-                error(f"{name} not written: {output_errors[name]}")
-    if video and result.rows:
-        from eval.video import record_episode
-
-        for name in result.rows:
-            for s in seeds[:video]:
-                target = out / "videos" / f"{_slug(name)}_seed{s}.mp4"
-                try:
-                    record_episode(loaded[name], scenarios, s, target, env_kwargs=env_kwargs)
-                    video_files.append(str(target.relative_to(out)))
-                except Exception as exc:  # no EGL, no ffmpeg: say so, keep the rest
-                    output_errors[str(target.relative_to(out))] = f"{type(exc).__name__}: {exc}"
-                    error(f"{target} not written: {output_errors[str(target.relative_to(out))]}")
-
-    meta = {
-        "command": command,
-        "scenarios": scenarios,
-        "episodes": episodes,
-        "first_seed": seed,
-        "baseline": baseline,
-        "policies": list(policy_specs),
-        "env_kwargs": env_kwargs,
-        "failures": result.failures,
-        "output_errors": output_errors,
-        "git_commit": commit,
-        "python": platform.python_version(),
-        "packages": packages,
-    }
-    write_json_atomic(out / "run.json", meta)
-    summary = {"meta": meta, "policies": result.summaries, "paired": result.pairs, "win_probability_return": wins, "groups": group_summaries, "group_paired": group_pairs}
-    write_json_atomic(out / "summary.json", json_safe(summary))
+def _write_figures(result, group_summaries, loaded, scenarios, trace_episodes, env_kwargs, out, output_errors) -> list[str]:
+    """The figures; the tables are written already, so one that fails is recorded in
+    ``output_errors``, not fatal.  Returns the names written."""
     from eval import report
 
-    report.write_markdown(
-        out / "report.md", command=command, meta=meta, summaries=result.summaries, pairs=result.pairs, wins=wins,
-        group_summaries=group_summaries, group_pairs=group_pairs, failures=result.failures, figures=figure_files, videos=video_files,
-    )
-    return result
+    written = []
+    plots = {
+        "metrics.png": lambda: report.plot_metrics(result.summaries, out / "metrics.png"),
+        "tradeoff.png": lambda: report.plot_tradeoff(result.summaries, group_summaries, out / "tradeoff.png"),
+    }
+
+    def traces_figure():
+        trace_seeds = _informative_seeds(result.rows, trace_episodes)
+        traces = {name: run_episodes(loaded[name], scenarios, trace_seeds, env_kwargs=env_kwargs, trace_seeds=trace_seeds)[1] for name in result.rows}
+        report.plot_traces(traces, trace_seeds, out / "traces.png")
+
+    plots = {"traces.png": traces_figure, **plots}
+    for name, make in plots.items():
+        try:
+            make()
+            written.append(name)
+        except Exception as exc:
+            output_errors[name] = f"{type(exc).__name__}: {exc}"
+            error(f"{name} not written: {output_errors[name]}")
+    return written
+
+
+def _write_videos(result, loaded, scenarios, video_seeds, env_kwargs, out, output_errors) -> list[str]:
+    """A video per policy and scenario of ``video_seeds``; one that fails is recorded in
+    ``output_errors``.  Returns the paths written, relative to ``out``."""
+    from eval.video import record_episode
+
+    written = []
+    for name in result.rows:
+        for s in video_seeds:
+            target = out / "videos" / f"{_slug(name)}_seed{s}.mp4"
+            try:
+                record_episode(loaded[name], scenarios, s, target, env_kwargs=env_kwargs)
+                written.append(str(target.relative_to(out)))
+            except Exception as exc:  # no EGL, no ffmpeg: say so, keep the rest
+                output_errors[str(target.relative_to(out))] = f"{type(exc).__name__}: {exc}"
+                error(f"{target} not written: {output_errors[str(target.relative_to(out))]}")
+    return written
 
 
 def _informative_seeds(rows_by_policy: dict[str, list[dict]], count: int) -> list[int]:
