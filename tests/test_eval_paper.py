@@ -101,8 +101,9 @@ def test_the_tables_shape_by_disturbing_force_is_read_off_the_slip_table(two_run
 
 
 def test_each_trial_draws_its_knock_time_from_its_seed():
-    from eval.paper import IMPULSE_TIME_S, KNOCK_JITTER_S, knock_time_s
+    from eval.paper import PaperProtocol, knock_time_s
 
+    IMPULSE_TIME_S, KNOCK_JITTER_S = PaperProtocol().impulse_time_s, PaperProtocol().knock_jitter_s
     times = [knock_time_s(seed) for seed in range(400)]
     assert times == [knock_time_s(seed) for seed in range(400)]
     assert all(IMPULSE_TIME_S <= t < IMPULSE_TIME_S + KNOCK_JITTER_S for t in times)
@@ -111,6 +112,28 @@ def test_each_trial_draws_its_knock_time_from_its_seed():
     assert {s % 2 for s in samples} == {0, 1}
     offsets = [t * 1000 - int(t * 1000) for t in times]
     assert min(offsets) < 0.1 and max(offsets) > 0.9
+
+
+def test_the_protocol_and_the_hand_are_parameter_objects():
+    import dataclasses
+
+    from envs.hand_model import HandParameters
+    from eval.paper import PaperProtocol, friction_decline_bound_n, knock_time_s
+    from eval.paper.report import run_info
+
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        PaperProtocol().impulse_time_s = 0.3
+    fixed = PaperProtocol(impulse_time_s=0.201, knock_jitter_s=0.0)
+    assert knock_time_s(7, fixed) == 0.201 and knock_time_s(7) != 0.201
+    quick = PaperProtocol.quick_subset()
+    assert quick.repeats_run == 2 and len(quick.slip_objects_run) == 3 and quick.slip_disturbances_run_n == (1.0, 4.0)
+    assert quick.weight_disturbances_run_n == (2.0,) and quick.weight_grasp_forces_n((1.0, 2.0, 3.0, 4.0)) == (4.0,)
+    # sin 25 deg x 0.42 kg x 9.81 / 2, by hand: 0.42262 x 2.0601 = 0.87064 N; the default hand's 15 deg gives 0.53320 N.
+    assert friction_decline_bound_n(0.42, HandParameters(fsr_tilt_deg=25.0)) == pytest.approx(0.87064, abs=1e-5)
+    assert friction_decline_bound_n(0.42, HandParameters()) == friction_decline_bound_n(0.42)
+    # A protocol other than the default is recorded in run.json, field by field; the default and --quick are not.
+    assert run_info(0, [], 0.0, fixed)["protocol"] == {"impulse_time_s": 0.201, "knock_jitter_s": 0.0}
+    assert "protocol" not in run_info(0, [], 0.0, PaperProtocol()) and "protocol" not in run_info(0, [], 0.0, quick)
 
 
 def test_the_repeated_table_is_read_off_the_slip_trials(two_runs):

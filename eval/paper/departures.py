@@ -1,0 +1,285 @@
+"""The report's closing section, "Where the simulation departs from the rig": one function per
+point, each worded from this run's numbers (``departures`` joins them)."""
+
+from __future__ import annotations
+
+import math
+
+from envs.cups import MATERIALS
+from eval.paper.analysis import eq7_zero_d1sq, non_decreasing, placement_summary
+from eval.paper.protocol import PLACEMENT_DRAWN
+from eval.paper.wording import describe_placement, fmt, fmt_phase_range, fmt_range, ring_hz_range, taper_deg
+from features import SLIP_THRESHOLD_D1SQ
+
+
+def departures(summary: dict, slip: dict) -> str:
+    """The report's closing section, in words; its numbers come from this run."""
+    lines = [
+        "## Where the simulation departs from the rig",
+        "",
+        "The physics was calibrated against these protocols (the parameter set and its reasons are in",
+        '`envs/hand_model.py`, "Calibration against the papers"); what it still does not reproduce:',
+        "",
+        decline_point(summary, slip),
+        by_force_point(summary),
+        d1sq_point(summary),
+    ]
+    points = (
+        repeated_point(summary, slip),
+        placement_point(summary, slip),
+        separability_point(summary),
+        missed_point(slip),
+        no_slip_point(slip),
+        early_point(slip),
+    )
+    lines += [p for p in points if p is not None]
+    lines += fsr_points(slip["hand"])
+    return "\n".join(lines)
+
+
+def _tilt(hand) -> tuple[float, float, float]:
+    """The FSR's tilt (deg, ``HandParameters.fsr_tilt_deg``), its sine and its cosine."""
+    tilt = hand.fsr_tilt_deg
+    return tilt, math.sin(math.radians(tilt)), math.cos(math.radians(tilt))
+
+
+def decline_point(summary: dict, slip: dict) -> str:
+    """Whether ΔF grows with the knock, and why a straight wall caps it."""
+    trend = summary["table_iii_trend"]
+    over = summary["decline_over_friction_bound"]
+    shape = summary["table_iii_shape"]
+    tilt, sin_tilt, cos_tilt = _tilt(slip["hand"])
+    tapers = {t["material"]: taper_deg(t) for t in slip["trials"]}
+    tapered = ", ".join(f"{m} {a:g}°" for m, a in sorted(tapers.items()))
+    grows = [k for k, v in shape.items() if v["decline_grows"]]
+    flat = [k for k, v in shape.items() if not v["decline_grows"]]
+    simulated = ", ".join(f"{m} {fmt_range(r)}" for m, r in over["simulated_by_material"].items()) or "none"
+    paper_by_material = ", ".join(f"{m} {n}" for m, n in over["paper_rows_above_by_material"].items())
+    return (
+        f"- **ΔF grows with the disturbing force for {len(grows)} of the {len(shape)} objects** "
+        f"({', '.join(grows) or 'none'}; "
+        f"rank correlation with F_d {fmt(trend['simulated']['delta_f_n'], 2)} over all slips here, "
+        f"{fmt(trend['paper']['delta_f_n'], 2)} in Table III)"
+        + (f"; not for {', '.join(flat)}. " if flat else ". ")
+        + f"The FSR reads {cos_tilt:.2f} of the squeeze plus sin {tilt:g}° = {sin_tilt:.2f} of the wall friction on "
+        f"the thumb's side. "
+        "On a straight wall a slip leaves the squeeze unchanged, and the friction, half the weight before the knock, "
+        "cannot fall below "
+        f"zero unless the cup moves up past the pads, so a slip takes off at most {sin_tilt:.2f} x half the weight "
+        f"(the table's "
+        "friction-only bound). While the cup slips the friction dips between the wall's asperities, and any slip "
+        "reaches the deepest "
+        f"dip, so that part scales with the cup's weight more than with the knock. The cups' walls taper ({tapered}): "
+        f"a cup wedges in "
+        "as it slides, the motor yields and the squeeze swings, by more for a harder knock, and the more the wall "
+        "tapers. The simulated "
+        f"declines are {simulated} of the bound; the paper's are {fmt_range(over['paper'])}, "
+        f"{over['paper_rows_above']} of its "
+        f"{over['paper_rows']} above it (by material: {paper_by_material}). "
+        "`results/calibration_search/` holds what other tapers and contact times do."
+    )
+
+
+def by_force_point(summary: dict) -> str:
+    """The mean ΔF and the median d1² max at each knock, over the objects."""
+    shape = summary["table_iii_shape"]
+    by_force = summary["table_iii_by_disturbing_force"]
+    keys = ("simulated_mean_delta_f_n", "simulated_median_d1sq_max")
+    grows = all(non_decreasing([v[key] for v in by_force.values()]) for key in keys)
+
+    def series(key: str, digits: int) -> str:
+        return " → ".join(fmt(v[key], digits) for v in by_force.values())
+
+    return (
+        f"- **Over the {len(shape)} objects, the mean ΔF and the median d1² max {'grow' if grows else 'do not grow'} "
+        f"with every "
+        f"step of the disturbing force**: at {', '.join(by_force)}, the mean ΔF is "
+        f"{series('simulated_mean_delta_f_n', 2)} N "
+        f"(paper {series('paper_mean_delta_f_n', 2)}) and the median d1² max {series('simulated_median_d1sq_max', 3)} "
+        f"(paper {series('paper_median_d1sq_max', 3)})."
+    )
+
+
+def d1sq_point(summary: dict) -> str:
+    """How loosely d1² follows the knock, and where a slip's d1² max falls."""
+    trend = summary["table_iii_trend"]
+    shape = summary["table_iii_shape"]
+    d1_grows = [k for k, v in shape.items() if v["d1sq_grows"]]
+    return (
+        "- **d1² grows with the disturbing force only loosely** (rank correlation "
+        f"{fmt(trend['simulated']['d1sq_max'], 2)} here, "
+        f"{fmt(trend['paper']['d1sq_max'], 2)} in the paper; growing for {len(d1_grows)} of the {len(shape)} objects). "
+        f"Of the {summary['slip_trials_that_slipped']} slips, {summary['d1sq_max_while_sliding']} reach their d1² max "
+        f"in a pair of "
+        "samples during which the cup slides past the thumb's pad, and the rest in one during which it is stuck, in "
+        "the ring "
+        "between or after its slides (while it slides, the wall's texture makes the friction vibrate at v/wavelength)."
+    )
+
+
+def repeated_point(summary: dict, slip: dict) -> str | None:
+    """A row is one trial: what its repeats declare and how their medians grow."""
+    repeated = summary["table_iii_repeated"]
+    if not repeated["trials"]:
+        return None
+    not_d1 = [k for k, v in repeated["by_object"].items() if not v["d1sq_grows"]]
+    not_df = [k for k, v in repeated["by_object"].items() if not v["decline_grows"]]
+    undeclared = repeated["rows_with_undeclared_slips"]
+    return (
+        "- **A row of the table is one trial, and a trial depends on where the knock falls against the samples.** Each "
+        "row run "
+        f"{repeated['trials_per_row']} times (knock times drawn over {slip['protocol'].knock_jitter_s * 1e3:g} ms, and "
+        f"the noise): "
+        f"{repeated['slips_detected']} of {repeated['slipped']} slips are declared"
+        + (" (" + "; ".join(f"{k}: {v}" for k, v in undeclared.items()) + ")" if undeclared else "")
+        + ". The medians over each row's trials grow with every step of the disturbing force for "
+        f"{repeated['objects_whose_median_d1sq_grows']} of the {repeated['objects']} objects in d1² max"
+        + (f" (not {', '.join(not_d1)})" if not_d1 else "")
+        + f" and for {repeated['objects_whose_median_decline_grows']} in ΔF"
+        + (f" (not {', '.join(not_df)})" if not_df else "")
+        + ". The level-1 Haar transform is decimated: it sees only the change within each pair of samples, and a "
+        "slip's sharpest "
+        "change in the reading, where the cup breaks loose, lasts about a sample, so whether it falls within a pair or "
+        "across two "
+        "sets much of a trial's d1² max."
+    )
+
+
+def _slip_counts(v: dict) -> str:
+    by_force = v["slipped_by_disturbing_force"]
+    counts = " / ".join(str(n) for n in by_force.values())
+    return f"{v['slipped']} of {v['rows']} rows slip ({counts} at " + " / ".join(by_force) + ")"
+
+
+def placement_point(summary: dict, slip: dict) -> str | None:
+    """Which knocks slip at each placement on the wall's texture."""
+    placements = summary["texture_placements"]
+    if not placements:
+        return None
+    as_run = placement_summary(slip["trials"])
+    each = "; ".join(
+        f"placed {'by a draw from each trial' + chr(39) + 's seed' if name == PLACEMENT_DRAWN else 'at ' + name}, "
+        f"{_slip_counts(v)}"
+        for name, v in placements.items()
+    )
+    rest = ""
+    if "0.25" in placements and "drawn" in placements:
+        rest = (
+            ": placed at 0.25, the thumb's pad came to rest at "
+            f"{fmt_phase_range(placements['0.25']['thumb_pad_at_rest'])}, "
+            f"and no pad placed by a draw came to rest below {placements['drawn']['thumb_pad_at_rest'][0]:.2f}"
+        )
+    ripples = ", ".join(f"{m.name} {m.friction_ripple:.0%}" for m in MATERIALS.values())
+    return (
+        "- **Which knocks slip depends on where the pads rest on the wall's texture.** Every trial here places them at "
+        f"{describe_placement(slip['placement'])} (the thumb's pad came to rest at "
+        f"{fmt_phase_range(as_run['thumb_pad_at_rest'])}), "
+        f"and there {_slip_counts(as_run)}. With each row's trial rerun: {each}. At phase 0.5 the friction at "
+        "rest is the same, but a slide first runs up an asperity, which holds the cup against a light knock. A pad "
+        "placed in a dip "
+        f"slides during the hand-over to where the texture holds it{rest}. At this grasp, phase 0 is the edge of a "
+        f"dip: placed "
+        "0.05-0.45 of a wavelength, a pad slides to 0.48-0.68 (`results/placement_check/rest_phases.txt`). The "
+        "texture's swing "
+        f"is large (the friction limit dips and rises by {ripples} around its mean), and it is the slips' vibration "
+        f"here, so the "
+        "calibration, chosen with every grasp placed at phase 0, holds for that placement only."
+    )
+
+
+def separability_point(summary: dict) -> str | None:
+    """Where d1² max alone cannot tell every slip from every hold."""
+    s = summary["slip_separability"]
+    if s.get("separable") is not False:
+        return None
+    return (
+        "- **d1² max alone does not tell every slip from every trial that holds.** Over the Table III trials and their "
+        "repeats "
+        f"and the no-slip trials and theirs, the lowest slip is {s['lowest_slip_d1sq_max']:.4f} ({s['lowest_slip']}) "
+        f"and the "
+        f"highest hold {s['highest_hold_d1sq_max']:.4f} ({s['highest_hold']}); the best threshold, "
+        f"{s['best_threshold']:.4f}, "
+        f"misclassifies {s['best_threshold_errors']} of {s['slips'] + s['holds']}, and the paper's 0.01 misclassifies "
+        f"{s['slips_at_or_below_threshold'] + s['holds_above_threshold']}. The slips that stay low are light knocks on "
+        f"the paper "
+        f"cups, which ring at {ring_hz_range('paper')} Hz; the holds that reach highest are knocks on the lightest "
+        f"metal and "
+        f"plastic cups (the metal cups ring at {ring_hz_range('metal')} Hz, the plastic ones at "
+        f"{ring_hz_range('plastic')} Hz). "
+        "The level-1 Haar transform sees the change within a pair of samples, which a faster ring makes larger at the "
+        "same "
+        "amplitude; that the overlap comes from this is a reading of the numbers, not a measurement."
+    )
+
+
+def missed_point(slip: dict) -> str | None:
+    """The Table III slips that are not declared."""
+    missed = [t for t in slip["trials"] if t["slipped"] and not t["detected"]]
+    if not missed:
+        return None
+    each = "; ".join(
+        f"{t['material']} {t['mass_kg']:.3f} kg at {t['disturbing_force_n']:g} N slides at up to "
+        f"{-t['record'].slip_velocity_m_s.min() * 1e3:.0f} mm/s, d1² {t['d1sq_max']:.4f}"
+        for t in missed
+    )
+    return f"- **{len(missed)} {'slip is' if len(missed) == 1 else 'slips are'} not declared.** {each}."
+
+
+def no_slip_point(slip: dict) -> str | None:
+    """The no-slip knocks' ring, against the threshold and against eq. 7's zero."""
+    if not slip["no_slip"]:
+        return None
+    top = max(slip["no_slip"], key=lambda r: r["d1sq_max"])
+    n = len(slip["no_slip"])
+    crossing = [r for r in slip["no_slip"] if r["d1sq_max"] > SLIP_THRESHOLD_D1SQ]
+    if crossing:
+        verb = "crosses" if len(crossing) == 1 else "cross"
+        verdict = f"{len(crossing)} of the {n} no-slip trials {verb} the threshold"
+    else:
+        verdict = "no no-slip trial crosses the threshold, but it is close"
+    above_zero = [r for r in slip["no_slip"] if r["d1sq_max"] > eq7_zero_d1sq()]
+    if above_zero:
+        each = "; ".join(f"{r['material']} {r['mass_kg']:.3f} kg, {r['kind']}, {r['d1sq_max']:.4f}" for r in above_zero)
+        by_eq7 = (
+            f" By the sign of eq. 7's ΔFt, the paper's own criterion, {len(above_zero)} of the {n} no-slip trials "
+            f"would count as "
+            f"slips (d1² above {eq7_zero_d1sq():.4f}: {each})."
+        )
+    else:
+        by_eq7 = (
+            " By the sign of eq. 7's ΔFt, the paper's own criterion, none would count as a slip "
+            f"(d1² at most {eq7_zero_d1sq():.4f})."
+        )
+    return (
+        f"- **Knocks that do not slip the cup ring.** {verdict[0].upper() + verdict[1:]}: the largest d1² is "
+        f"{top['d1sq_max']:.4f} "
+        f"({top['material']} {top['mass_kg']:.3f} kg, {top['kind']}). The cup's ring reaches the tilted FSR, "
+        "and the level-1 Haar transform passes part of it, the more the higher the ring's frequency." + by_eq7
+    )
+
+
+def early_point(slip: dict) -> str | None:
+    """The slips declared before their true onset."""
+    early = [t for t in slip["trials"] if t["detection_ms"] is not None and t["detection_ms"] < 0]
+    if not early:
+        return None
+    return (
+        f"- **{len(early)} {'slip is' if len(early) == 1 else 'slips are'} declared before the true onset** "
+        f"(by up to {-min(t['detection_ms'] for t in early):.0f} ms): "
+        "the threshold is crossed while the cup wedges in, before it has slid the 20 µm that define the onset."
+    )
+
+
+def fsr_points(hand) -> list[str]:
+    """What the FSR's reading holds, and what detection time counts from."""
+    tilt, sin_tilt, cos_tilt = _tilt(hand)
+    return [
+        f"- **The FSR's reading includes part of the weight.** Its axis is tilted {tilt:g}° up under the cup, so at "
+        f"rest it reads "
+        f"{cos_tilt:.2f} of the squeeze plus {sin_tilt:.2f} of the thumb side's share of the weight (on a tapered wall "
+        f"the normal load "
+        "adds its own share). The papers' grasp forces are applied here as the squeeze.",
+        "- **Detection time** is counted from the true onset of sliding (20 µm past the pads); the paper counts from "
+        "its own judgement "
+        "of the onset.",
+    ]
