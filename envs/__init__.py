@@ -2,22 +2,53 @@
 
 ``import envs`` registers ``ProstheticGrasp-v0``; ``envs.simulate_trial`` runs one scripted
 trial without RL.
+
+The package's names are loaded on first use (PEP 562), so ``import envs`` and
+``import envs.cli`` import neither MuJoCo nor numba: the command-line helpers serve
+``features``, which runs on recordings without a simulator.
 """
 
+import importlib
 import os
 
 # Headless rendering on machines without a display; a user's own choice wins.
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 import gymnasium as gym  # noqa: E402
-from gymnasium.wrappers import TimeLimit  # noqa: E402
-
-from envs.hand_model import MATERIALS, CupParameters, HandSimulator, MotorParameters  # noqa: E402
-from envs.fsr import FSR402, FSRParameters  # noqa: E402
-from envs.scenarios import PAPER_OBJECTS, SCENARIO_SETS, Scenario, ScenarioSet  # noqa: E402
-from envs.trial import TrialRecord, simulate_trial  # noqa: E402
 
 ENV_ID = "ProstheticGrasp-v0"
+
+# Each lazily exported name and the submodule that defines it.
+_LAZY = {
+    "MATERIALS": "envs.cups",
+    "CupParameters": "envs.cups",
+    "HandParameters": "envs.hand_model",
+    "HandSimulator": "envs.hand_model",
+    "MotorParameters": "envs.hand_model",
+    "FSR402": "envs.fsr",
+    "FSRParameters": "envs.fsr",
+    "PAPER_OBJECTS": "envs.scenarios",
+    "SCENARIO_SETS": "envs.scenarios",
+    "Scenario": "envs.scenarios",
+    "ScenarioSet": "envs.scenarios",
+    "TrialRecord": "envs.trial",
+    "simulate_trial": "envs.trial",
+}
+
+
+def __getattr__(name: str):
+    """``envs.NAME`` for the names in ``_LAZY``: import the submodule on first use and keep
+    the value, so later look-ups are plain attribute reads."""
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_LAZY))
 
 
 def make_prosthetic_grasp(feature_groups=None, feature_options: dict | None = None, **kwargs) -> gym.Env:
@@ -32,6 +63,8 @@ def make_prosthetic_grasp(feature_groups=None, feature_options: dict | None = No
     The episode's step count depends on two kwargs (``episode_duration_s`` and
     ``policy_period_ms``), so the limit is set here rather than fixed at registration.
     """
+    from gymnasium.wrappers import TimeLimit
+
     from envs.prosthetic_grasp_v0 import ProstheticGraspEnv
 
     env = ProstheticGraspEnv(**kwargs)
@@ -46,21 +79,7 @@ def make_prosthetic_grasp(feature_groups=None, feature_options: dict | None = No
 
 
 if ENV_ID not in gym.registry:
+    # A string entry point: gym.make imports the simulator, registration does not.
     gym.register(id=ENV_ID, entry_point="envs:make_prosthetic_grasp")
 
-__all__ = [
-    "ENV_ID",
-    "MATERIALS",
-    "PAPER_OBJECTS",
-    "SCENARIO_SETS",
-    "CupParameters",
-    "FSR402",
-    "FSRParameters",
-    "HandSimulator",
-    "MotorParameters",
-    "Scenario",
-    "ScenarioSet",
-    "TrialRecord",
-    "make_prosthetic_grasp",
-    "simulate_trial",
-]
+__all__ = sorted(["ENV_ID", "make_prosthetic_grasp", *_LAZY])

@@ -1,5 +1,8 @@
 """What every prosgrasp command line shares: one-line errors, output folders and the files
-written into them (atomically: a killed run never leaves half a file)."""
+written into them (atomically: a killed run never leaves half a file).
+
+Standard library only, and ``import envs`` loads the simulator on first use, so commands that
+run without MuJoCo (``python -m features`` on recordings) share these helpers too."""
 
 from __future__ import annotations
 

@@ -10,7 +10,6 @@ analysed, 1 when only its first part could be (the reason is printed), 2 on bad 
 
 from __future__ import annotations
 
-import argparse
 import csv
 import math
 import sys
@@ -19,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
+from envs.cli import ArgumentParser, error
 from features.slip import SLIP_THRESHOLD_D1SQ, SlipDetector, haar_d1_energy, predict_grip_decline
 from features.streaming import StreamingMassEstimator
 from features.weight import DEFAULT_SKIP_SAMPLES, MASS_METHODS, PAPER_WINDOW_SAMPLES
@@ -173,10 +173,12 @@ def plot_analysis(force_n, analysis: TraceAnalysis, threshold: float, path: Path
     plt.close(fig)
 
 
-def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="python -m features", description=__doc__.split("\n\n")[0])
+def build_parser() -> ArgumentParser:
+    # envs.cli imports no MuJoCo (envs/__init__.py loads the simulator on first use), so the
+    # analysis of a recording shares the other commands' one-line errors without a simulator.
+    parser = ArgumentParser(prog="python -m features", description=__doc__.split("\n\n")[0])
     sub = parser.add_subparsers(dest="command", required=True)
-    a = sub.add_parser("analyze", help="slip events and mass estimates of a recorded trace", formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    a = sub.add_parser("analyze", help="slip events and mass estimates of a recorded trace")
     a.add_argument("trace", type=Path, help="CSV file with time and force columns")
     a.add_argument("--stiffness", type=float, required=True, help="the object's equivalent stiffness k_e (N/m)")
     a.add_argument("--fs", type=float, default=None, help="sample rate (Hz); ignores the time column")
@@ -215,8 +217,7 @@ def main(argv: list[str] | None = None) -> int:
             print(f"note: {len(trace.force_n)} samples are fewer than one mass-estimation window; slip events only")
         analysis = analyze_trace(trace.force_n, trace.fs_hz, args.stiffness, method=args.method, threshold=args.threshold)
     except TraceError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
+        return error(str(exc))
     if trace.problem:
         print(f"warning: {trace.problem}; analysed the first {len(trace.force_n)} samples", file=sys.stderr)
     print(f"{args.trace}: {analysis.n_samples} samples at {analysis.fs_hz:g} Hz ({analysis.n_samples / analysis.fs_hz:.3f} s)")
@@ -230,8 +231,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         plot_analysis(trace.force_n, analysis, args.threshold, out, args.trace.name)
     except OSError as exc:
-        print(f"error: cannot write the plot {out}: {exc.strerror}", file=sys.stderr)
-        return 2
+        return error(f"cannot write the plot {out}: {exc.strerror}")
     print(f"wrote {out}")
     return 1 if trace.problem else 0
 

@@ -84,3 +84,16 @@ def test_an_unwritable_plot_name_is_refused_before_the_analysis(trace, name, mes
     assert result.returncode == 2 and message in result.stderr and "Traceback" not in result.stderr
     assert len(result.stderr.strip().splitlines()) == 1 and "slip events" not in result.stdout
     assert trace.read_bytes() == before  # --out naming the trace itself must not overwrite it
+
+
+@pytest.mark.parametrize(
+    "args,message",
+    [
+        (["--bad-flag"], "error: the following arguments are required: trace, --stiffness (see python -m features analyze --help)"),
+        (["x.csv", "--stiffness", "1", "--bad-flag"], "error: unrecognized arguments: --bad-flag (see python -m features --help)"),
+        (["x.csv", "--stiffness", "abc"], "error: argument --stiffness: invalid float value: 'abc' (see python -m features analyze --help)"),
+    ],
+)
+def test_a_mistyped_command_is_one_line_as_in_the_other_commands(args, message):
+    result = analyze(*args)
+    assert result.returncode == 2 and result.stderr == message + "\n" and result.stdout == ""
