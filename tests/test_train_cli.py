@@ -49,6 +49,7 @@ def test_each_algorithm_trains_a_few_hundred_steps(tmp_path, algo, extra):
         (["--hyperparams", "normalize=maybe"], "hyperparams normalize must be true or false, got 'maybe'"),
         (["--hyperparams", "policy_kwargs={net_arch: [-1]}"], "hyperparams of ppo: Trying to create tensor with negative dimension"),
         (["--timestepz", "5"], "error: unrecognized arguments: --timestepz 5 (see python -m train --help)"),
+        (["--hyperparams", "n_envs=2.5"], "--n-envs must be an integer >= 1, got 2.5"),  # was truncated to 2
     ],
 )
 def test_bad_input_is_one_line_before_training(tmp_path, args, message):
@@ -56,6 +57,20 @@ def test_bad_input_is_one_line_before_training(tmp_path, args, message):
     assert result.returncode == 2 and message in result.stderr
     assert result.stderr.count("\n") == 1 and "Traceback" not in result.stderr
     assert not (tmp_path / "run").exists()
+
+
+def test_help_lists_every_config_field_with_its_default():
+    import dataclasses
+
+    from train.config import TrainConfig
+
+    result = subprocess.run([sys.executable, "-m", "train", "--help"], capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr
+    text = " ".join(result.stdout.split())  # as one line, whatever the wrapping
+    for f in dataclasses.fields(TrainConfig):
+        assert (f"--{f.name.replace('_', '-')} " if f.metadata["option"] else f" {f.name}: ") in text, f.name
+    for shown in ("--timesteps TIMESTEPS environment steps", "(default: 100000 steps)", "(default: fsr_window)", "(default: the hyperparameters' n_envs, else 1)", "normalize: normalise"):
+        assert shown in text
 
 
 def test_a_refused_hyperparameter_leaves_no_folder_so_the_corrected_command_runs(tmp_path):

@@ -9,40 +9,89 @@ or ``--config FILE``); ``--hyperparams key=value`` overrides single entries.
 
 from __future__ import annotations
 
+import argparse
+import dataclasses
 import sys
+import textwrap
 from pathlib import Path
 
 import yaml
 
 from envs.cli import ArgumentParser, error
-from envs.scenarios import SCENARIO_SETS
-from features.observations import FEATURE_GROUPS
+from envs.cli import HelpFormatter as BaseHelpFormatter
 from train.config import ALGOS, RUN_KEYS, ConfigError, TrainConfig, load_hyperparams
 
 
+def comma_list(text: str) -> tuple[str, ...]:
+    """``a,b`` as ``("a", "b")``; empty items are dropped (``validate`` refuses an empty list)."""
+    return tuple(item for item in text.split(",") if item)
+
+
+def option_name(f: dataclasses.Field) -> str:
+    return "--" + f.name.replace("_", "-")
+
+
+def default_text(f: dataclasses.Field) -> str:
+    """A field's default in words, with its unit."""
+    default = f.default if f.default is not dataclasses.MISSING else f.default_factory()
+    unit = f" {f.metadata['unit']}" if f.metadata["unit"] else ""
+    if f.metadata["from_hyperparams"]:
+        return f"the hyperparameters' {f.name}, else {default}{unit}"
+    return f"{default}{unit}"
+
+
+def add_config_options(parser: ArgumentParser) -> None:
+    """One option per ``TrainConfig`` field that has one: its name, type, default and help
+    all come from the field (``train.config.setting``)."""
+    for f in dataclasses.fields(TrainConfig):
+        meta = f.metadata
+        if not meta["option"]:
+            continue
+        if isinstance(f.default, tuple):
+            kind, default = comma_list, ",".join(f.default)  # argparse passes a str default through type
+        elif isinstance(f.default, int) and not isinstance(f.default, bool):
+            kind, default = int, f.default
+        elif isinstance(f.default, str):
+            kind, default = str, f.default
+        else:
+            raise TypeError(f"TrainConfig.{f.name}: no option for a {type(f.default).__name__} field")
+        if meta["from_hyperparams"]:
+            default = None  # not typed: config_from_args takes the hyperparameter file's value
+            shown = default_text(f)
+        else:
+            shown = "%(default)s" + (f" {meta['unit']}" if meta["unit"] else "")
+        help_text = f"{meta['help'].replace('%', '%%')} (default: {shown})"
+        parser.add_argument(option_name(f), dest=f.name, type=kind, default=default, help=help_text)
+
+
+def other_fields_epilog(width: int = 79) -> str:
+    """The ``TrainConfig`` fields without an option, one paragraph each."""
+    lines = ["config.yml also holds:"]
+    for f in dataclasses.fields(TrainConfig):
+        if not f.metadata["option"]:
+            text = f"{f.name}: {f.metadata['help']} (default: {default_text(f)})"
+            lines.append(textwrap.fill(text, width, initial_indent="  ", subsequent_indent="    "))
+    return "\n".join(lines)  # argparse %-formats an epilog only where it holds %(prog)
+
+
+class HelpFormatter(BaseHelpFormatter, argparse.RawDescriptionHelpFormatter):
+    """``envs.cli``'s, with the description and epilog as written (wrapped here)."""
+
+
 def build_parser() -> ArgumentParser:
-    p = ArgumentParser(prog="python -m train", description=__doc__.split("\n\n")[0])
-    p.add_argument("--algo", default="ppo", help=f"SB3 algorithm: {', '.join(ALGOS)}")
-    p.add_argument("--features", default="fsr_window", help=f"comma-separated feature groups the policy observes: {', '.join(FEATURE_GROUPS)}")
-    p.add_argument("--scenarios", default="train", help=f"scenario set to train on: {', '.join(sorted(SCENARIO_SETS))}")
-    p.add_argument("--eval-scenarios", default="val", help="scenario set of the periodic evaluation that keeps the best model")
-    p.add_argument("--timesteps", type=int, default=100_000, help="environment steps to train for (policy steps; PPO trains whole rollouts of n_steps x n_envs, so it may run past this)")
-    p.add_argument("--seed", type=int, default=0, help="one seed for python, numpy, torch and the environments")
+    description = textwrap.fill(__doc__.split("\n\n")[0], 79)
+    p = ArgumentParser(prog="python -m train", description=description, epilog=other_fields_epilog(), formatter_class=HelpFormatter)
+    add_config_options(p)
     p.add_argument("--out", type=Path, default=None, help="run folder (required unless --resume)")
     p.add_argument("--resume", type=Path, default=None, help="continue the run in this folder from its last checkpoint")
     p.add_argument("--config", type=Path, default=None, help="YAML hyperparameter file (rl-baselines3-zoo layout) instead of the algorithm's default")
     p.add_argument("--hyperparams", nargs="*", default=[], metavar="KEY=VALUE", help="override single hyperparameters (YAML values)")
-    p.add_argument("--n-envs", type=int, default=None, help="parallel environments (default: from the hyperparameters)")
-    p.add_argument("--eval-freq", type=int, default=10_000, help="evaluate every this many steps (0: never)")
-    p.add_argument("--eval-episodes", type=int, default=10, help="episodes per evaluation")
-    p.add_argument("--checkpoint-freq", type=int, default=10_000, help="checkpoint every this many steps")
-    p.add_argument("--torch-threads", type=int, default=1, help="torch threads; 1 makes a seed reproduce the same model")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     return p
 
 
 def config_from_args(args) -> TrainConfig:
-    hyper = load_hyperparams(args.algo if args.algo in ALGOS else "ppo", args.config) if args.algo in ALGOS else {}
+    hyper = load_hyperparams(args.algo, args.config) if args.algo in ALGOS else {}
     for item in args.hyperparams:
         key, sep, value = item.partition("=")
         if not sep or not key:
@@ -51,22 +100,13 @@ def config_from_args(args) -> TrainConfig:
             hyper[key] = yaml.safe_load(value)
         except yaml.YAMLError:
             raise ConfigError(f"--hyperparams {key}: {value!r} is not a YAML value") from None
-    config = TrainConfig(
-        algo=args.algo,
-        features=tuple(f for f in args.features.split(",") if f),
-        scenarios=args.scenarios,
-        eval_scenarios=args.eval_scenarios,
-        timesteps=args.timesteps,
-        seed=args.seed,
-        n_envs=args.n_envs if args.n_envs is not None else int(hyper.get("n_envs", 1)),
-        normalize=hyper.get("normalize", True),
-        eval_freq=args.eval_freq,
-        eval_episodes=args.eval_episodes,
-        checkpoint_freq=args.checkpoint_freq,
-        torch_threads=args.torch_threads,
-        hyperparams={k: v for k, v in hyper.items() if k not in RUN_KEYS},
-    )
-    return config.validate()
+    values = {"hyperparams": {k: v for k, v in hyper.items() if k not in RUN_KEYS}}
+    for f in dataclasses.fields(TrainConfig):
+        if f.metadata["option"] and getattr(args, f.name) is not None:
+            values[f.name] = getattr(args, f.name)
+        elif f.metadata["from_hyperparams"] and f.name in hyper:
+            values[f.name] = hyper[f.name]  # as written there: validate refuses n_envs: 2.5
+    return TrainConfig(**values).validate()
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -8,6 +8,7 @@ mapping; ``policy_kwargs.activation_fn`` names a ``torch.nn`` class (``ReLU``, `
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import math
 from dataclasses import dataclass, field
@@ -30,38 +31,43 @@ class ConfigError(ValueError):
     """A bad option or file, said in one line."""
 
 
+def setting(default, help: str, *, unit: str = "", option: bool = True, from_hyperparams: bool = False):
+    """A ``TrainConfig`` field declared once: its default and its line of ``--help``.
+
+    unit: what the default counts (``steps``), shown after it in ``--help``.
+    option: the field has a ``python -m train --option`` of its name (``n_envs`` is
+        ``--n-envs``); the others come from the hyperparameter file or another command.
+    from_hyperparams: without its option, the field takes the hyperparameter file's key of
+        its name, else the default.
+    """
+    metadata = {"help": help, "unit": unit, "option": option, "from_hyperparams": from_hyperparams}
+    if isinstance(default, (dict, list)):
+        return field(default_factory=lambda: copy.deepcopy(default), metadata=metadata)
+    return field(default=default, metadata=metadata)
+
+
 @dataclass
 class TrainConfig:
-    """Everything a run needs; written to the run folder as ``config.yml``."""
+    """Everything a run needs; written to the run folder as ``config.yml``.
 
-    algo: str = "ppo"
-    """SB3 algorithm: ppo, sac or td3."""
-    features: tuple[str, ...] = ("fsr_window",)
-    """feature groups the policy observes (features.FEATURE_GROUPS)."""
-    scenarios: str = "train"
-    """scenario set to train on (envs.SCENARIO_SETS)."""
-    eval_scenarios: str = "val"
-    """scenario set of the periodic evaluation that keeps the best model."""
-    timesteps: int = 100_000
-    """environment steps to train for (policy steps, not physics steps)."""
-    seed: int = 0
-    """one seed for python, numpy, torch and the environments."""
-    n_envs: int = 1
-    """parallel environments (DummyVecEnv)."""
-    normalize: bool = True
-    """normalise observations with VecNormalize (statistics saved with every checkpoint)."""
-    eval_freq: int = 10_000
-    """evaluate every this many environment steps (0: never)."""
-    eval_episodes: int = 10
-    """episodes per evaluation."""
-    checkpoint_freq: int = 10_000
-    """checkpoint every this many environment steps."""
-    torch_threads: int = 1
-    """torch.set_num_threads; 1 makes a seed reproduce the same model."""
-    env_kwargs: dict = field(default_factory=dict)
-    """extra keyword arguments of ProstheticGrasp-v0."""
-    hyperparams: dict = field(default_factory=dict)
-    """SB3 constructor arguments (from the YAML file, then --hyperparams overrides)."""
+    Each field's ``setting`` is also its ``python -m train`` option: a tuple is a
+    comma-separated list there, an int an integer; ``validate`` checks the values.
+    """
+
+    algo: str = setting("ppo", f"SB3 algorithm: {', '.join(ALGOS)}")
+    features: tuple[str, ...] = setting(("fsr_window",), f"comma-separated feature groups the policy observes: {', '.join(FEATURE_GROUPS)}")
+    scenarios: str = setting("train", f"scenario set to train on: {', '.join(sorted(SCENARIO_SETS))}")
+    eval_scenarios: str = setting("val", "scenario set of the periodic evaluation that keeps the best model")
+    timesteps: int = setting(100_000, "environment steps to train for (policy steps, not physics steps; PPO trains whole rollouts of n_steps x n_envs, so it may run past this)", unit="steps")
+    seed: int = setting(0, "one seed for python, numpy, torch and the environments")
+    n_envs: int = setting(1, "parallel environments (DummyVecEnv)", from_hyperparams=True)
+    normalize: bool = setting(True, "normalise observations with VecNormalize (statistics saved with every checkpoint)", option=False, from_hyperparams=True)
+    eval_freq: int = setting(10_000, "evaluate every this many environment steps (0: never)", unit="steps")
+    eval_episodes: int = setting(10, "episodes per evaluation", unit="episodes")
+    checkpoint_freq: int = setting(10_000, "checkpoint every this many environment steps", unit="steps")
+    torch_threads: int = setting(1, "torch threads (torch.set_num_threads); 1 makes a seed reproduce the same model")
+    env_kwargs: dict = setting({}, "extra keyword arguments of ProstheticGrasp-v0", option=False)
+    hyperparams: dict = setting({}, f"SB3 constructor arguments: the hyperparameter file's (less {', '.join(RUN_KEYS)}), then --hyperparams overrides", option=False)
 
     def validate(self) -> "TrainConfig":
         if self.algo not in ALGOS:
