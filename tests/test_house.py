@@ -88,14 +88,12 @@ def test_no_cache_files_are_tracked():
 
 
 @needs_git
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason="results scripts being moved")
 def test_results_holds_no_scripts():
     scripts = [name for name in tracked("results") if name.endswith(".py")]
     assert not scripts, f"scripts under results/: {scripts}"
 
 
 @needs_git
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason="results scripts being moved")
 def test_no_tracked_module_edits_sys_path():
     pattern = re.compile(r"\bsys\.path\.(insert|append)\b")
     offenders = []
