@@ -33,7 +33,7 @@ and the thumb's travel for k_e):
 The action is ``reference term + slip term``, in newtons, clipped to
 ``[0, max_added_force_n]``: the controller never grips less than the user asks.
 
-It reads the raw ``ProstheticGrasp-v0`` observation (or ``feature_groups=["fsr_window"]``,
+It reads the raw ``ProstheticGrasp-v1`` observation (or ``feature_groups=["fsr_window"]``,
 the same layout): the FSR history first (``fsr_history_ms`` values, oldest first), then
 the desired force, the motor force and the thumb's travel (mm).  Each call consumes the newest ``policy_period_ms`` samples; at an
 episode's first call (``episode_start`` true, or after ``reset()``) it consumes the whole
@@ -47,7 +47,7 @@ import math
 import numpy as np
 
 from envs.cups import GRAVITY_M_S2
-from envs.prosthetic_grasp_v0 import ProstheticGraspEnv
+from envs.prosthetic_grasp_v1 import ProstheticGraspEnv
 from features import SLIP_THRESHOLD_D1SQ, SlipDetector, StreamingMassEstimator, predict_grip_decline
 from features.observations import DEFAULT_STIFFNESS_N_PER_M  # the plastic cup's: when the grasp gives nothing to calibrate on
 from features.slip import PAPER_A1, PAPER_A2

@@ -1,6 +1,6 @@
 """prosgrasp environments: the simulated prosthetic hand and its Gymnasium environment.
 
-``import envs`` registers ``ProstheticGrasp-v0``; ``envs.simulate_trial`` runs one scripted
+``import envs`` registers ``ProstheticGrasp-v1``; ``envs.simulate_trial`` runs one scripted
 trial without RL.
 
 The package's names are loaded on first use (PEP 562), so ``import envs`` and
@@ -16,7 +16,12 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 import gymnasium as gym  # noqa: E402
 
-ENV_ID = "ProstheticGrasp-v0"
+ENV_ID = "ProstheticGrasp-v1"
+RETIRED_IDS = {
+    "ProstheticGrasp-v0": "ProstheticGrasp-v0 was replaced by ProstheticGrasp-v1, whose friction is rate-and-state with a "
+    "random wall roughness instead of v0's periodic wall texture (the slip signal depended on where the pads rested on "
+    "it) and whose striker hits the rim; gym.make('ProstheticGrasp-v1')",
+}
 
 # Each lazily exported name and the submodule that defines it.
 _LAZY = {
@@ -52,7 +57,7 @@ def __dir__():
 
 
 def make_prosthetic_grasp(feature_groups=None, feature_options: dict | None = None, **kwargs) -> gym.Env:
-    """Entry point of ``ProstheticGrasp-v0``: the env inside a ``TimeLimit`` of its own length.
+    """Entry point of ``ProstheticGrasp-v1``: the env inside a ``TimeLimit`` of its own length.
 
     feature_groups: list of ``features.FEATURE_GROUPS`` (or a comma-separated string) to
         observe instead of the raw observation; None keeps the raw one.
@@ -65,7 +70,7 @@ def make_prosthetic_grasp(feature_groups=None, feature_options: dict | None = No
     """
     from gymnasium.wrappers import TimeLimit
 
-    from envs.prosthetic_grasp_v0 import ProstheticGraspEnv
+    from envs.prosthetic_grasp_v1 import ProstheticGraspEnv
 
     env = ProstheticGraspEnv(**kwargs)
     steps = int(round(env.episode_duration_s / env.dt))
@@ -78,8 +83,20 @@ def make_prosthetic_grasp(feature_groups=None, feature_options: dict | None = No
     return TimeLimit(env, max_episode_steps=steps)
 
 
+def retired(env_id: str):
+    """Entry point of a retired id: one error that says what replaced it and why."""
+
+    def make(**kwargs):
+        raise gym.error.Error(RETIRED_IDS[env_id])
+
+    return make
+
+
 if ENV_ID not in gym.registry:
     # A string entry point: gym.make imports the simulator, registration does not.
     gym.register(id=ENV_ID, entry_point="envs:make_prosthetic_grasp")
+for _retired_id in RETIRED_IDS:
+    if _retired_id not in gym.registry:
+        gym.register(id=_retired_id, entry_point=retired(_retired_id))
 
 __all__ = sorted(["ENV_ID", "make_prosthetic_grasp", *_LAZY])

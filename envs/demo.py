@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from envs.cli import ArgumentParser
-from envs.disturbances import STRIKER_MAX_FORCE_N
+from envs.disturbances import DEFAULT_STRIKER_HIT, STRIKER_HIT_SIDES, STRIKER_MAX_FORCE_N
 from envs.cups import MASS_RANGE_KG
 from envs.trial import GRASP_FORCE_RANGE_N, MAX_DURATION_S
 from features import SLIP_THRESHOLD_D1SQ, frequency_from_mass, haar_d1_energy
@@ -32,7 +32,9 @@ def build_parser() -> ArgumentParser:
     p.add_argument("--impulse-n", type=float, default=4.0, help=f"striker's peak force (N, 0-{STRIKER_MAX_FORCE_N:g}; 0: no knock)")
     p.add_argument("--impulse-time-s", type=float, default=0.2, help="when the striker hits (s, before --duration-s)")
     p.add_argument("--duration-s", type=float, default=0.6, help=f"recorded time (s, 0.016-{MAX_DURATION_S:g})")
-    p.add_argument("--seed", type=int, default=0, help="seed of the sensor noise (>= 0)")
+    p.add_argument("--striker-hit", default=DEFAULT_STRIKER_HIT, choices=sorted(STRIKER_HIT_SIDES),
+                   help="where the striker comes down on the cup's top")
+    p.add_argument("--seed", type=int, default=0, help="seed of the wall's roughness and the sensor noise (>= 0)")
     p.add_argument("--no-noise", action="store_true", help="noise-free FSR")
     p.add_argument("--out", type=Path, default=Path("runs/demo"), help="output folder")
     return p
@@ -48,6 +50,7 @@ def summarize(record) -> dict:
         "mass_kg": params["mass_kg"],
         "grasp_force_n": params["grasp_force_n"],
         "impulse_n": params["impulse_n"],
+        "striker_hit": params["striker_hit"],
         "holding_force_n": round(params["holding_force_n"], 4),
         "predicted_frequency_hz": round(frequency_from_mass(cup["mass_kg"], cup["stiffness_n_per_m"]), 2),
         "slip_onset_s": record.slip_onset_s,
@@ -117,6 +120,7 @@ def main(argv: list[str] | None = None) -> int:
             seed=args.seed,
             noise=not args.no_noise,
             impulse_time_s=args.impulse_time_s,
+            striker_hit=args.striker_hit,
         )
     except ValueError as exc:
         # simulate_trial names its keyword (mass_kg); the user typed the flag (--mass-kg).

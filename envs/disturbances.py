@@ -17,6 +17,12 @@ from envs.layout import N_ONSET_STATE, ONSET_REPORTED, ONSET_RUN_DISTANCE_M, ONS
 DEFAULT_IMPULSE_DURATION_S = 0.005  # contact time of the slip paper's striker (assumed)
 STRIKER_MAX_FORCE_N = 20.0  # the disturbance generator's range is 0-20 N
 POUR_SPEED_M_S = 1.0  # speed of the poured stream at the rim
+# Where the striker comes down on the cup's top, as the side of the grasp axis it hits (the
+# thumb at -1, the fingers at +1): on the axis, or on the rim.  The papers say only that it
+# hits the top of the cup; an open cup's top is its rim, and the slip protocol's default side
+# is the fingers' (docs/model.md: the striker's hit).
+STRIKER_HIT_SIDES = {"axis": 0.0, "rim_thumb": -1.0, "rim_fingers": 1.0}
+DEFAULT_STRIKER_HIT = "rim_fingers"
 
 
 @dataclass(frozen=True)

@@ -43,6 +43,7 @@ import numpy as np
 
 from envs import interface as itf
 from envs import layout as L
+from envs.disturbances import DEFAULT_STRIKER_HIT, STRIKER_HIT_SIDES
 from envs.layout import FRAME_SKIP, PHYSICS_TIMESTEP_S, SAMPLE_PERIOD_S
 from envs.cups import (  # noqa: F401 - the cups, re-exported: hand_model is where the simulator's users look
     CUP_RGBA,
@@ -50,11 +51,13 @@ from envs.cups import (  # noqa: F401 - the cups, re-exported: hand_model is whe
     GRAVITY_M_S2,
     MASS_RANGE_KG,
     MATERIALS,
+    ROUGHNESS_LENGTH_M,
+    ROUGHNESS_STEP_M,
     SHEAR_TO_NORMAL,
     CupMaterial,
     CupParameters,
     _check_range,
-    check_texture_phase,
+    roughness_profiles,
     equivalent_stiffness_from_axial,
 )
 
@@ -64,7 +67,6 @@ CUP_RADIUS_M = 0.035  # cup radius at the pads' height (the cup's centre of mass
 CUP_HEIGHT_M = 0.100  # cup height; the pads sit at mid-height
 FINGER_Z_OFFSET_M = 0.012  # index above, middle finger below the thumb, +-12 mm, opposite it
 KELVIN_VOIGT_TAU_S = 1e-4  # silicone damping time constant: c = k * tau
-STRIBECK_VELOCITY_M_S = 1e-3  # sliding speed at which friction falls to kinetic
 FSR_TILT_DEG = 15.0  # the FSR's axis (flat on the pulp), tilted up from the grasp axis
 
 HANDOVER_S = 0.05  # the experimenter lets go of the cup over this time ...
@@ -124,13 +126,11 @@ class HandParameters:
     """The hand's own physical parameters that are not the motor's (see the module docstring)."""
 
     fsr_tilt_deg: float = FSR_TILT_DEG  # the FSR's axis (flat on the pulp), tilted up from the grasp axis (deg)
-    stribeck_velocity_m_s: float = STRIBECK_VELOCITY_M_S  # sliding speed at which friction falls to kinetic (m/s)
     kelvin_voigt_tau_s: float = KELVIN_VOIGT_TAU_S  # silicone damping time constant, c = k*tau (s)
     thumb_damping_scale: float = 1.0  # factor on the thumb's back-EMF damping (1: the motor's own)
 
     def validate(self) -> None:
         _check_range("fsr_tilt_deg", self.fsr_tilt_deg, 0.0, 45.0, "deg")
-        _check_range("stribeck_velocity_m_s", self.stribeck_velocity_m_s, 1e-6, 1.0, "m/s")
         _check_range("kelvin_voigt_tau_s", self.kelvin_voigt_tau_s, 0.0, 1e-2, "s")
         _check_range("thumb_damping_scale", self.thumb_damping_scale, 0.0, 100.0, "")
 
@@ -199,12 +199,15 @@ class HandSimulator:
         s[L.SIM_CUP_TAN_TAPER] = math.tan(math.radians(CUP_TAPER_DEG))
         s[L.SIM_DT_S], s[L.SIM_SAMPLE_PERIOD_S] = PHYSICS_TIMESTEP_S, SAMPLE_PERIOD_S
         s[L.SIM_DROP_DISTANCE_M], s[L.SIM_CRUSH_LIMIT_N] = DROP_DISTANCE_M, math.inf
+        s[L.SIM_ROUGHNESS_STEP_M] = ROUGHNESS_STEP_M
+        self.set_striker_hit(DEFAULT_STRIKER_HIT)
         # Views into MuJoCo's buffers, made once: each attribute access on MjData/MjModel
         # builds a new numpy view (about half a microsecond), and a step reads several.
         self._qpos, self._qvel, self._actuator_force = d.qpos, d.qvel, d.actuator_force
         self._body_mass = m.body_mass
         self._mj = (d.qpos, d.qvel, d.ctrl, d.xfrc_applied[self._cup_body], d.qfrc_applied, m.body_mass, m.body_inertia, np.zeros(m.nq))
-        self._contact = (self.pads, self.pad_state, self.pad_out, np.zeros(L.N_ACC))
+        self._roughness = np.zeros((3, int(round(ROUGHNESS_LENGTH_M / ROUGHNESS_STEP_M))))  # drawn per trial by grasp()
+        self._contact = (self.pads, self.pad_state, self.pad_out, np.zeros(L.N_ACC), self._roughness)
         self.period_out = np.zeros(L.N_OUTP)  # the last period's totals and last-sample values
         self._period = np.zeros(L.N_PER, dtype=np.int64)
         self._step_schedule = np.zeros((1, L.N_SCHED))  # step()'s one sample of inputs
@@ -216,6 +219,7 @@ class HandSimulator:
         self.compiled_sample = compiled_sample
         self.cup: CupParameters | None = None
         self._striker_down = False
+        self._read_back()
 
     @property
     def compiled_sample(self) -> bool:
@@ -249,40 +253,34 @@ class HandSimulator:
             p[L.PAD_K_TANGENT] = share * k_t_side
             p[L.PAD_C_NORMAL] = share * k_n_side * tau
             p[L.PAD_C_TANGENT] = share * k_t_side * tau
-            p[L.PAD_MU_STATIC] = cup.static_friction
-            p[L.PAD_MU_KINETIC] = cup.kinetic_friction
-            p[L.PAD_STRIBECK_V] = self.hand.stribeck_velocity_m_s
+            mu0 = cup.mu0
+            p[L.PAD_MU0], p[L.PAD_RS_A], p[L.PAD_RS_B] = mu0, cup.rs_a_ratio * mu0, cup.rs_b_ratio * mu0
+            p[L.PAD_RS_DC_M], p[L.PAD_RS_V0_M_S] = cup.rs_dc_m, cup.rs_v0_m_s
             tilt = math.radians(self.hand.fsr_tilt_deg) if i == 0 else 0.0  # only the thumb carries an FSR
             p[L.PAD_SENSOR_COS] = math.cos(tilt)
             p[L.PAD_SENSOR_SIN] = math.sin(tilt)
-            p[L.PAD_TEXTURE_WAVELENGTH] = cup.texture_wavelength_m
-            p[L.PAD_FRICTION_RIPPLE] = cup.friction_ripple
 
     def _set_cup_mass(self, mass_kg: float) -> None:
         """The cup's mass and inertia, through the physics step's own routine."""
         self._reference["set_cup_mass"](self._mj, self.index, self.sim_state, mass_kg)
 
-    def grasp(self, grasp_force_n: float, texture_phase: float = 0.0) -> None:
+    def grasp(self, grasp_force_n: float, rng: np.random.Generator | None = None) -> None:
         """Start a trial: the cup is placed in the hand, which closes at ``grasp_force_n``.
 
         The pads are pre-loaded to the grasp force, the cup's weight is handed over
         smoothly, and the grasp settles; then the clock is set to zero.
 
-        texture_phase: where the pads are placed on the wall's texture, as a fraction of its
-            wavelength, in [0, 1).  0 and 0.5 both put them where the friction is its mean;
-            at 0 a slide first runs into a dip of the texture, at 0.5 up an asperity.  A pad
-            placed where the texture cannot hold the cup slides during the hand-over to where
-            it can (``thumb_texture_phase`` says where it came to rest).
+        rng: draws the wall's roughness under each pad for this trial
+            (``envs.cups.roughness_profiles``); None gives a smooth wall.
         """
         if self.cup is None:
             raise RuntimeError("configure() a cup before grasp()")
-        check_texture_phase(texture_phase)
         m, d, s = self.model, self.data, self.sim_state
         mujoco.mj_resetData(m, d)
         self._set_cup_mass(self.cup.mass_kg)
         s[L.SIM_ADDED_MASS_KG] = 0.0
         self.pad_state[:] = 0.0
-        self.pad_state[:, L.STATE_SLID_PATH] = texture_phase * self.pads[:, L.PAD_TEXTURE_WAVELENGTH]
+        self._roughness[:] = roughness_profiles(rng, self._roughness.shape[0], self.cup)
         # Pad points at the cup's surface, thumb at q = 0.
         tan_a = s[L.SIM_CUP_TAN_TAPER]
         cos_a = 1.0 / math.sqrt(1.0 + tan_a * tan_a)
@@ -315,6 +313,7 @@ class HandSimulator:
         s[L.SIM_TIME_S] = 0.0
         s[L.SIM_Z_REFERENCE] = d.qpos[self._cup_qpos + 2]
         s[L.SIM_SLID_TOTAL] = s[L.SIM_DROP_M] = 0.0
+        self._read_back()
 
     # -- stepping -----------------------------------------------------------------------
 
@@ -343,6 +342,7 @@ class HandSimulator:
         self.period_out[:] = 0.0
         self._period[:] = (0, 1, 0)  # PER_FIRST_SAMPLE, PER_N_SAMPLES, PER_READ_SENSOR
         self._advance(self.index, self._mj, self._contact, self.sim_state, self._step_schedule, self._no_sensor, self._period, self.period_out)
+        self._read_back()
         self._striker_down = striker_force_n > 0
 
     def _voltage(self, command_n: float) -> float:
@@ -367,7 +367,17 @@ class HandSimulator:
             onsets.onsets_s.extend(self._onsets_out[:n_onsets].tolist())
             out[L.OUTP_N_ONSETS] = 0.0
         self._striker_down = out[L.OUTP_STRIKER] > 0
+        self._read_back()
         return reason
+
+    def set_striker_hit(self, where: str) -> None:
+        """Where the striker comes down on the cup's top: ``envs.disturbances.STRIKER_HIT_SIDES``'s
+        keys, on the axis or on the rim (the cup's radius from it, on the thumb's or the fingers' side)."""
+        if where not in STRIKER_HIT_SIDES:
+            raise ValueError(f"striker_hit must be one of {sorted(STRIKER_HIT_SIDES)}, got {where!r}")
+        self.striker_hit = where
+        self.sim_state[L.SIM_HIT_X_M] = STRIKER_HIT_SIDES[where] * CUP_RADIUS_M
+        self.sim_state[L.SIM_HIT_Z_M] = CUP_HEIGHT_M / 2
 
     def sync_visuals(self) -> None:
         """Put the striker where a picture should show it (rendering only)."""
@@ -376,62 +386,23 @@ class HandSimulator:
 
     # -- the state, by name ---------------------------------------------------------------
 
-    @property
-    def time_s(self) -> float:
-        """The clock (s): 0 when the grasp has settled, the end of the last sample after."""
-        return float(self.sim_state[L.SIM_TIME_S])
-
-    @property
-    def true_force_n(self) -> float:
-        """Last sample's load along the thumb FSR's tilted axis (N)."""
-        return float(self.period_out[L.OUTP_TRUE_FORCE])
-
-    @property
-    def grip_force_n(self) -> float:
-        """Last sample's squeeze of the thumb along the grasp axis: the grip (N)."""
-        return float(self.period_out[L.OUTP_GRIP_FORCE])
-
-    @property
-    def normal_force_n(self) -> float:
-        """Last sample's thumb pad normal force on the wall (N)."""
-        return float(self.period_out[L.OUTP_NORMAL_FORCE])
-
-    @property
-    def slide_velocity_m_s(self) -> float:
-        """Last sample's vertical sliding velocity of the cup past the thumb pad (m/s), < 0 down."""
-        return float(self.period_out[L.OUTP_SLIDE_VZ])
-
-    @property
-    def slid_m(self) -> float:
-        """Distance slid in the last sample (m)."""
-        return float(self.period_out[L.OUTP_SLID])
-
-    @property
-    def slid_total_m(self) -> float:
-        """Distance slid since the grasp settled (m)."""
-        return float(self.sim_state[L.SIM_SLID_TOTAL])
-
-    @property
-    def drop_m(self) -> float:
-        """How far the cup has moved down since the grasp settled (m)."""
-        return float(self.sim_state[L.SIM_DROP_M])
-
-    @property
-    def max_pad_normal_force_n(self) -> float:
-        """Largest pad normal force during the last sample (N)."""
-        return float(self.period_out[L.OUTP_MAX_NORMAL])
-
-    @property
-    def added_mass_kg(self) -> float:
-        """Liquid poured in since the grasp (kg)."""
-        return float(self.sim_state[L.SIM_ADDED_MASS_KG])
-
-    @property
-    def thumb_texture_phase(self) -> float:
-        """Where the thumb's pad is on the wall's texture now, as a fraction of its wavelength:
-        where ``grasp`` placed it plus what it has slid since, the hand-over included (a pad
-        placed on a dip slides to where the texture holds it)."""
-        return float(self.pad_state[0, L.STATE_SLID_PATH] / self.pads[0, L.PAD_TEXTURE_WAVELENGTH]) % 1.0
+    def _read_back(self) -> None:
+        """The ground truth as plain floats, read off the step's arrays once after every call:
+        a float attribute is cheaper to read than an array item, and the environment reads
+        several per step.  ``time_s``: the clock (s), 0 when the grasp has settled;
+        ``true_force_n``: the last sample's load along the thumb FSR's tilted axis (N);
+        ``grip_force_n``: the thumb's squeeze along the grasp axis (N); ``normal_force_n``: the
+        thumb pad's normal force (N); ``slide_velocity_m_s``: the cup's vertical sliding velocity
+        past the thumb pad (m/s, < 0 down); ``slid_m``: the distance slid in the last sample (m);
+        ``slid_total_m`` and ``drop_m``: slid and fallen since the grasp settled (m);
+        ``max_pad_normal_force_n``: the largest pad normal force in the last sample (N);
+        ``added_mass_kg``: the liquid poured in (kg)."""
+        out, sim = self.period_out.tolist(), self.sim_state.tolist()
+        self.time_s, self.slid_total_m, self.drop_m = sim[L.SIM_TIME_S], sim[L.SIM_SLID_TOTAL], sim[L.SIM_DROP_M]
+        self.added_mass_kg = sim[L.SIM_ADDED_MASS_KG]
+        self.true_force_n, self.grip_force_n = out[L.OUTP_TRUE_FORCE], out[L.OUTP_GRIP_FORCE]
+        self.normal_force_n, self.slide_velocity_m_s = out[L.OUTP_NORMAL_FORCE], out[L.OUTP_SLIDE_VZ]
+        self.slid_m, self.max_pad_normal_force_n = out[L.OUTP_SLID], out[L.OUTP_MAX_NORMAL]
 
     @property
     def motor_force_n(self) -> float:

@@ -1,4 +1,4 @@
-"""The pad-cup interface: silicone compliance, Stribeck friction and the FSR's load path.
+"""The pad-cup interface: silicone compliance, rate-and-state friction and the FSR's load path.
 
 Why this is not a MuJoCo contact
 --------------------------------
@@ -7,39 +7,40 @@ so the force they make scales with the mass behind them.  A silicone pad is a sp
 series with that contact, and a light pad body between the two gives a local mode that
 the constraint must out-run (timesteps of tens of microseconds), while a heavy pad adds
 its mass to the cup's.  MuJoCo's friction is also a single coefficient that lets a held
-object creep.  So the interface is an explicit, massless compliant contact of the
-elasto-plastic ("bristle") kind, computed every physics step from the bodies' MuJoCo
-state and applied back as forces; MuJoCo integrates the rigid bodies, the motor and
-gravity.  Nothing here looks at a signal that a later estimator reads: the FSR force is
-the load through the pad, whatever the dynamics make of it.
+object creep (MuJoCo issue #3328).  So the interface is an explicit, massless compliant
+contact of the elasto-plastic ("bristle") kind, computed every physics step from the
+bodies' MuJoCo state and applied back as forces; MuJoCo integrates the rigid bodies, the
+motor and gravity.  Nothing here looks at a signal that a later estimator reads: the FSR
+force is the load through the pad, whatever the dynamics make of it.
 
 Per pad
 -------
 * The cup is a truncated cone (radius ``r0`` at its centre of mass, half-angle alpha; 0 is
-  a straight wall).
-  The pad is a point fixed to the thumb or to a finger; its penetration into the cone
-  along the wall normal compresses the silicone: ``F_N = k_n*delta + c_n*d(delta)/dt``,
-  never pulling.
+  a straight wall).  The pad is a point fixed to the thumb or to a finger; its
+  penetration into the cone along the wall normal compresses the silicone:
+  ``F_N = k_n*delta + c_n*d(delta)/dt``, never pulling.
 * Tangentially, a bristle of stiffness ``k_t`` stretches with the relative motion while
-  it sticks (no creep: a held cup stays put) and saturates at ``mu(v)*F_N`` when it
-  slides, with the Stribeck law ``mu(v) = mu_k + (mu_s - mu_k) * exp(-(v/v_s)**2)``
-  evaluated at the pad's *sliding* speed (zero while stuck), so static friction exceeds
-  kinetic.
-* The wall has a texture, asperities ``PAD_TEXTURE_WAVELENGTH`` apart: the friction limit
-  is modulated by ``1 - PAD_FRICTION_RIPPLE * sin(2 pi path / wavelength)`` (down between
-  asperities, up on them, nominal on average); the pad's place on it, ``path``, is
-  the distance it has slid since it touched the wall.  A stuck pad stays where it is on
-  the texture (its holding capacity depends on where it came to rest), and a sliding one
-  runs over it, so the friction, and what the FSR reads of it, vibrates at
-  ``v/wavelength`` only while the cup slips: this is where the slip's vibration comes
-  from.  While the cup sticks the friction force is set by equilibrium, not by the
-  texture, so a slip leaves no lasting offset.
-* The FSR lies flat on the thumb's pulp, which faces the cup tilted up from the grasp
-  axis by beta (``PAD_SENSOR_COS``/``PAD_SENSOR_SIN`` hold its cosine and sine), so it carries the pad's force along that tilted
-  axis: ``H cos(beta) + f sin(beta)`` for the squeeze H along the grasp axis and the wall
-  friction f (upwards on the cup).  That is how the cup's vertical ringing and the
-  friction's changes while it slips reach the sensor.  On a tapered wall (half-angle a)
-  the normal load adds its own share, ``N cos(beta - a) + f sin(beta - a)``.
+  it sticks (no creep: a held cup stays put) and saturates at ``mu*(1 + eps)*F_N`` when it
+  slides.
+* ``mu`` is the Dieterich-Ruina rate-and-state law in the regularised form of Baumberger
+  and Caroli (Adv. Phys. 55, 279, 2006):
+  ``mu = mu0 + a*ln(1 + v/v0) + b*ln(1 + theta*v0/D_c)``, with ``v`` the pad's sliding
+  speed at the last step (zero while stuck) and ``theta`` the contact's age, which follows
+  the aging law ``d(theta)/dt = 1 - v*theta/D_c``: it grows while the pad sticks (static
+  friction strengthens with hold time) and relaxes towards ``D_c/v`` over a slid distance
+  ``D_c`` while it slides.  The update over a step is exact at the step's speed,
+  ``theta <- D_c/v + (theta - D_c/v)*exp(-v*dt/D_c)``, since ``v*dt/D_c`` can exceed 1.
+* ``eps`` is the wall's roughness: a stationary random fluctuation of the friction limit
+  along the path the pad has slid since it touched the wall (an Ornstein-Uhlenbeck
+  profile, drawn per trial: :func:`roughness_profiles`), so a sliding pad reads broadband
+  friction noise and a resting one a constant.  No absolute position on the wall enters.
+* The FSR lies flat on the thumb's pulp, its axis tilted up from the grasp axis by beta
+  (``PAD_SENSOR_COS``/``PAD_SENSOR_SIN`` hold its cosine and sine), so it carries the pad's
+  force along that axis: ``H cos(beta) + f sin(beta)`` for the squeeze H along the grasp
+  axis and the wall force's vertical part f (upwards on the cup).
+* The striker pushes down at a point of the cup's frame (``SIM_HIT_X_M``, ``SIM_HIT_Z_M``):
+  off the axis its force carries a moment ``F*x`` that turns the cup in the grasp, so the
+  pads' normal and friction forces respond through the dynamics.
 
 The kernel is compiled with numba because it runs once per physics step (5 kHz).
 
@@ -50,7 +51,7 @@ external forces (striker, pour, the experimenter's support), ``FRAME_SKIP`` phys
 steps of the pad kernel and ``mj_step``, and, when the period reads its sensor, the FSR
 reading into the history and the slip-onset tracking.  Its arrays are laid out in
 :mod:`envs.layout`.  The compiled path runs it with MuJoCo's C ``mj_step`` bound by symbol;
-:func:`reference_period` runs the same source in the interpreter through the Python
+:func:`reference_functions` runs the same source in the interpreter through the Python
 bindings, with the same signature (``tests/test_compiled_sample.py`` checks that the two
 agree bit for bit).
 """
@@ -67,18 +68,19 @@ from envs.disturbances import onset_update
 from envs.fsr import fsr_read
 from envs.layout import (  # noqa: I001 - the names of every slot the kernel and the period read
     ACC_MAX_NORMAL_FORCE, ACC_MAX_SLIDE_STEP, ACC_THUMB_AXIS_FORCE, ACC_THUMB_GRIP_FORCE, ACC_THUMB_NORMAL_FORCE,
-    ACC_THUMB_SLIDE_VZ, FSR_NOISE_ON, FSR_STATE_NOISE_INDEX, IDX_CUP_BODY, IDX_CUP_DOF, IDX_CUP_QPOS, IDX_DATA_PTR,
-    IDX_MODEL_PTR, IDX_MOTOR, IDX_SUBSTEPS, IDX_THUMB_DOF, IDX_THUMB_QPOS, N_PAD_OUT, N_PAD_STATE, OUT_AXIS_FORCE,
+    ACC_THUMB_SLIDE_VZ, FSR_NOISE_ON, FSR_STATE_NOISE_INDEX, IDX_CUP_BODY, IDX_CUP_DOF, IDX_CUP_QPOS,
+    IDX_DATA_PTR, IDX_MODEL_PTR, IDX_MOTOR, IDX_SUBSTEPS, IDX_THUMB_DOF, IDX_THUMB_QPOS, N_PAD_OUT, N_PAD_STATE,
+    OUTP_CRUSHED, OUTP_DROPPED, OUTP_GRIP_FORCE, OUTP_GRIP_SUM, OUTP_MAX_NORMAL, OUTP_NORMAL_FORCE, OUTP_N_ONSETS,
+    OUTP_SAMPLES, OUTP_SLID, OUTP_SLIDE_VZ, OUTP_SLID_SUM, OUTP_STRIKER, OUTP_TRUE_FORCE, OUT_AXIS_FORCE,
     OUT_GRIP_FORCE, OUT_IN_CONTACT, OUT_NORMAL_FORCE, OUT_SLIDE_STEP, OUT_SLIDE_VZ, OUT_SLIDING, OUT_TANGENT_FORCE,
-    OUTP_CRUSHED, OUTP_DROPPED, OUTP_GRIP_FORCE, OUTP_GRIP_SUM, OUTP_MAX_NORMAL, OUTP_N_ONSETS, OUTP_NORMAL_FORCE,
-    OUTP_SAMPLES, OUTP_SLID, OUTP_SLID_SUM, OUTP_SLIDE_VZ, OUTP_STRIKER, OUTP_TRUE_FORCE, PAD_ANCHOR_X, PAD_ANCHOR_Y,
-    PAD_ANCHOR_Z, PAD_C_NORMAL, PAD_C_TANGENT, PAD_FRICTION_RIPPLE, PAD_K_NORMAL, PAD_K_TANGENT, PAD_MU_KINETIC,
-    PAD_MU_STATIC, PAD_ON_THUMB, PAD_SENSOR_COS, PAD_SENSOR_SIN, PAD_STRIBECK_V, PAD_TEXTURE_WAVELENGTH,
-    PER_FIRST_SAMPLE, PER_N_SAMPLES, PER_READ_SENSOR, PERIOD_DONE, PERIOD_NEED_NOISE, PERIOD_TERMINATED,
-    SCHED_POUR_KG_S, SCHED_STRIKER_N, SCHED_SUPPORT_N, SIM_ADDED_MASS_KG, SIM_CRUSH_LIMIT_N, SIM_CUP_HALF_HEIGHT_M,
-    SIM_CUP_HEIGHT_M, SIM_CUP_MASS_KG, SIM_CUP_RADIUS_M, SIM_CUP_TAN_TAPER, SIM_DROP_DISTANCE_M, SIM_DROP_M,
-    SIM_DT_S, SIM_EXTERNAL_FORCE_N, SIM_FIRST_STEP, SIM_POUR_SPEED_M_S, SIM_SAMPLE_PERIOD_S, SIM_SLID_TOTAL,
-    SIM_TIME_S, SIM_VOLTAGE_V, SIM_Z_REFERENCE, STATE_SLID_PATH, STATE_SLIDE_SPEED,
+    PAD_ANCHOR_X, PAD_ANCHOR_Y, PAD_ANCHOR_Z, PAD_C_NORMAL, PAD_C_TANGENT, PAD_K_NORMAL, PAD_K_TANGENT, PAD_MU0,
+    PAD_ON_THUMB, PAD_RS_A, PAD_RS_B, PAD_RS_DC_M, PAD_RS_V0_M_S, PAD_SENSOR_COS, PAD_SENSOR_SIN, PERIOD_DONE,
+    PERIOD_NEED_NOISE, PERIOD_TERMINATED, PER_FIRST_SAMPLE, PER_N_SAMPLES, PER_READ_SENSOR, SCHED_POUR_KG_S,
+    SCHED_STRIKER_N, SCHED_SUPPORT_N, SIM_ADDED_MASS_KG, SIM_CRUSH_LIMIT_N, SIM_CUP_HALF_HEIGHT_M, SIM_CUP_HEIGHT_M,
+    SIM_CUP_MASS_KG, SIM_CUP_RADIUS_M, SIM_CUP_TAN_TAPER, SIM_DROP_DISTANCE_M, SIM_DROP_M, SIM_DT_S,
+    SIM_EXTERNAL_FORCE_N, SIM_FIRST_STEP, SIM_HIT_X_M, SIM_HIT_Z_M, SIM_POUR_SPEED_M_S, SIM_ROUGHNESS_STEP_M,
+    SIM_SAMPLE_PERIOD_S, SIM_SLID_TOTAL, SIM_STRIKER_FORCE_N, SIM_TIME_S, SIM_VOLTAGE_V, SIM_Z_REFERENCE,
+    STATE_CONTACT_AGE_S, STATE_SLIDE_SPEED, STATE_SLID_PATH,
 )
 
 
@@ -96,23 +98,46 @@ def _rotation(qpos, cq):  # pragma: no cover - jitted
 
 
 @numba.njit(cache=True, nogil=True, inline="always")
-def _bristle_friction(pad, state, out, acc, f_n, nx, ny, nz, tx, ty, tz, dt):  # pragma: no cover - jitted
+def _roughness(profile, path_m, step_m):  # pragma: no cover - jitted
+    """The wall's relative friction fluctuation at ``path_m`` along the pad's slid path: the
+    trial's profile, sampled every ``step_m`` and interpolated linearly (wrapping round)."""
+    n = profile.shape[0]
+    u = path_m / step_m
+    j = int(u)
+    frac = u - j
+    j %= n
+    return profile[j] + frac * (profile[(j + 1) % n] - profile[j])
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def contact_age_after(theta, v, dt, d_c):  # pragma: no cover - jitted
+    """The rate-and-state contact age after ``dt`` at sliding speed ``v``: the aging law
+    ``d(theta)/dt = 1 - v*theta/D_c`` solved exactly at constant ``v`` (Euler would not do:
+    ``v*dt/D_c`` reaches 2 at 0.2 ms and 0.1 m/s)."""
+    if v <= 0.0:
+        return theta + dt
+    steady = d_c / v
+    return steady + (theta - steady) * math.exp(-v * dt / d_c)
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def _bristle_friction(pad, state, out, acc, profile, f_n, nx, ny, nz, tx, ty, tz, dt, step_m):  # pragma: no cover - jitted
     """The pad's friction force on the cup for tangential slip velocity (tx, ty, tz): the
-    bristle stretches while it sticks and saturates at mu(v)*F_N while it slides."""
+    bristle stretches while it sticks and saturates at the rate-and-state limit while it
+    slides; then the contact age evolves over the step."""
     # Keep the bristle in the (rotating) tangent plane, then stretch it.
     b_n = state[0] * nx + state[1] * ny + state[2] * nz
     b_x = state[0] - b_n * nx + tx * dt
     b_y = state[1] - b_n * ny + ty * dt
     b_z = state[2] - b_n * nz + tz * dt
     k_t = pad[PAD_K_TANGENT]
-    mu_s = pad[PAD_MU_STATIC]
-    mu_k = pad[PAD_MU_KINETIC]
-    slide_prev = state[STATE_SLIDE_SPEED] / pad[PAD_STRIBECK_V]
-    # The friction limit, static and kinetic, dips between the wall's asperities; the
-    # pad's place on the texture is the distance it has slid since it touched the wall.
-    texture_phase = 2.0 * math.pi * state[STATE_SLID_PATH] / pad[PAD_TEXTURE_WAVELENGTH]
-    ripple = 1.0 - pad[PAD_FRICTION_RIPPLE] * math.sin(texture_phase)
-    limit = (mu_k + (mu_s - mu_k) * math.exp(-slide_prev * slide_prev)) * ripple * f_n
+    v0, d_c = pad[PAD_RS_V0_M_S], pad[PAD_RS_DC_M]
+    theta = state[STATE_CONTACT_AGE_S]
+    v_prev = state[STATE_SLIDE_SPEED]
+    mu = pad[PAD_MU0] + pad[PAD_RS_B] * math.log1p(theta * v0 / d_c)
+    if v_prev > 0.0:  # the direct effect; ln(1 + 0) = 0 while stuck
+        mu += pad[PAD_RS_A] * math.log1p(v_prev / v0)
+    limit = mu * (1.0 + _roughness(profile, state[STATE_SLID_PATH], step_m)) * f_n
     b_len = math.sqrt(b_x * b_x + b_y * b_y + b_z * b_z)
     t_speed = math.sqrt(tx * tx + ty * ty + tz * tz)
     if k_t * b_len > limit:
@@ -127,6 +152,7 @@ def _bristle_friction(pad, state, out, acc, f_n, nx, ny, nz, tx, ty, tz, dt):  #
         out[OUT_SLIDE_VZ] = tz
         if t_speed * dt > acc[ACC_MAX_SLIDE_STEP]:
             acc[ACC_MAX_SLIDE_STEP] = t_speed * dt
+        state[STATE_CONTACT_AGE_S] = contact_age_after(theta, t_speed, dt, d_c)
     else:
         c_t = pad[PAD_C_TANGENT]
         ft_x, ft_y, ft_z = k_t * b_x + c_t * tx, k_t * b_y + c_t * ty, k_t * b_z + c_t * tz
@@ -135,16 +161,19 @@ def _bristle_friction(pad, state, out, acc, f_n, nx, ny, nz, tx, ty, tz, dt):  #
             scale = limit / ft_len
             ft_x, ft_y, ft_z = ft_x * scale, ft_y * scale, ft_z * scale
         state[STATE_SLIDE_SPEED] = 0.0
+        state[STATE_CONTACT_AGE_S] = contact_age_after(theta, 0.0, dt, d_c)  # stuck: the contact ages
     state[0], state[1], state[2] = b_x, b_y, b_z
     return ft_x, ft_y, ft_z
 
 
 @numba.njit(cache=True, fastmath=False, nogil=True, inline="always")
-def interface_forces(qpos, qvel, index, pads, sim, state, out, xfrc_cup, qfrc, acc):  # pragma: no cover - jitted
+def interface_forces(qpos, qvel, index, pads, sim, state, out, xfrc_cup, qfrc, acc, roughness):  # pragma: no cover - jitted
     """Compute every pad's force for one physics step and apply it.
 
     ``xfrc_cup`` (6,) is overwritten with the pads' force and torque on the cup (world
-    frame, at its centre of mass) plus ``sim[SIM_EXTERNAL_FORCE_N]`` (upwards);
+    frame, at its centre of mass) plus ``sim[SIM_EXTERNAL_FORCE_N]`` (upwards, at the centre
+    of mass) and the striker's ``sim[SIM_STRIKER_FORCE_N]`` (downwards, at the hit point
+    ``SIM_HIT_X_M``, ``SIM_HIT_Z_M`` of the cup's frame, so an off-axis hit turns the cup);
     ``qfrc[thumb dof]`` with the pads' force on the thumb slide.  ``acc`` accumulates the
     sample's sensor quantities; it is zeroed first when ``sim[SIM_FIRST_STEP]`` is 1, which
     the kernel then clears.
@@ -166,13 +195,20 @@ def interface_forces(qpos, qvel, index, pads, sim, state, out, xfrc_cup, qfrc, a
     tan_a = sim[SIM_CUP_TAN_TAPER]
     half_h = sim[SIM_CUP_HALF_HEIGHT_M]
     dt = sim[SIM_DT_S]
+    step_m = sim[SIM_ROUGHNESS_STEP_M]
     cos_a = 1.0 / math.sqrt(1.0 + tan_a * tan_a)
     sin_a = tan_a * cos_a
 
     thumb_force = 0.0
     for k in range(6):
         xfrc_cup[k] = 0.0
-    xfrc_cup[2] = sim[SIM_EXTERNAL_FORCE_N]
+    # The striker pushes down at its hit point, which turns with the cup.
+    striker = sim[SIM_STRIKER_FORCE_N]
+    hx_l, hz_l = sim[SIM_HIT_X_M], sim[SIM_HIT_Z_M]
+    rx, ry = r00 * hx_l + r02 * hz_l, r10 * hx_l + r12 * hz_l
+    xfrc_cup[2] = sim[SIM_EXTERNAL_FORCE_N] - striker
+    xfrc_cup[3] = -ry * striker
+    xfrc_cup[4] = rx * striker
     if sim[SIM_FIRST_STEP] != 0.0:
         for k in range(acc.shape[0]):
             acc[k] = 0.0
@@ -208,7 +244,7 @@ def interface_forces(qpos, qvel, index, pads, sim, state, out, xfrc_cup, qfrc, a
         if f_n < 0.0:
             f_n = 0.0
         tx, ty, tz = ux - delta_rate * nx, uy - delta_rate * ny, uz - delta_rate * nz
-        ft_x, ft_y, ft_z = _bristle_friction(pads[i], state[i], out[i], acc, f_n, nx, ny, nz, tx, ty, tz, dt)
+        ft_x, ft_y, ft_z = _bristle_friction(pads[i], state[i], out[i], acc, roughness[i], f_n, nx, ny, nz, tx, ty, tz, dt, step_m)
         # Force on the cup: the wall is pushed inwards, friction resists the relative motion.
         fx = -f_n * nx - ft_x
         fy = -f_n * ny - ft_y
@@ -315,7 +351,7 @@ def advance_period(index, mj, contact, sim, schedule, sensor, period, out):  # p
 
     index: model addresses (``IDX_*``); mj: MuJoCo's buffers ``(qpos, qvel, ctrl,
     xfrc_applied[cup], qfrc_applied, body_mass, body_inertia, qpos_scratch)``; contact:
-    ``(pads, pad_state, pad_out, acc)``; sim: the simulator's scalars (``SIM_*``);
+    ``(pads, pad_state, pad_out, acc, roughness)`` (roughness: one profile per pad); sim: the simulator's scalars (``SIM_*``);
     schedule: per-sample inputs (``SCHED_*``), row ``PER_FIRST_SAMPLE`` + k for sample k
     (rows past its end are zero); sensor: ``(fsr_params, fsr_state, noise_block, history,
     history_index, onset_state, onsets_out)``, used when ``PER_READ_SENSOR`` is 1; out: the
@@ -329,7 +365,7 @@ def advance_period(index, mj, contact, sim, schedule, sensor, period, out):  # p
     sample that crushed or dropped the cup (``PERIOD_TERMINATED``), else ``PERIOD_DONE``.
     """
     qpos, qvel, ctrl, xfrc_cup, qfrc = mj[0], mj[1], mj[2], mj[3], mj[4]
-    pads, pad_state, pad_out, acc = contact
+    pads, pad_state, pad_out, acc, roughness = contact
     fsr_params, fsr_state, noise_block = sensor[0], sensor[1], sensor[2]
     substeps = index[IDX_SUBSTEPS]
     cup_z = index[IDX_CUP_QPOS] + 2
@@ -350,10 +386,11 @@ def advance_period(index, mj, contact, sim, schedule, sensor, period, out):  # p
             set_cup_mass(mj, index, sim, sim[SIM_CUP_MASS_KG] + sim[SIM_ADDED_MASS_KG])
         t0 = sim[SIM_TIME_S]
         ctrl[index[IDX_MOTOR]] = sim[SIM_VOLTAGE_V]
-        sim[SIM_EXTERNAL_FORCE_N] = support_n - s_n - p_rate * sim[SIM_POUR_SPEED_M_S]
+        sim[SIM_EXTERNAL_FORCE_N] = support_n - p_rate * sim[SIM_POUR_SPEED_M_S]
+        sim[SIM_STRIKER_FORCE_N] = s_n
         sim[SIM_FIRST_STEP] = 1.0
         for _ in range(substeps):
-            interface_forces(qpos, qvel, index, pads, sim, pad_state, pad_out, xfrc_cup, qfrc, acc)
+            interface_forces(qpos, qvel, index, pads, sim, pad_state, pad_out, xfrc_cup, qfrc, acc, roughness)
             _mj_step(index[IDX_MODEL_PTR], index[IDX_DATA_PTR])
         # The sensor integrates over its sample period (the FSR's polymer and the ADC's
         # anti-alias filter are slower than the physics step).

@@ -22,23 +22,24 @@ PAD_K_NORMAL = 4  # silicone normal stiffness (N/m)
 PAD_K_TANGENT = 5  # silicone shear (bristle) stiffness (N/m)
 PAD_C_NORMAL = 6  # normal damping (N*s/m)
 PAD_C_TANGENT = 7  # shear damping (N*s/m)
-PAD_MU_STATIC = 8  # static friction coefficient
-PAD_MU_KINETIC = 9  # kinetic friction coefficient
-PAD_STRIBECK_V = 10  # Stribeck velocity (m/s)
+PAD_MU0 = 8  # rate-and-state friction: the coefficient at v = 0 on a fresh contact (theta = 0)
+PAD_RS_A = 9  # direct-effect coefficient a: mu rises by a*ln(1 + v/v0)
+PAD_RS_B = 10  # state (aging) coefficient b: mu rises by b*ln(1 + theta*v0/D_c)
 # The sensor's axis is tilted up from the horizontal grasp axis by beta; the kernel takes
 # cos(beta) and sin(beta), not beta, because it runs 5000 times a second (a sixth of its
 # time went on computing them).
 PAD_SENSOR_COS = 11  # cos(beta)
 PAD_SENSOR_SIN = 12  # sin(beta)
-PAD_TEXTURE_WAVELENGTH = 13  # wall texture: spacing of its asperities along the sliding path (m)
-PAD_FRICTION_RIPPLE = 14  # wall texture: relative dip of the friction coefficient between asperities
+PAD_RS_DC_M = 13  # characteristic slip distance D_c over which the contact renews itself (m)
+PAD_RS_V0_M_S = 14  # reference velocity v0 of the rate-and-state law (m/s)
 N_PAD_PARAMS = 15
 
 # -- pads: state carried between physics steps ------------------------------------------
 STATE_BRISTLE_X, STATE_BRISTLE_Y, STATE_BRISTLE_Z = 0, 1, 2  # bristle stretch, world (m)
 STATE_SLIDE_SPEED = 3  # sliding speed at the last step (m/s); 0 while stuck
-STATE_SLID_PATH = 4  # distance slid along the wall since the pad touched it (m): the texture's phase
-N_PAD_STATE = 5
+STATE_SLID_PATH = 4  # distance slid along the wall since the pad touched it (m): where it is on the roughness
+STATE_CONTACT_AGE_S = 5  # rate-and-state contact age theta (s): grows while stuck, tends to D_c/v while sliding
+N_PAD_STATE = 6
 
 # -- pads: outputs, rewritten every physics step -----------------------------------------
 OUT_NORMAL_FORCE = 0  # F_N on the cup wall (N)
@@ -94,8 +95,12 @@ N_IDX = 9
     SIM_POUR_SPEED_M_S,  # speed of the poured stream at the rim (m/s)
     SIM_EXTERNAL_FORCE_N,  # upward external force on the cup during this sample (N)
     SIM_FIRST_STEP,  # 1.0 on a sample's first physics step: the kernel clears the accumulator
-) = range(18)
-N_SIM = 18
+    SIM_STRIKER_FORCE_N,  # the striker's downward force during this sample (N), applied at the hit point
+    SIM_HIT_X_M,  # where the striker hits, in the cup's frame: along the grasp axis (m; thumb at -x) ...
+    SIM_HIT_Z_M,  # ... and above the centre of mass (m)
+    SIM_ROUGHNESS_STEP_M,  # spacing of the roughness profiles' points along the slid path (m)
+) = range(22)
+N_SIM = 22
 
 # -- per-sample inputs, one row per sample (float64) -------------------------------------
 SCHED_STRIKER_N, SCHED_POUR_KG_S, SCHED_SUPPORT_N = range(3)  # striker down, pour rate, hand's support up

@@ -95,7 +95,6 @@ class ScenarioSet:
             _uniform_union(rng, self.mass_kg[material]),
             stiffness_n_per_m=base.stiffness_n_per_m * _uniform_union(rng, self.stiffness_scale),
             static_friction=base.static_friction * friction,
-            kinetic_friction=base.kinetic_friction * friction,
             taper_deg=_uniform(rng, self.taper_deg),
         )
         desired = cup.holding_force_n() * _uniform(rng, self.force_margin)

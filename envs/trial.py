@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from envs.disturbances import Impulse, SlipOnsetTracker, striker_force_per_sample, validate_impulse
+from envs.disturbances import DEFAULT_STRIKER_HIT, Impulse, SlipOnsetTracker, striker_force_per_sample, validate_impulse
 from envs.fsr import FSR402, FSRParameters
 from envs.cups import CupParameters, equivalent_stiffness_from_axial
 from envs.hand_model import SLIP_ONSET_DISTANCE_M, HandParameters, HandSimulator
@@ -81,7 +81,7 @@ def simulate_trial(
     impulse_duration_s: float | None = None,
     fsr: FSRParameters | None = None,
     cup_overrides: dict | None = None,
-    texture_phase: float = 0.0,
+    striker_hit: str = DEFAULT_STRIKER_HIT,
     hand: HandParameters | None = None,
 ) -> TrialRecord:
     """Grasp a cup at ``grasp_force_n``, strike it once with ``impulse_n``, record ``duration_s``.
@@ -93,7 +93,7 @@ def simulate_trial(
         settles at the first value before t = 0.
     impulse_n: the striker's peak force (N, 0-20); 0 for no strike.
     duration_s: recorded time after the grasp has settled (s).
-    seed: seeds the sensor noise.
+    seed: seeds the trial: the wall's roughness under the pads, then the sensor noise.
     noise: False gives a noise-free (but still quantised) FSR.
     impulse_time_s: when the strike starts (s).
     impulse_duration_s: the striker's contact time (s); default the cup material's
@@ -101,9 +101,8 @@ def simulate_trial(
         paper 7.5 ms).
     fsr: sensor parameters; default ``FSRParameters()``.
     cup_overrides: fields of ``CupParameters`` to change (e.g. ``{"taper_deg": 4.0}``).
-    texture_phase: where the pads are placed on the wall's texture, a fraction of its
-        wavelength in [0, 1) (``HandSimulator.grasp``); 0, the default, is where every grasp
-        was placed before this argument existed.
+    striker_hit: where the striker comes down on the cup's top: ``"axis"``, ``"rim_thumb"`` or
+        ``"rim_fingers"`` (``envs.disturbances.STRIKER_HIT_SIDES``); off the axis the hit turns the cup.
     hand: the hand's physical parameters (``HandParameters``); default the shipped ones.
     """
     if not (math.isfinite(duration_s) and SAMPLE_PERIOD_S * 16 <= duration_s <= MAX_DURATION_S):
@@ -116,14 +115,15 @@ def simulate_trial(
     validate_impulse(impulse_n, impulse_duration_s)
     if impulse_n > 0 and not (0.0 <= impulse_time_s < duration_s):
         raise ValueError(f"impulse_time_s must be in [0, duration_s={duration_s}) s, got {impulse_time_s!r}")
+    rng = np.random.default_rng(seed)  # the wall's roughness, then the sensor's noise
     sensor = FSR402(fsr, noise=noise)
-    sensor.reset(np.random.default_rng(seed))
+    sensor.reset(rng)
     impulse = Impulse(impulse_time_s, impulse_n, impulse_duration_s) if impulse_n > 0 else None
 
     sim = shared_simulator(hand)
     sim.configure(cup)
-    sim.grasp(float(command[0]), texture_phase)
-    texture_phase_at_rest = sim.thumb_texture_phase
+    sim.set_striker_hit(striker_hit)
+    sim.grasp(float(command[0]), rng)
     onsets = SlipOnsetTracker(SLIP_ONSET_DISTANCE_M)
     time_s = np.arange(1, n + 1) * SAMPLE_PERIOD_S
     fsr_n = np.empty(n)
@@ -149,8 +149,7 @@ def simulate_trial(
         "material": material, "mass_kg": mass_kg,
         "grasp_force_n": float(command[0]) if np.ndim(grasp_force_n) == 0 else "profile",
         "impulse_n": impulse_n, "impulse_duration_s": impulse_duration_s, "duration_s": duration_s,
-        "seed": seed, "noise": noise, "texture_phase": texture_phase,
-        "texture_phase_at_rest": texture_phase_at_rest,  # the thumb pad's, after the hand-over (HandSimulator.thumb_texture_phase)
+        "seed": seed, "noise": noise, "striker_hit": striker_hit,
         "cup": asdict(cup), "fsr": asdict(sensor.params), "holding_force_n": cup.holding_force_n(),
     }
     return TrialRecord(

@@ -186,8 +186,8 @@ def physics_parts(steps: int, rounds: int = 5) -> dict:
     sim.grasp(2.0)
     m, d = sim.model, sim.data
     qpos, qvel, _, xfrc_cup, qfrc = sim._mj[:5]
-    pads, pad_state, pad_out, acc = sim._contact
-    args = (qpos, qvel, sim.index, pads, sim.sim_state, pad_state, pad_out, xfrc_cup, qfrc, acc)
+    pads, pad_state, pad_out, acc, roughness = sim._contact
+    args = (qpos, qvel, sim.index, pads, sim.sim_state, pad_state, pad_out, xfrc_cup, qfrc, acc, roughness)
     mj_step_c = itf._mj_step
     kernel = itf.interface_forces
 
@@ -197,14 +197,14 @@ def physics_parts(steps: int, rounds: int = 5) -> dict:
             mj_step_c(model_ptr, data_ptr)
 
     @numba.njit(cache=False)
-    def kernel_only(count, qpos, qvel, index, pads, sim_state, state, out, xfrc_cup, qfrc, acc):  # pragma: no cover - jitted
+    def kernel_only(count, qpos, qvel, index, pads, sim_state, state, out, xfrc_cup, qfrc, acc, roughness):  # pragma: no cover - jitted
         for _ in range(count):
-            kernel(qpos, qvel, index, pads, sim_state, state, out, xfrc_cup, qfrc, acc)
+            kernel(qpos, qvel, index, pads, sim_state, state, out, xfrc_cup, qfrc, acc, roughness)
 
     @numba.njit(cache=False)
-    def kernel_and_mj_step(model_ptr, data_ptr, count, qpos, qvel, index, pads, sim_state, state, out, xfrc_cup, qfrc, acc):  # pragma: no cover - jitted
+    def kernel_and_mj_step(model_ptr, data_ptr, count, qpos, qvel, index, pads, sim_state, state, out, xfrc_cup, qfrc, acc, roughness):  # pragma: no cover - jitted
         for _ in range(count):
-            kernel(qpos, qvel, index, pads, sim_state, state, out, xfrc_cup, qfrc, acc)
+            kernel(qpos, qvel, index, pads, sim_state, state, out, xfrc_cup, qfrc, acc, roughness)
             mj_step_c(model_ptr, data_ptr)
 
     def python_loop():

@@ -1,6 +1,6 @@
 """Feature groups as observations: one list argument picks what the policy sees.
 
-``FeatureObservation`` wraps ``ProstheticGrasp-v0`` (``gym.make(..., feature_groups=[...])``
+``FeatureObservation`` wraps ``ProstheticGrasp-v1`` (``gym.make(..., feature_groups=[...])``
 does it for you).  Each policy step it feeds every new FSR sample of the period, taken from
 the environment's own observation, through the streaming estimators, so features come
 from the observation alone (the sensor stream, and the motor force and thumb travel for

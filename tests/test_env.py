@@ -1,4 +1,4 @@
-"""ProstheticGrasp-v0 against the Gymnasium and SB3 contracts, and its argument checks."""
+"""ProstheticGrasp-v1 against the Gymnasium and SB3 contracts, and its argument checks."""
 
 import numpy as np
 import pytest
@@ -165,7 +165,7 @@ def test_wrong_action_shape_is_a_clear_error(env):
         ({"pour_probability": 1.5}, "pour_probability"),
         ({"drop_penalty": -1.0}, "drop_penalty"),
         ({"render_mode": "human"}, "render_mode"),
-        ({"texture_phase": 1.0}, "texture_phase"),
+        ({"striker_hit": "middle"}, "striker_hit"),
     ],
 )
 def test_bad_kwargs_raise_value_error_naming_the_parameter(kwargs, name):
@@ -179,7 +179,9 @@ def test_bad_kwargs_raise_value_error_naming_the_parameter(kwargs, name):
         ("metal", -0.1, {}, "mass_kg"),
         ("wood", 0.2, {}, "material"),
         ("paper", 0.2, {"stiffness_n_per_m": 0.0}, "stiffness_n_per_m"),
-        ("plastic", 0.2, {"kinetic_friction": 2.0}, "kinetic_friction"),
+        ("plastic", 0.2, {"rs_b_ratio": 0.3}, "rs_b_ratio"),
+        ("plastic", 0.2, {"rs_dc_m": 1e-3}, "rs_dc_m"),
+        ("plastic", 0.2, {"roughness_amplitude": 0.5}, "roughness_amplitude"),
         ("plastic", 0.2, {"taper_deg": 45.0}, "taper_deg"),
     ],
 )
@@ -286,24 +288,22 @@ def test_impulse_duration_none_takes_each_cups_calibrated_contact_time():
     assert materials == {"metal", "plastic", "paper"}  # so the contact times differ between episodes
 
 
-def test_texture_phase_places_the_pads_and_none_draws_it_per_episode():
-    default = gym.make(ENV_ID, scenario="paper")
-    at_zero = gym.make(ENV_ID, scenario="paper", texture_phase=0.0)
-    half = gym.make(ENV_ID, scenario="paper", texture_phase=0.5)
-    drawn = gym.make(ENV_ID, scenario="paper", texture_phase=None)
-    obs_default, info = default.reset(seed=3)
-    obs_zero, _ = at_zero.reset(seed=3)
-    np.testing.assert_array_equal(obs_default, obs_zero)
-    assert info["texture_phase"] == 0.0 and info["texture_phase_at_rest"] == 0.0
-    _, info = half.reset(seed=3)
-    assert info["texture_phase"] == 0.5 and info["texture_phase_at_rest"] == pytest.approx(0.5, abs=1e-3)
-    from envs import layout
+def test_each_episode_draws_its_own_wall_roughness_from_its_seed():
+    env = gym.make(ENV_ID, scenario="paper")
+    env.reset(seed=3)
+    first = env.unwrapped.sim._roughness.copy()
+    env.reset(seed=4)
+    other = env.unwrapped.sim._roughness.copy()
+    env.reset(seed=3)
+    np.testing.assert_array_equal(env.unwrapped.sim._roughness, first)
+    assert not np.array_equal(first, other)
+    # Stationary: a few percent about zero, the same spread under every pad.
+    assert abs(first.mean()) < 0.01 and 0.02 < first.std() < 0.04
 
-    sim = half.unwrapped.sim  # the thumb pad's place on the texture, after the hand-over: where it was put
-    assert sim.pad_state[0, layout.STATE_SLID_PATH] == pytest.approx(0.5 * sim.pads[0, layout.PAD_TEXTURE_WAVELENGTH], rel=1e-3)
-    phases = [drawn.reset(seed=seed)[1]["texture_phase"] for seed in range(6)]
-    assert len(set(phases)) == 6 and all(0.0 <= p < 1.0 for p in phases)
-    assert drawn.reset(seed=2)[1]["texture_phase"] == phases[2]
+
+def test_retired_v0_id_names_its_replacement():
+    with pytest.raises(gym.error.Error, match="replaced by ProstheticGrasp-v1"):
+        gym.make("ProstheticGrasp-v0")
 
 
 def test_the_docstring_arguments_table_is_the_constructors_keywords_with_their_defaults():
@@ -311,7 +311,7 @@ def test_the_docstring_arguments_table_is_the_constructors_keywords_with_their_d
     import inspect
     import re
 
-    from envs.prosthetic_grasp_v0 import ProstheticGraspEnv
+    from envs.prosthetic_grasp_v1 import ProstheticGraspEnv
 
     documented = {}
     section = ProstheticGraspEnv.__doc__.split("## Arguments")[1].split("##")[0]

@@ -132,8 +132,10 @@ def test_the_protocol_and_the_hand_are_parameter_objects():
     assert friction_decline_bound_n(0.42, HandParameters(fsr_tilt_deg=25.0)) == pytest.approx(0.87064, abs=1e-5)
     assert friction_decline_bound_n(0.42, HandParameters()) == friction_decline_bound_n(0.42)
     # A protocol other than the default is recorded in run.json, field by field; the default and --quick are not.
-    assert run_info(0, [], 0.0, fixed)["protocol"] == {"impulse_time_s": 0.201, "knock_jitter_s": 0.0}
-    assert "protocol" not in run_info(0, [], 0.0, PaperProtocol()) and "protocol" not in run_info(0, [], 0.0, quick)
+    assert run_info(0, [], fixed)["protocol"] == {"impulse_time_s": 0.201, "knock_jitter_s": 0.0}
+    assert "protocol" not in run_info(0, [], PaperProtocol()) and "protocol" not in run_info(0, [], quick)
+    # Where the striker comes down: on the axis for the weight paper, on the rim for the slip paper.
+    assert (PaperProtocol().weight_striker_hit, PaperProtocol().slip_striker_hit) == ("axis", "rim_fingers")
 
 
 def test_the_repeated_table_is_read_off_the_slip_trials(two_runs):
@@ -164,45 +166,45 @@ def test_the_best_threshold_is_counted_by_hand():
     assert best_threshold([0.02, 0.05], [0.001, 0.012]) == {"threshold": 0.012, "errors": 0}
 
 
-def test_separability_and_placements_are_read_off_the_slip_trials(two_runs):
+def test_separability_and_striker_hits_are_read_off_the_slip_trials(two_runs):
     summary = json.loads((two_runs[0] / "run.json").read_text())["summary"]
     rows = list(csv.DictReader((two_runs[0] / "slip_trials.csv").open()))
     slips = [float(r["d1sq_max"]) for r in rows if r["set"] in ("table_iii", "table_iii_repeat") and r["slipped"] == "True"]
     holds = [float(r["d1sq_max"]) for r in rows if r["set"] in ("no_slip", "no_slip_repeat") and r["slipped"] == "False"]
     sep = summary["slip_separability"]
-    assert (sep["slips"], sep["holds"]) == (len(slips), len(holds)) and len(holds) == 27  # --quick: 9 no-slip trials, 2 repeats each
+    assert (sep["slips"], sep["holds"]) == (len(slips), len(holds))
     assert sep["lowest_slip_d1sq_max"] == pytest.approx(min(slips), rel=1e-6) and sep["highest_hold_d1sq_max"] == pytest.approx(max(holds), rel=1e-6)
     assert sep["holds_above_threshold"] == sum(v > 0.01 for v in holds) and sep["separable"] == (min(slips) > max(holds))
-    no_slip_seeds = [r["seed"] for r in rows if r["set"] in ("no_slip", "no_slip_repeat")]
-    assert len(set(no_slip_seeds)) == len(no_slip_seeds)
-    placed = [r for r in rows if r["set"] == "table_iii_placement"]
+    no_slip = [r for r in rows if r["set"] in ("no_slip", "no_slip_repeat")]
+    assert len({r["seed"] for r in no_slip}) == len(no_slip) == 27  # --quick: 9 no-slip trials, 2 repeats each
+    held = summary["held_knocks"]
+    held_d1 = [float(r["d1sq_max"]) for r in no_slip if r["slipped"] == "False"]
+    assert held["trials"] == 27 and held["held"] == len(held_d1) and held["held_crossing_threshold"] == sum(v > 0.01 for v in held_d1)
+    assert held["largest_held_d1sq_max"] == pytest.approx(max(held_d1), abs=1e-5)
+    ramps = [float(r["d1sq_max"]) for r in no_slip if r["kind"] == "load/unload"]
+    assert held["largest_load_unload_d1sq_max"] == pytest.approx(max(ramps), abs=1e-5)
+    hit_rows = [r for r in rows if r["set"] == "table_iii_hit"]
     table = {r["seed"]: r for r in rows if r["set"] == "table_iii"}
-    for name in ("0", "0.25", "0.5", "0.75", "drawn"):
-        at = [r for r in placed if r["kind"] == f"placement {name}"]
+    assert {r["striker_hit"] for r in table.values()} == {"rim_fingers"}
+    for name in ("axis", "rim_thumb", "rim_fingers"):
+        at = [r for r in hit_rows if r["kind"] == f"hit {name}"]
         assert len(at) == len(table) and all(r["seed"] in table and r["knock_s"] == table[r["seed"]]["knock_s"] for r in at)
-        assert summary["texture_placements"][name]["slipped"] == sum(r["slipped"] == "True" for r in at)
-        rest = [float(r["texture_phase_at_rest"]) for r in at]
-        assert summary["texture_placements"][name]["thumb_pad_at_rest"] == pytest.approx([min(rest), max(rest)], abs=1e-6)
-        if name != "drawn":
-            assert {float(r["texture_phase"]) for r in at} == {float(name)}
-    # The table is placed at 0 too (the default --placement), so its rerun there is the table's own trial, not simulated again.
-    rerun = {r["seed"]: r for r in placed if r["kind"] == "placement 0"}
+        assert {r["striker_hit"] for r in at} == {name}
+        assert summary["striker_hits"][name]["slipped"] == sum(r["slipped"] == "True" for r in at)
+    # The table hits the rim on the fingers' side, so its rerun there is the table's own trial, not simulated again.
+    rerun = {r["seed"]: r for r in hit_rows if r["kind"] == "hit rim_fingers"}
     assert all(rerun[seed]["d1sq_max"] == row["d1sq_max"] and rerun[seed]["slipped"] == row["slipped"] for seed, row in table.items())
+    # The weight paper's knocks come down on the axis.
+    weight = list(csv.DictReader((two_runs[0] / "weight_trials.csv").open()))
+    assert {r["striker_hit"] for r in weight} == {"axis"}
 
 
-def test_placement_places_every_trial_and_bad_values_are_one_line(tmp_path):
-    bad = subprocess.run([sys.executable, "-m", "eval.paper", "--quick", "--placement", "1.5", "--out", str(tmp_path / "bad")], capture_output=True, text=True, timeout=120)
-    assert bad.returncode == 2 and "--placement" in bad.stderr and "Traceback" not in bad.stderr and len(bad.stderr.strip().splitlines()) == 1
-    assert not (tmp_path / "bad").exists()
-    out = tmp_path / "half"
-    result = subprocess.run([sys.executable, "-m", "eval.paper", "--quick", "--placement", "0.5", "--out", str(out)], capture_output=True, text=True, timeout=600)
-    assert result.returncode == 0, result.stderr
-    info = json.loads((out / "run.json").read_text())
-    assert info["placement"] == "0.5" and info["reproduce"].endswith("--placement 0.5")
-    rows = list(csv.DictReader((out / "slip_trials.csv").open()))
-    assert {r["texture_phase"] for r in rows if r["set"] != "table_iii_placement"} == {"0.5"}
-    weight = list(csv.DictReader((out / "weight_trials.csv").open()))
-    assert {r["texture_phase"] for r in weight} == {"0.5"} and "phase 0.5 of the texture" in (out / "report.md").read_text()
+def test_a_report_of_the_v0_physics_is_another_run(tmp_path):
+    out = tmp_path / "old"
+    out.mkdir()
+    (out / "run.json").write_text(json.dumps({"command": "python -m eval.paper --out x", "seed": 0, "quick": True, "placement": "0"}))
+    result = subprocess.run([sys.executable, "-m", "eval.paper", "--quick", "--out", str(out)], capture_output=True, text=True, timeout=120)
+    assert result.returncode == 2 and "holds another run" in result.stderr and len(result.stderr.strip().splitlines()) == 1
 
 
 def test_an_out_folder_holding_another_run_is_refused_and_kept(two_runs):

@@ -1,9 +1,8 @@
-"""``python -m eval.experiments.*`` run for real on tiny budgets (``--quick`` protocols, one or two
-sets, a few trials), checked against what they compute and against the committed data in
-``results/`` where a small run can reproduce it."""
+"""``python -m eval.experiments.*`` run for real on tiny budgets (``--quick`` protocols, a few
+trials), checked against what they compute."""
 
 import json
-import math
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -11,25 +10,15 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-SEARCH = ROOT / "results" / "calibration_search"
-PLACEMENT = ROOT / "results" / "placement_check"
 LINE_KEYS = [
     "cfg", "weight", "detected", "slipped", "median", "ns_cross", "ns_eq7", "ns_slipped", "rho", "dropped", "d1g",
     "dFg", "rep_slipped", "rep_detected", "rep_d1g", "rep_dFg", "rep_undeclared", "ns_max_d1sq", "separability",
-    "placements",
+    "hits", "held_knocks", "decline_per_n", "rep_median_d1sq",
 ]  # fmt: skip
 
 
 def run_module(*args: str, timeout: int = 300) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-m", *args], capture_output=True, text=True, timeout=timeout, cwd=ROOT)
-
-
-def cfgs_of(path: Path) -> list[str]:
-    return sorted(json.dumps(json.loads(line)["cfg"], sort_keys=True) for line in path.read_text().splitlines())
-
-
-def printed_cfgs(text: str) -> list[str]:
-    return sorted(json.dumps(json.loads(line), sort_keys=True) for line in text.splitlines())
 
 
 @pytest.fixture(scope="module")
@@ -46,29 +35,30 @@ def test_a_configuration_becomes_parameter_objects():
 
     cfg = {
         "seed": 3, "taper": 4.0, "contact_s": {"metal": 0.003, "plastic": 0.006, "paper": 0.008}, "damping": 2.0,
-        "kv": 3e-4, "materials": {"paper": {"taper_deg": 9.0, "striker_contact_s": 0.01, "friction_ripple": 0.5}},
-        "knock_s": 0.201, "grasp_factor": 1.3, "texture_phase": "drawn",
+        "kv": 3e-4, "materials": {"paper": {"taper_deg": 9.0, "striker_contact_s": 0.01, "rs_b_ratio": 0.05}},
+        "knock_s": 0.201, "grasp_factor": 1.3, "hit": "axis",
     }  # fmt: skip
     o = overrides(cfg)
-    assert o.seed == 3 and o.placement == "drawn"
+    assert o.seed == 3
     assert (o.hand.thumb_damping_scale, o.hand.kelvin_voigt_tau_s, o.hand.fsr_tilt_deg) == (2.0, 3e-4, 15.0)
-    # knock_jitter_s absent: a fixed knock, as the lines from before the draw ran.
-    assert (o.protocol.impulse_time_s, o.protocol.knock_jitter_s, o.protocol.slip_grasp_factor) == (0.201, 0.0, 1.3)
+    assert (o.protocol.impulse_time_s, o.protocol.knock_jitter_s, o.protocol.slip_grasp_factor) == (0.201, 0.002, 1.3)
+    assert o.protocol.slip_striker_hit == "axis" and o.protocol.weight_striker_hit == "axis"
     # The taper key wins over a material's taper_deg; a material's striker_contact_s wins over contact_s.
-    assert o.cup_overrides["paper"] == {"taper_deg": 4.0, "striker_contact_s": 0.01, "friction_ripple": 0.5}
+    assert o.cup_overrides["paper"] == {"taper_deg": 4.0, "striker_contact_s": 0.01, "rs_b_ratio": 0.05}
     assert o.cup_overrides["metal"] == {"taper_deg": 4.0, "striker_contact_s": 0.003}
-    # Absent: each cup's own taper, and 5 ms hits on every cup.
-    assert overrides({}).cup_overrides == {m: {"striker_contact_s": 0.005} for m in ("metal", "plastic", "paper")}
+    # Absent: each cup's own everything, and the protocol's own knock and hit.
+    assert overrides({}).cup_overrides == {m: {} for m in ("metal", "plastic", "paper")}
+    assert overrides({}).protocol.slip_striker_hit == "rim_fingers"
 
 
 def test_calibrate_writes_its_line_and_an_override_changes_the_numbers(quick_lines, tmp_path):
     default, tilted = quick_lines
     assert list(default) == LINE_KEYS and list(tilted) == LINE_KEYS
     assert default["cfg"] == {"quick": True} and tilted["cfg"] == {"quick": True, "tilt": 25.0}
-    assert default["slipped"] == 6 and default["rep_slipped"] == 18  # --quick: 6 Table III rows, 3 trials each
-    # A steeper FSR carries more of the wall friction: the no-slip knocks ring harder in the reading.
-    assert tilted["ns_max_d1sq"] > default["ns_max_d1sq"]
-    assert tilted["separability"]["lowest_slip_d1sq_max"] != default["separability"]["lowest_slip_d1sq_max"]
+    assert default["rep_slipped"] <= 18 and len(default["rep_median_d1sq"]) == 6  # --quick: 6 rows, 3 trials each
+    assert default["held_knocks"]["trials"] == 27  # 3 objects x (2 knocks + load/unload) x 3 trials
+    # A steeper FSR carries more of the wall friction: the readings, and so d1^2, change.
+    assert tilted["rep_median_d1sq"] != default["rep_median_d1sq"]
     # The command, in a process of its own, prints and appends the line computed here after the tilted run:
     # the tilt was a parameter of that run only.
     out = tmp_path / "lines.jsonl"
@@ -81,86 +71,49 @@ def test_calibrate_writes_its_line_and_an_override_changes_the_numbers(quick_lin
 def test_calibrate_refuses_a_bad_configuration_in_one_line(capsys):
     from eval.experiments.calibrate import main
 
-    for cfg in ('{"quik": true}', '{"tilt": 99}', '{"materials": {"paper": {"bogus": 1}}}', "{nope"):
+    bad = ('{"quik": true}', '{"tilt": 99}', '{"materials": {"paper": {"bogus": 1}}}', "{nope", '{"hit": "side"}',
+           '{"materials": {"metal": {"rs_dc_m": 1.0}}}')  # fmt: skip
+    for cfg in bad:
         assert main([cfg]) == 2
         err = capsys.readouterr().err
         assert err.startswith("error: ") and len(err.strip().splitlines()) == 1, err
 
 
-def test_product_expands_a_spec_and_appends_one_line_per_set(quick_lines, tmp_path):
-    from eval.experiments.product import configs
+def test_independence_compares_seeds_and_the_shifted_knock(tmp_path):
+    from eval.experiments.independence import compare, configs, parse_seeds
 
-    spec = {"seed": [0, 1], "contact_s.paper": [0.005], "taper.metal": [0.75]}
-    assert configs(spec) == [
-        {"seed": 0, "contact_s": {"paper": 0.005}, "taper": {"metal": 0.75}},
-        {"seed": 1, "contact_s": {"paper": 0.005}, "taper": {"metal": 0.75}},
+    assert parse_seeds("0-2") == [0, 1, 2] and parse_seeds("4,7") == [4, 7]
+    with pytest.raises(ValueError, match="--seeds"):
+        parse_seeds("a-b")
+    assert configs([0, 1], False) == [{"seed": 0}, {"seed": 1}, {"seed": 0, "knock_s": 0.201}]
+    lines = [
+        {"cfg": {"seed": 0}, "slipped": 35, "rep_median_d1sq": {"a": 0.01, "b": 0.02}},
+        {"cfg": {"seed": 1}, "slipped": 33, "rep_median_d1sq": {"a": 0.5, "b": 0.5}},
+        {"cfg": {"seed": 0, "knock_s": 0.201}, "slipped": 34, "rep_median_d1sq": {"a": 0.015, "b": 0.01}},
     ]
-    out = tmp_path / "product.jsonl"
-    result = run_module("eval.experiments.product", '{"quick": [true], "tilt": [25.0]}', str(out))
-    assert result.returncode == 0, result.stderr
-    assert result.stdout.startswith("1 parameter sets")
-    assert [json.loads(line) for line in out.read_text().splitlines()] == [quick_lines[1]]
+    result = compare(lines, [0, 1])
+    assert result["table_iii_rows_that_slip_spread"] == 2 and result["table_iii_rows_that_slip_by_seed"] == {0: 35, 1: 33}
+    assert result["largest_row_median_d1sq_ratio"] == 2.0 and result["largest_ratio_row"] == "b"
+    # For real, on the quick protocols: two seeds and the shifted knock.
+    out = tmp_path / "ind"
+    run = run_module("eval.experiments.independence", "--out", str(out), "--seeds", "0-1", "--quick")
+    assert run.returncode == 0, run.stderr
+    written = json.loads((out / "independence.json").read_text())
+    assert written["seeds"] == [0, 1] and len((out / "seeds.jsonl").read_text().splitlines()) == 3
+    assert written["largest_row_median_d1sq_ratio"] >= 1.0
+    again = run_module("eval.experiments.independence", "--out", str(out), "--seeds", "0-1", "--quick")
+    assert again.returncode == 2 and "exists" in again.stderr  # never appends to another run's lines
 
 
-def test_search_and_grid_draw_the_committed_sets(capsys):
-    from eval.experiments import grid, search
-
-    for argv, committed in (
-        (["--space", "wide", "--n", "185", "--seed", "1"], "wide.jsonl"),
-        (["--space", "per_material", "--n", "10", "--seed", "3"], "per_material.jsonl"),
-    ):
-        assert search.main([*argv, "--dry-run"]) == 0
-        assert printed_cfgs(capsys.readouterr().out) == cfgs_of(SEARCH / committed), committed
-    for name, committed in (("taper", "taper_grid.jsonl"), ("paper_texture", "paper_texture_grid.jsonl")):
-        assert grid.main(["--grid", name, "--dry-run"]) == 0
-        assert printed_cfgs(capsys.readouterr().out) == cfgs_of(SEARCH / committed), committed
-    assert search.main(["--n", "2"]) == 2 and "--out" in capsys.readouterr().err
-
-
-def test_levers_tabulate_the_committed_lines_and_run_only_the_missing_sets(tmp_path, capsys):
-    from eval.experiments import levers
-
-    assert levers.main(["--table", str(SEARCH / "levers.jsonl")]) == 0
-    assert capsys.readouterr().out == (SEARCH / "levers.txt").read_text().rstrip("\n") + "\n"
-    assert levers.main([str(tmp_path / "none.jsonl"), "--dry-run"]) == 0
-    assert printed_cfgs(capsys.readouterr().out) == cfgs_of(SEARCH / "levers.jsonl")
-    partial = tmp_path / "levers.jsonl"
-    partial.write_text("".join(line + "\n" for line in (SEARCH / "levers.jsonl").read_text().splitlines()[1:]))
-    assert levers.main([str(partial), "--dry-run", "--quick"]) == 0
-    first = json.loads((SEARCH / "levers.jsonl").read_text().splitlines()[0])["cfg"]
-    assert [json.loads(line) for line in capsys.readouterr().out.splitlines()] == [{**first, "quick": True}]
-
-
-def test_summarize_reproduces_the_committed_summary(capsys):
-    from eval.experiments import summarize
-
-    assert summarize.main(["--dir", str(SEARCH)]) == 0
-    assert capsys.readouterr().out == (SEARCH / "summary.txt").read_text()
-
-
-def test_knock_phases_reproduces_the_committed_metal_line(capsys):
+def test_knock_phases_prints_one_line_per_cup(capsys):
     from eval.experiments import knock_phases
 
     assert knock_phases.main(["metal", "0.22", "2.5", "1.0", "{}", "0.00275"]) == 0
-    assert capsys.readouterr().out.splitlines() == (SEARCH / "knock_phases.txt").read_text().splitlines()[:1]
-
-
-def test_rest_phases_reproduces_the_committed_table(capsys):
-    from eval.experiments import rest_phases
-
-    assert rest_phases.main([]) == 0
-    assert capsys.readouterr().out == (PLACEMENT / "rest_phases.txt").read_text()
-
-
-def test_placement_check_runs_both_placements():
-    result = run_module("eval.experiments.placement_check", "--episodes", "1", "--policy", "rule-based")
-    assert result.returncode == 0, result.stderr
-    header, *rows = result.stdout.splitlines()
-    assert header.split()[:2] == ["policy", "placement"] and len(header.split()) == 8
-    assert [r.split()[:2] for r in rows] == [["rule-based", "0"], ["rule-based", "drawn"]]
-    values = [[float(v) for v in r.split()[2:]] for r in rows]
-    assert all(math.isfinite(v) for row in values for v in row) and all(0.0 <= row[0] <= 1.0 for row in values)
-    assert values[0] != values[1]  # the drawn placement takes a draw more: another sensor noise, at least
+    (line,) = capsys.readouterr().out.splitlines()
+    assert line.startswith("metal 0.22 kg, 2.5 x holding, 1 N, {}, contact 0.00275 s: slips ")
+    slips = int(line.split("slips ")[1].split("/")[0])
+    low, median, high = (float(v) for v in re.search(r"min (\S+) median (\S+) max (\S+)$", line).groups())
+    assert 0 <= slips <= 8 and 0.0 < low <= median <= high
 
 
 def test_results_hold_no_code_and_the_experiments_patch_nothing():

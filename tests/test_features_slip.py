@@ -122,11 +122,12 @@ def test_detection_rate_false_alarms_and_latency_on_simulated_trials(capsys):
             f"false alarms on load/unload ramps: {false_alarms}"
         )
     assert false_alarms == 0
-    # The wall texture makes slips vibrate: nearly all are declared, typically within the
-    # slip paper's 1-6 ms; a slow micro-slip can take a few ms more.
+    # Knocks of 1.5-3 times the friction margin: nearly all slips are declared, typically within
+    # the slip paper's 1-6 ms; a slide that starts slowly (rate-and-state friction strengthens
+    # with the sliding speed) takes longer (measured: 2-17 ms, median 3).
     assert detected >= 0.9 * slips
     assert np.median(latencies) <= 6
-    assert all(-3 <= lat <= 10 for lat in latencies)
+    assert all(-3 <= lat <= 20 for lat in latencies)
 
 
 def test_batch_declarations_and_d1sq_equal_the_streaming_detector():

@@ -151,7 +151,8 @@ def test_streaming_estimator_equals_the_batch_call_and_holds_between_impulses(me
 def test_onset_detector_finds_knocks_and_ignores_load_ramps(capsys):
     found = {}
     for material, group, mass, forces in PAPER_OBJECTS:
-        record = simulate_trial(material, mass, forces[1], 4.0, duration_s=0.5, seed=1)
+        # On the axis, as the weight paper's knocks (its Fig. 3).
+        record = simulate_trial(material, mass, forces[1], 4.0, duration_s=0.5, seed=1, striker_hit="axis")
         detector = ImpulseOnsetDetector()
         found[group] = [i for i, x in enumerate(record.fsr_n) if detector.update(x)]
     ramp = np.concatenate([np.linspace(2.0, 6.0, 1000), np.linspace(6.0, 2.0, 1000)])

@@ -31,7 +31,8 @@ def fitted_frequency_hz(signal: np.ndarray) -> float:
 
 
 def ring_frequency_hz(material: str, mass_kg: float, grasp_force_n: float) -> float:
-    record = simulate_trial(material, mass_kg, grasp_force_n, 2.0, duration_s=0.6, noise=False)
+    # On the axis, as the weight paper's model of the ring has it (an off-axis hit adds rocking).
+    record = simulate_trial(material, mass_kg, grasp_force_n, 2.0, duration_s=0.6, noise=False, striker_hit="axis")
     assert record.slip_onset_s is None, "the 2 N knock should not make this grasp slip"
     return fitted_frequency_hz(record.true_force_n[RING_START : RING_START + 300])
 
@@ -102,8 +103,8 @@ def test_load_unload_ramp_and_slip_are_told_apart_by_haar_energy(capsys):
 
 
 def test_a_slip_on_the_straight_wall_leaves_the_squeeze_unchanged():
-    # eval.paper's friction-only bound on the FSR's decline rests on this: the cup slides
-    # along the wall, so only the friction term of the reading can fall.
+    # An axial knock on a straight wall: the cup slides along the wall, so only the friction
+    # term of the reading can fall (an off-axis hit also turns the cup: see the next test).
     from envs.disturbances import Impulse
     from envs.hand_model import HandSimulator
 
@@ -111,6 +112,7 @@ def test_a_slip_on_the_straight_wall_leaves_the_squeeze_unchanged():
     cup = CupParameters.from_material("metal", 0.42, taper_deg=0.0)
     grasp_n = 1.12 * cup.holding_force_n()
     sim.configure(cup)
+    sim.set_striker_hit("axis")
     sim.grasp(grasp_n)
     knock = Impulse(0.05, 4.0)
     squeeze, slid = [], 0.0
@@ -120,3 +122,25 @@ def test_a_slip_on_the_straight_wall_leaves_the_squeeze_unchanged():
         slid += sim.slid_m
     assert slid > 50e-6, "the knock must slip the cup for this test to mean anything"
     assert np.ptp(squeeze) < 1e-6 * grasp_n
+
+
+def test_a_rim_hit_changes_the_squeeze_with_the_knock():
+    # Down on the rim, the knock's moment turns the cup in the grasp: the squeeze swings, by
+    # more for a harder knock, though the wall is straight.
+    from envs.disturbances import Impulse
+    from envs.hand_model import HandSimulator
+
+    sim = HandSimulator()
+    cup = CupParameters.from_material("metal", 0.42, taper_deg=0.0)
+    grasp_n = 3.0 * cup.holding_force_n()
+    sim.configure(cup)
+    swings = []
+    for peak_n in (1.0, 2.0, 4.0):
+        sim.grasp(grasp_n)
+        knock = Impulse(0.05, peak_n)
+        squeeze = []
+        for k in range(100):
+            sim.step(grasp_n, knock.force_n(k * 1e-3 + 5e-4))
+            squeeze.append(sim.grip_force_n)
+        swings.append(np.ptp(squeeze))
+    assert swings[0] > 1e-4 * grasp_n and swings[0] < swings[1] < swings[2]

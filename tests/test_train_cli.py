@@ -81,7 +81,7 @@ def test_a_refused_hyperparameter_leaves_no_folder_so_the_corrected_command_runs
 
 def test_unreadable_config_and_occupied_run_folder(tmp_path):
     bad = tmp_path / "bad.yml"
-    bad.write_text("ProstheticGrasp-v0: [unclosed\n")
+    bad.write_text("ProstheticGrasp-v1: [unclosed\n")
     result = train("--config", bad, "--out", tmp_path / "run")
     assert result.returncode == 2 and "is not valid YAML" in result.stderr
     ok = train("--timesteps", 64, "--eval-freq", 0, "--out", tmp_path / "done", *FAST_PPO)

@@ -1,5 +1,6 @@
 """The scripted-trial API's stable names, and the demo CLI run for real."""
 
+import math
 import subprocess
 import sys
 
@@ -41,8 +42,7 @@ def test_trial_is_reproducible_and_seed_changes_only_the_noise():
         ({"duration_s": 0.0}, "duration_s"),
         ({"mass_kg": 0.0}, "mass_kg"),
         ({"material": "glass"}, "material"),
-        ({"texture_phase": 1.0}, "texture_phase"),
-        ({"texture_phase": -0.1}, "texture_phase"),
+        ({"striker_hit": "side"}, "striker_hit"),
     ],
 )
 def test_bad_trial_arguments_name_the_parameter(kwargs, name):
@@ -96,7 +96,8 @@ def test_demo_cli_writes_summary_trace_and_plot(tmp_path):
     assert summary["d1sq_above_threshold"] is (max_d1sq > 0.01)
     assert summary["final_drop_mm"] == pytest.approx(trace["object_drop_m"][-1] * 1e3, abs=6e-5)
     # A 4 N knock on a 2 N grasp (3.3 x the holding force) does not slip the cup.
-    assert summary["slip_onset_s"] is None
+    # The default knock (4 N on the rim, at 0.2 s) slides the cup at once: its onset lies within the hit.
+    assert summary["striker_hit"] == "rim_fingers" and 0.2 <= summary["slip_onset_s"] <= 0.2055
     assert summary["dropped"] is False and summary["crushed"] is False  # JSON booleans, not "False"
 
 
@@ -146,26 +147,62 @@ def test_a_longer_hit_at_the_same_peak_rings_a_slow_cup_harder():
     assert rings[0] < 0.6 * rings[1] and 1.3 * rings[1] < rings[2]
 
 
-def test_where_the_pads_rest_on_the_texture_decides_whether_a_light_knock_slips():
-    # The 0.265 kg paper cup at 1.12 x its holding force (eval.paper's slip grasp), knocked with 1 N.
-    # Placed at phase 0 (the default) a slide first runs into a dip of the wall's texture and the
-    # cup slips; at 0.5 the friction at rest is the same but an asperity lies ahead, and it holds.
+def test_contact_age_follows_the_aging_law_exactly():
+    from envs.interface import contact_age_after
+
+    # Stuck: the contact ages with the clock.
+    assert contact_age_after(0.15, 0.0, 2e-4, 1e-5) == pytest.approx(0.1502, rel=1e-12)
+    # Sliding at 10 mm/s over D_c = 10 um: theta relaxes from 0.15 s towards D_c/v = 1 ms,
+    # 1e-3 + 0.149 * exp(-0.2) after one 0.2 ms step (worked by hand: 0.1229908822).
+    assert contact_age_after(0.15, 0.01, 2e-4, 1e-5) == pytest.approx(0.1229908822, rel=1e-9)
+    # ... which a fine Euler integration of d(theta)/dt = 1 - v*theta/D_c approaches.
+    theta, n = 0.15, 200_000
+    for _ in range(n):
+        theta += (2e-4 / n) * (1.0 - 0.01 * theta / 1e-5)
+    assert contact_age_after(0.15, 0.01, 2e-4, 1e-5) == pytest.approx(theta, rel=1e-5)
+
+
+def test_static_friction_at_the_settled_hold_is_the_materials():
+    from envs.cups import SETTLED_HOLD_S, CupParameters
+
+    cup = CupParameters.from_material("plastic", 0.235)
+    mu_rest = cup.mu0 * (1 + cup.rs_b_ratio * math.log1p(SETTLED_HOLD_S * cup.rs_v0_m_s / cup.rs_dc_m))
+    assert mu_rest == pytest.approx(cup.static_friction, rel=1e-12) and cup.mu0 < cup.static_friction
+    from envs.trial import shared_simulator
+    from envs import layout
+
+    sim = shared_simulator()
+    sim.configure(cup)
+    sim.grasp(2.0)
+    # Every pad stuck through the hand-over and settling: its contact is as old as the grasp.
+    assert sim.pad_state[:, layout.STATE_CONTACT_AGE_S] == pytest.approx(SETTLED_HOLD_S, abs=2e-4)
+
+
+def test_the_wall_roughness_acts_only_where_the_cup_slides():
+    # Noise off: two seeds differ only in the wall's roughness.  The held grasp reads the same
+    # load (a stuck pad's friction is set by equilibrium), the slipping knock does not.
     from envs.cups import CupParameters
 
     grasp = 1.12 * CupParameters.from_material("paper", 0.265).holding_force_n()
-    default = simulate_trial("paper", 0.265, grasp, 1.0, duration_s=0.4, noise=False)
-    at_zero = simulate_trial("paper", 0.265, grasp, 1.0, duration_s=0.4, noise=False, texture_phase=0.0)
-    np.testing.assert_array_equal(default.true_force_n, at_zero.true_force_n)
-    assert default.params["texture_phase"] == 0.0
-    half = simulate_trial("paper", 0.265, grasp, 1.0, duration_s=0.4, noise=False, texture_phase=0.5)
-    assert default.slip_onset_s is not None and half.slip_onset_s is None
-    # Before the knock the two read the same load to within a millinewton: the same friction at rest.
-    assert np.abs(default.true_force_n[:190] - half.true_force_n[:190]).max() < 1e-3
-    assert default.params["texture_phase_at_rest"] == 0.0 and half.params["texture_phase_at_rest"] == pytest.approx(0.5, abs=1e-3)
-    # Placed at 0.25, the bottom of a dip, the texture cannot hold the cup: it slides during the
-    # hand-over to about where the friction is back to its mean, and is held there.
-    dip = simulate_trial("paper", 0.265, grasp, 0.0, duration_s=0.05, noise=False, texture_phase=0.25)
-    assert 0.45 < dip.params["texture_phase_at_rest"] < 0.55 and dip.slip_onset_s is None
+    a = simulate_trial("paper", 0.265, grasp, 3.0, duration_s=0.4, noise=False, seed=0)
+    b = simulate_trial("paper", 0.265, grasp, 3.0, duration_s=0.4, noise=False, seed=1)
+    assert a.slip_onset_s is not None and b.slip_onset_s is not None
+    np.testing.assert_array_equal(a.true_force_n[:190], b.true_force_n[:190])
+    assert not np.array_equal(a.true_force_n[200:], b.true_force_n[200:])
+
+
+def test_an_off_axis_hit_turns_the_cup_and_an_axial_one_does_not():
+    from envs.trial import shared_simulator
+
+    turns = {}
+    for hit in ("axis", "rim_fingers", "rim_thumb"):
+        simulate_trial("metal", 0.42, 3.0, 4.0, duration_s=0.202, noise=False, striker_hit=hit, impulse_time_s=0.2)
+        sim = shared_simulator()
+        w = sim.data.qpos[sim._cup_qpos + 3 : sim._cup_qpos + 7]
+        turns[hit] = 2.0 * math.atan2(w[2], w[0])  # rotation about the y axis (rad), quaternion (w, x, y, z)
+    assert abs(turns["axis"]) < 0.01 * min(abs(turns["rim_fingers"]), abs(turns["rim_thumb"]))
+    # Down on the fingers' side (+x) turns the cup about +y, on the thumb's side about -y.
+    assert turns["rim_fingers"] > 1e-5 and turns["rim_thumb"] < -1e-5
 
 
 def test_validate_refuses_an_out_it_cannot_create_before_running_its_checks(tmp_path):

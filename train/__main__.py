@@ -1,4 +1,4 @@
-"""Train an SB3 agent on ProstheticGrasp-v0 into a run folder that is its own record.
+"""Train an SB3 agent on ProstheticGrasp-v1 into a run folder that is its own record.
 
     python -m train --algo ppo --features fsr_window,slip_dwt --scenarios train --timesteps 500000 --seed 0 --out runs/NAME
     python -m train --resume runs/NAME

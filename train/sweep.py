@@ -63,7 +63,7 @@ class SweepConfig:
     hyperparams: dict = field(default_factory=dict)
     """algo -> overrides of train/hyperparams/<algo>.yml."""
     env_kwargs: dict = field(default_factory=dict)
-    """extra ProstheticGrasp-v0 keyword arguments for training and evaluation."""
+    """extra ProstheticGrasp-v1 keyword arguments for training and evaluation."""
     train_eval_freq: int = 0
     """periodic evaluation on val during training (0: none; the final model is evaluated)."""
     checkpoint_freq: int = 10_000

@@ -1,16 +1,17 @@
-"""Research commands for issue 4's calibration, and the data in ``results/`` they made.
+"""Research commands on the simulator's physics, and the data in ``results/`` they made.
 
-Each is ``python -m eval.experiments.<name> ...`` (``--help`` for its options); the commands that
-made each data file are in ``results/calibration_search/README.md`` and
-``results/placement_check/README.md``.  Every physical override is a parameter object handed to
-the library (``eval.paper.PaperProtocol``, ``envs.hand_model.HandParameters`` and per-material
-``cup_overrides`` of ``envs.cups.CupParameters`` fields); none changes a module's attributes.
+Each is ``python -m eval.experiments.<name> ...`` (``--help`` for its options).  Every physical
+override is a parameter object handed to the library (``eval.paper.PaperProtocol``,
+``envs.hand_model.HandParameters`` and per-material ``cup_overrides`` of ``envs.cups.CupParameters``
+fields); none changes a module's attributes.
 
 - ``calibrate``: both papers' protocols under one configuration's overrides, one JSON line out.
-- ``search``, ``grid``, ``product``, ``levers``: ``calibrate`` on many configurations, two at a
-  time (``runner``), appending to a .jsonl file; ``levers --table`` prints its lines as a table.
-- ``summarize``: what the searches found, read off their .jsonl files.
+- ``runner``: ``calibrate`` on many configurations, two at a time, appending to a .jsonl file.
+- ``independence``: the protocols on several seeds and with every knock a sample later
+  (``results/paper_seeds/``).
 - ``knock_phases``: one trial over 8 knock times a quarter sample apart.
-- ``rest_phases``: where the thumb's pad rests on the wall's texture after the hand-over.
-- ``placement_check``: the controllers on held-out episodes, placed at phase 0 and by a draw.
+
+The v0 physics' searches (``results/calibration_search/``, ``results/placement_check/``) were
+made by commands retired with ``ProstheticGrasp-v0``'s wall texture; their READMEs say where to
+rerun them.
 """

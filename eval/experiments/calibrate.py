@@ -9,26 +9,25 @@ The configuration's keys, each optional:
   absent, each material's own.
 - tilt (deg): the FSR's axis (``HandParameters.fsr_tilt_deg``).
 - kv (s): the silicone's Kelvin-Voigt time constant (``HandParameters.kelvin_voigt_tau_s``).
-- vs (m/s): the Stribeck velocity (``HandParameters.stribeck_velocity_m_s``).
 - damping: a factor on the thumb's back-EMF damping (``HandParameters.thumb_damping_scale``).
-- materials: ``{material: {CupParameters field: value}}``; its ``taper_deg`` gives way to ``taper``.
+- materials: ``{material: {CupParameters field: value}}`` (the rate-and-state ``rs_*`` and the
+  ``roughness_*`` fields among them, each within its literature range); its ``taper_deg`` gives
+  way to ``taper``.
 - contact_s (s): the striker's contact time, one for every cup or ``{material: s}``; a
-  ``striker_contact_s`` in ``materials`` wins; absent, 5 ms for every cup, as before the contact
-  times were calibrated, so older lines rerun as they were.
+  ``striker_contact_s`` in ``materials`` wins; absent, each material's own.
 - grasp_factor: the slip protocol's grasp over the least holding force (``PaperProtocol.slip_grasp_factor``).
 - knock_s (s): when the striker's hit starts in each recording (``PaperProtocol.impulse_time_s``).
-- knock_jitter_s (s): the width of each trial's draw of its knock time (``PaperProtocol.knock_jitter_s``);
-  absent, 0: a fixed knock, as every line before the draw was added ran.
-- texture_phase: where every trial's pads are placed on the wall's texture (``eval.paper --placement``:
-  a fraction of its wavelength or "drawn"); absent, 0, as every line before the placement was added
-  ran; the protocol's own placement trials keep theirs.
+- knock_jitter_s (s): the width of each trial's draw of its knock time (``PaperProtocol.knock_jitter_s``).
+- hit: where the slip protocol's striker comes down (``PaperProtocol.slip_striker_hit``: "axis",
+  "rim_thumb" or "rim_fingers"); the protocol's own striker-hit trials keep theirs.
 - quick: true runs ``eval.paper --quick``'s subset of the protocols (for tests); absent, false.
 - lever: a name for the set (``eval.experiments.levers``); it changes nothing.
 
 The overrides are parameter objects (``PaperProtocol``, ``HandParameters`` and per-material
 ``cup_overrides``) handed to ``eval.paper``'s protocol functions; nothing reads or changes the
-signals.  The line holds the configuration as given (``cfg``) and the criteria's numbers.  A
-research command for issue 4's calibration (``results/calibration_search/``).
+signals.  The line holds the configuration as given (``cfg``) and the criteria's numbers, among
+them each Table III row's median d1^2 max over its trials (``rep_median_d1sq``), so two lines
+can be compared row by row.  ``results/paper_seeds/`` holds the default physics on seeds 0-7.
 """
 
 from __future__ import annotations
@@ -38,23 +37,27 @@ import json
 import sys
 from pathlib import Path
 
+import numpy as np
+
 from envs.cli import ArgumentParser, error
+from envs.disturbances import STRIKER_HIT_SIDES
 from envs.cups import MATERIALS
 from envs.hand_model import HandParameters
-from eval.paper import PaperProtocol, cup, parse_placement, run_slip_protocol, run_weight_protocol, summarize
+from eval.paper import PaperProtocol, cup, run_slip_protocol, run_weight_protocol, summarize
 from eval.paper import worst_rel_error_pct
 
 KEYS = (
-    "seed", "taper", "tilt", "kv", "vs", "damping", "materials", "contact_s", "grasp_factor", "knock_s",
-    "knock_jitter_s", "texture_phase", "quick", "lever",
+    "seed", "taper", "tilt", "kv", "damping", "materials", "contact_s", "grasp_factor", "knock_s",
+    "knock_jitter_s", "hit", "quick", "lever",
 )  # fmt: skip
 HAND_KEYS = {
-    "tilt": "fsr_tilt_deg", "vs": "stribeck_velocity_m_s", "kv": "kelvin_voigt_tau_s", "damping": "thumb_damping_scale",
+    "tilt": "fsr_tilt_deg", "kv": "kelvin_voigt_tau_s", "damping": "thumb_damping_scale",
 }  # fmt: skip
-PROTOCOL_KEYS = {"grasp_factor": "slip_grasp_factor", "knock_s": "impulse_time_s", "knock_jitter_s": "knock_jitter_s"}
+PROTOCOL_KEYS = {
+    "grasp_factor": "slip_grasp_factor", "knock_s": "impulse_time_s", "knock_jitter_s": "knock_jitter_s",
+    "hit": "slip_striker_hit",
+}  # fmt: skip
 NAMED_TRIALS = ("lowest_slip", "highest_hold")  # separability's words, left out of the line
-DEFAULT_CONTACT_S = 0.005  # every cup's hit without contact_s, as before the contact times were calibrated
-DEFAULT_KNOCK_JITTER_S = 0.0  # a fixed knock without knock_jitter_s, as before the draw was added
 
 
 @dataclasses.dataclass(frozen=True)
@@ -65,7 +68,6 @@ class Overrides:
     protocol: PaperProtocol
     hand: HandParameters
     cup_overrides: dict[str, dict]
-    placement: float | str
 
 
 def _per_material(value, material: str):
@@ -79,8 +81,9 @@ def overrides(cfg: dict) -> Overrides:
     unknown = sorted(set(cfg) - set(KEYS))
     if unknown:
         raise ValueError(f"unknown configuration keys {unknown}; known: {', '.join(KEYS)}")
-    protocol_fields = {"knock_jitter_s": DEFAULT_KNOCK_JITTER_S}
-    protocol_fields.update({field: cfg[key] for key, field in PROTOCOL_KEYS.items() if key in cfg})
+    protocol_fields = {field: cfg[key] for key, field in PROTOCOL_KEYS.items() if key in cfg}
+    if protocol_fields.get("slip_striker_hit", "axis") not in STRIKER_HIT_SIDES:
+        raise ValueError(f"hit must be one of {sorted(STRIKER_HIT_SIDES)}, got {cfg['hit']!r}")
     make = PaperProtocol.quick_subset if cfg.get("quick", False) else PaperProtocol
     hand = HandParameters(**{field: cfg[key] for key, field in HAND_KEYS.items() if key in cfg})
     hand.validate()
@@ -91,7 +94,8 @@ def overrides(cfg: dict) -> Overrides:
     cup_overrides = {}
     for material in MATERIALS:
         fields = dict(materials.get(material, {}))
-        fields.setdefault("striker_contact_s", _per_material(cfg.get("contact_s", DEFAULT_CONTACT_S), material))
+        if "contact_s" in cfg:
+            fields.setdefault("striker_contact_s", _per_material(cfg["contact_s"], material))
         if "taper" in cfg:
             fields["taper_deg"] = _per_material(cfg["taper"], material)
         cup_overrides[material] = fields
@@ -99,8 +103,7 @@ def overrides(cfg: dict) -> Overrides:
     seed = cfg.get("seed", 0)
     if not (isinstance(seed, int) and seed >= 0):
         raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
-    placement = parse_placement(str(cfg.get("texture_phase", 0.0)))
-    return Overrides(seed, make(**protocol_fields), hand, cup_overrides, placement)
+    return Overrides(seed, make(**protocol_fields), hand, cup_overrides)
 
 
 def calibrate(cfg: dict) -> dict:
@@ -111,8 +114,8 @@ def calibrate(cfg: dict) -> dict:
         return None
 
     physics = {"protocol": o.protocol, "hand": o.hand, "cup_overrides": o.cup_overrides}
-    _, table = run_weight_protocol(o.seed, quiet, o.placement, **physics)
-    slip = run_slip_protocol(o.seed, quiet, o.placement, **physics)
+    _, table = run_weight_protocol(o.seed, quiet, **physics)
+    slip = run_slip_protocol(o.seed, quiet, **physics)
     summary = summarize(table, slip)
     shape = summary["table_iii_shape"].values()
     repeated = summary["table_iii_repeated"]
@@ -137,8 +140,19 @@ def calibrate(cfg: dict) -> dict:
         "rep_undeclared": repeated["rows_with_undeclared_slips"],
         "ns_max_d1sq": max(t["d1sq_max"] for t in slip["no_slip"]),
         "separability": {k: v for k, v in summary["slip_separability"].items() if k not in NAMED_TRIALS},
-        "placements": {name: v["slipped"] for name, v in summary["texture_placements"].items()},
+        "hits": {name: v["slipped"] for name, v in summary["striker_hits"].items()},
+        "held_knocks": summary["held_knocks"],
+        "decline_per_n": summary["decline_over_disturbing_force_median"],
+        "rep_median_d1sq": _row_medians(slip),
     }
+
+
+def _row_medians(slip: dict) -> dict:
+    """Each Table III row's median d1^2 max over its trials (its own and the repeats)."""
+    rows = {}
+    for t in slip["trials"] + slip["repeats"]:
+        rows.setdefault(f"{t['material']} {t['mass_kg']:g} kg {t['disturbing_force_n']:g} N", []).append(t["d1sq_max"])
+    return {row: float(np.median(values)) for row, values in rows.items()}
 
 
 def main(argv: list[str] | None = None) -> int:

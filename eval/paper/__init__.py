@@ -1,6 +1,6 @@
 """Re-run both papers' experiments on the simulator and write them beside the printed tables.
 
-    python -m eval.paper [--out results/paper] [--quick] [--seed 0] [--placement 0]
+    python -m eval.paper [--out results/paper] [--quick] [--seed 0]
 
 Weight paper (Tables I and II, Figs. 5-7): nine groups a-i, each at its four Table I grasp
 forces under disturbing forces of 1, 2 and 4 N, 12 trials per group, sensor noise on, a
@@ -25,21 +25,20 @@ The package: ``protocol`` runs the trials, ``analysis`` makes the tables and sta
 """
 
 from eval.paper.analysis import (
-    best_threshold, eq7_zero_d1sq, f_critical, friction_decline_bound_n, placement_summary, slip_separability,
-    summarize, table_iii_repeated, texture_placements, weight_table, worst_rel_error_pct,
+    best_threshold, eq7_zero_d1sq, f_critical, friction_decline_bound_n, hit_summary, slip_separability,
+    striker_hit_summaries, summarize, table_iii_repeated, weight_table, worst_rel_error_pct,
 )  # fmt: skip
 from eval.paper.protocol import (
-    FS_HZ, PAPER_PROTOCOL, PLACEMENT_DRAWN, SLIP_OBJECTS, PaperProtocol, cup, knock_time_s, parse_placement,
-    placement_label, placement_phase, run_slip_protocol, run_weight_protocol, slip_trial, texture_phase_drawn,
+    FS_HZ, PAPER_PROTOCOL, SLIP_OBJECTS, STRIKER_HITS, PaperProtocol, cup, knock_time_s, run_slip_protocol,
+    run_weight_protocol, slip_trial,
 )  # fmt: skip
 from eval.paper.tables import WeightGroup, read_csv, read_weight_groups
 
 __all__ = [
-    "FS_HZ", "PAPER_PROTOCOL", "PLACEMENT_DRAWN", "SLIP_OBJECTS", "PaperProtocol", "WeightGroup", "best_threshold",
-    "cup", "eq7_zero_d1sq", "f_critical", "friction_decline_bound_n", "knock_time_s", "main", "parse_placement",
-    "placement_label", "placement_phase", "placement_summary", "read_csv", "read_weight_groups", "run_slip_protocol",
-    "run_weight_protocol", "slip_separability", "slip_trial", "summarize", "table_iii_repeated", "texture_phase_drawn",
-    "texture_placements", "weight_table", "worst_rel_error_pct",
+    "FS_HZ", "PAPER_PROTOCOL", "SLIP_OBJECTS", "STRIKER_HITS", "PaperProtocol", "WeightGroup", "best_threshold",
+    "cup", "eq7_zero_d1sq", "f_critical", "friction_decline_bound_n", "hit_summary", "knock_time_s", "main",
+    "read_csv", "read_weight_groups", "run_slip_protocol", "run_weight_protocol", "slip_separability", "slip_trial",
+    "striker_hit_summaries", "summarize", "table_iii_repeated", "weight_table", "worst_rel_error_pct",
 ]  # fmt: skip
 
 

@@ -1,5 +1,5 @@
 """Tables and statistics of both papers' trials: Table II, Table III's shape over its rows and
-repeats, the placements, how well d1^2 max separates the slips, and the run's summary."""
+repeats, the striker's hit points, how well d1^2 max separates the slips, and the run's summary."""
 
 from __future__ import annotations
 
@@ -89,8 +89,13 @@ def summarize(weight_table, slip) -> dict:
         "no_slip_trials_with_eq7_above_zero": sum(1 for r in slip["no_slip"] if r["d1sq_max"] > eq7_zero_d1sq()),
         "table_iii_shape": table_iii_shape(slip),
         "table_iii_repeated": table_iii_repeated(slip),
-        "texture_placements": texture_placements(slip),
+        "striker_hits": striker_hit_summaries(slip),
         "slip_separability": slip_separability(slip),
+        "held_knocks": held_knocks(slip),
+        # Over every Table III trial that slipped (each row's own and its repeats): the decline per newton of knock.
+        "decline_over_disturbing_force_median": median_or_none(
+            t["delta_f_n"] / t["disturbing_force_n"] for t in slip["trials"] + slip["repeats"] if t["delta_f_n"] is not None
+        ),
         # Declines over the largest the friction alone can make on a straight wall (above 1: the squeeze fell).
         "decline_over_friction_bound": decline_over_friction_bound(slipped, printed, slip["hand"]),
         # Rank correlation with the disturbing force over the slipped trials, simulated and printed.
@@ -215,24 +220,23 @@ def table_iii_repeated(slip: dict) -> dict:
     }
 
 
-def texture_placements(slip: dict) -> dict:
-    """Table III's own trials (one per row, each with its seed) rerun at each of the protocol's
-    ``placements`` on the wall's texture: where the thumb's pad came to rest, how many slip, are
-    declared and drop, and the median d1^2 max of the slips, at each disturbing force."""
+def striker_hit_summaries(slip: dict) -> dict:
+    """Table III's own trials (one per row, each with its seed) rerun with the striker at each of
+    the protocol's ``striker_hits``: how many slip, are declared and drop, the rank correlations
+    with the disturbing force, and the median d1^2 max of the slips at each disturbing force."""
     groups = {}
-    for t in slip["placements"]:
-        groups.setdefault(t["kind"].removeprefix("placement "), []).append(t)
-    return {name: placement_summary(rows) for name, rows in groups.items()}
+    for t in slip["striker_hits"]:
+        groups.setdefault(t["kind"].removeprefix("hit "), []).append(t)
+    return {name: hit_summary(rows) for name, rows in groups.items()}
 
 
-def placement_summary(rows: list[dict]) -> dict:
-    """One placement's Table III trials, as ``texture_placements`` gives them."""
+def hit_summary(rows: list[dict]) -> dict:
+    """One striker hit's Table III trials, as ``striker_hit_summaries`` gives them."""
     forces = sorted({t["disturbing_force_n"] for t in rows})
     slipped = [t for t in rows if t["slipped"]]
-    rest = [t["texture_phase_at_rest"] for t in rows]
+    declined = [t for t in slipped if t["delta_f_n"] is not None]
     return {
         "rows": len(rows),
-        "thumb_pad_at_rest": [min(rest), max(rest)],  # where the hand-over left it, a fraction of the wavelength
         "slipped": len(slipped),
         "dropped": sum(1 for t in rows if t["record"].dropped),
         "slips_detected": sum(1 for t in slipped if t["detected"]),
@@ -242,6 +246,26 @@ def placement_summary(rows: list[dict]) -> dict:
         "median_d1sq_max_of_slips_by_disturbing_force": {
             f"{d:g} N": median_or_none(t["d1sq_max"] for t in slipped if t["disturbing_force_n"] == d) for d in forces
         },
+        "rank_correlation_with_disturbing_force": {
+            "d1sq_max": _spearman([t["disturbing_force_n"] for t in slipped], [t["d1sq_max"] for t in slipped]),
+            "delta_f_n": _spearman([t["disturbing_force_n"] for t in declined], [t["delta_f_n"] for t in declined]),
+        },
+        "decline_over_disturbing_force_median": median_or_none(t["delta_f_n"] / t["disturbing_force_n"] for t in declined),
+    }
+
+
+def held_knocks(slip: dict) -> dict:
+    """The no-slip trials (each one's own and its repeats): how many hold, how many of those cross
+    the threshold, their largest d1^2 max, and the largest under pure load/unload."""
+    rows = slip["no_slip"] + slip["no_slip_repeats"]
+    held = [t for t in rows if not t["slipped"]]
+    ramps = [t for t in rows if t["kind"] == "load/unload"]
+    return {
+        "trials": len(rows),
+        "held": len(held),
+        "held_crossing_threshold": sum(1 for t in held if t["d1sq_max"] > SLIP_THRESHOLD_D1SQ),
+        "largest_held_d1sq_max": round(max(t["d1sq_max"] for t in held), 5) if held else None,
+        "largest_load_unload_d1sq_max": round(max(t["d1sq_max"] for t in ramps), 5) if ramps else None,
     }
 
 

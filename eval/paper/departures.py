@@ -5,10 +5,8 @@ from __future__ import annotations
 
 import math
 
-from envs.cups import MATERIALS
-from eval.paper.analysis import eq7_zero_d1sq, non_decreasing, placement_summary
-from eval.paper.protocol import PLACEMENT_DRAWN
-from eval.paper.wording import describe_placement, fmt, fmt_phase_range, fmt_range, ring_hz_range, taper_deg
+from eval.paper.analysis import eq7_zero_d1sq, non_decreasing
+from eval.paper.wording import fmt, fmt_range, taper_deg
 from features import SLIP_THRESHOLD_D1SQ
 
 
@@ -17,8 +15,10 @@ def departures(summary: dict, slip: dict) -> str:
     lines = [
         "## Where the simulation departs from the rig",
         "",
-        "The physics was calibrated against these protocols (the parameter set and its reasons are in",
-        '`envs/hand_model.py`, "Calibration against the papers"); what it still does not reproduce:',
+        "The physics is `ProstheticGrasp-v1`'s: rate-and-state friction over a random wall roughness, and the "
+        "striker's",
+        "moment where it hits the rim; every parameter, its source and its range are in `docs/model.md`. What it does",
+        "not reproduce:",
         "",
         decline_point(summary, slip),
         by_force_point(summary),
@@ -26,10 +26,10 @@ def departures(summary: dict, slip: dict) -> str:
     ]
     points = (
         repeated_point(summary, slip),
-        placement_point(summary, slip),
+        hit_point(summary, slip),
         separability_point(summary),
         missed_point(slip),
-        no_slip_point(slip),
+        no_slip_point(summary, slip),
         early_point(slip),
     )
     lines += [p for p in points if p is not None]
@@ -67,16 +67,16 @@ def decline_point(summary: dict, slip: dict) -> str:
         "cannot fall below "
         f"zero unless the cup moves up past the pads, so a slip takes off at most {sin_tilt:.2f} x half the weight "
         f"(the table's "
-        "friction-only bound). While the cup slips the friction dips between the wall's asperities, and any slip "
-        "reaches the deepest "
-        f"dip, so that part scales with the cup's weight more than with the knock. The cups' walls taper ({tapered}): "
+        "friction-only bound). A knock on the rim also turns the cup in the grasp, so the pads' normal forces change "
+        f"with the knock's moment, and the cups' walls taper ({tapered}): "
         f"a cup wedges in "
         "as it slides, the motor yields and the squeeze swings, by more for a harder knock, and the more the wall "
         "tapers. The simulated "
         f"declines are {simulated} of the bound; the paper's are {fmt_range(over['paper'])}, "
         f"{over['paper_rows_above']} of its "
-        f"{over['paper_rows']} above it (by material: {paper_by_material}). "
-        "`results/calibration_search/` holds what other tapers and contact times do."
+        f"{over['paper_rows']} above it (by material: {paper_by_material}). Over every slip of every row, the median "
+        f"ΔF per newton of knock is {fmt(summary['decline_over_disturbing_force_median'], 3)} (the paper's rows: "
+        "about 0.3)."
     )
 
 
@@ -113,7 +113,7 @@ def d1sq_point(summary: dict) -> str:
         f"in a pair of "
         "samples during which the cup slides past the thumb's pad, and the rest in one during which it is stuck, in "
         "the ring "
-        "between or after its slides (while it slides, the wall's texture makes the friction vibrate at v/wavelength)."
+        "between or after its slides (while it slides, the wall's roughness makes the friction fluctuate)."
     )
 
 
@@ -151,39 +151,17 @@ def _slip_counts(v: dict) -> str:
     return f"{v['slipped']} of {v['rows']} rows slip ({counts} at " + " / ".join(by_force) + ")"
 
 
-def placement_point(summary: dict, slip: dict) -> str | None:
-    """Which knocks slip at each placement on the wall's texture."""
-    placements = summary["texture_placements"]
-    if not placements:
+def hit_point(summary: dict, slip: dict) -> str | None:
+    """What the striker's hit point does to the table."""
+    hits = summary["striker_hits"]
+    if not hits:
         return None
-    as_run = placement_summary(slip["trials"])
-    each = "; ".join(
-        f"placed {'by a draw from each trial' + chr(39) + 's seed' if name == PLACEMENT_DRAWN else 'at ' + name}, "
-        f"{_slip_counts(v)}"
-        for name, v in placements.items()
-    )
-    rest = ""
-    if "0.25" in placements and "drawn" in placements:
-        rest = (
-            ": placed at 0.25, the thumb's pad came to rest at "
-            f"{fmt_phase_range(placements['0.25']['thumb_pad_at_rest'])}, "
-            f"and no pad placed by a draw came to rest below {placements['drawn']['thumb_pad_at_rest'][0]:.2f}"
-        )
-    ripples = ", ".join(f"{m.name} {m.friction_ripple:.0%}" for m in MATERIALS.values())
+    each = "; ".join(f"on the {name.replace('_', ' ')}, {_slip_counts(v)}, {v['slips_detected']} declared" for name, v in hits.items())
     return (
-        "- **Which knocks slip depends on where the pads rest on the wall's texture.** Every trial here places them at "
-        f"{describe_placement(slip['placement'])} (the thumb's pad came to rest at "
-        f"{fmt_phase_range(as_run['thumb_pad_at_rest'])}), "
-        f"and there {_slip_counts(as_run)}. With each row's trial rerun: {each}. At phase 0.5 the friction at "
-        "rest is the same, but a slide first runs up an asperity, which holds the cup against a light knock. A pad "
-        "placed in a dip "
-        f"slides during the hand-over to where the texture holds it{rest}. At this grasp, phase 0 is the edge of a "
-        f"dip: placed "
-        "0.05-0.45 of a wavelength, a pad slides to 0.48-0.68 (`results/placement_check/rest_phases.txt`). The "
-        "texture's swing "
-        f"is large (the friction limit dips and rises by {ripples} around its mean), and it is the slips' vibration "
-        f"here, so the "
-        "calibration, chosen with every grasp placed at phase 0, holds for that placement only."
+        "- **Where the striker comes down changes the table.** The papers say only that it hits the top of the cup; "
+        f"the rows above hit the rim on the {slip['protocol'].slip_striker_hit.removeprefix('rim_')}' side. Each row's "
+        f"trial rerun: {each}. On the axis a knock pushes the cup down the wall and the squeeze barely changes; on the "
+        "rim its moment turns the cup, which changes the pads' normal forces and loads one side's friction more."
     )
 
 
@@ -200,15 +178,8 @@ def separability_point(summary: dict) -> str | None:
         f"highest hold {s['highest_hold_d1sq_max']:.4f} ({s['highest_hold']}); the best threshold, "
         f"{s['best_threshold']:.4f}, "
         f"misclassifies {s['best_threshold_errors']} of {s['slips'] + s['holds']}, and the paper's 0.01 misclassifies "
-        f"{s['slips_at_or_below_threshold'] + s['holds_above_threshold']}. The slips that stay low are light knocks on "
-        f"the paper "
-        f"cups, which ring at {ring_hz_range('paper')} Hz; the holds that reach highest are knocks on the lightest "
-        f"metal and "
-        f"plastic cups (the metal cups ring at {ring_hz_range('metal')} Hz, the plastic ones at "
-        f"{ring_hz_range('plastic')} Hz). "
-        "The level-1 Haar transform sees the change within a pair of samples, which a faster ring makes larger at the "
-        "same "
-        "amplitude; that the overlap comes from this is a reading of the numbers, not a measurement."
+        f"{s['slips_at_or_below_threshold'] + s['holds_above_threshold']}. The slips that stay lowest are slow slides "
+        "under light knocks, which the Haar transform's pairs of samples barely see (the undeclared slips below)."
     )
 
 
@@ -219,16 +190,17 @@ def missed_point(slip: dict) -> str | None:
         return None
     each = "; ".join(
         f"{t['material']} {t['mass_kg']:.3f} kg at {t['disturbing_force_n']:g} N slides at up to "
-        f"{-t['record'].slip_velocity_m_s.min() * 1e3:.0f} mm/s, d1² {t['d1sq_max']:.4f}"
+        f"{abs(t['record'].slip_velocity_m_s).max() * 1e3:.1f} mm/s, d1² {t['d1sq_max']:.4f}"
         for t in missed
     )
     return f"- **{len(missed)} {'slip is' if len(missed) == 1 else 'slips are'} not declared.** {each}."
 
 
-def no_slip_point(slip: dict) -> str | None:
+def no_slip_point(summary: dict, slip: dict) -> str | None:
     """The no-slip knocks' ring, against the threshold and against eq. 7's zero."""
     if not slip["no_slip"]:
         return None
+    held = summary["held_knocks"]
     top = max(slip["no_slip"], key=lambda r: r["d1sq_max"])
     n = len(slip["no_slip"])
     crossing = [r for r in slip["no_slip"] if r["d1sq_max"] > SLIP_THRESHOLD_D1SQ]
@@ -254,7 +226,10 @@ def no_slip_point(slip: dict) -> str | None:
         f"- **Knocks that do not slip the cup ring.** {verdict[0].upper() + verdict[1:]}: the largest d1² is "
         f"{top['d1sq_max']:.4f} "
         f"({top['material']} {top['mass_kg']:.3f} kg, {top['kind']}). The cup's ring reaches the tilted FSR, "
-        "and the level-1 Haar transform passes part of it, the more the higher the ring's frequency." + by_eq7
+        "and the level-1 Haar transform passes part of it, the more the higher the ring's frequency. Over all "
+        f"{held['trials']} no-slip trials with their repeats, {held['held']} hold and {held['held_crossing_threshold']} "
+        f"of those cross the threshold (largest d1² max {fmt(held['largest_held_d1sq_max'], 4)}; under load/unload "
+        f"{fmt(held['largest_load_unload_d1sq_max'], 4)})." + by_eq7
     )
 
 

@@ -1,24 +1,22 @@
-"""The trials of both papers: the weight protocol, the slip protocol and its placement trials.
+"""The trials of both papers: the weight protocol, the slip protocol and its striker-hit trials.
 
 Everything is read from ``envs.simulate_trial``'s FSR stream with ``features``; nothing is
 post-processed.  Each trial's seed draws its sensor noise and when its knock starts (over
 ``PaperProtocol.knock_jitter_s``: the rig's striker is not synchronised with its acquisition
 card).  The protocol's open choices are the fields of ``PaperProtocol``.  The physics can be
 changed for a run by parameter objects, never by changing a module's attributes: ``hand``
-(``envs.hand_model.HandParameters``: the FSR's tilt, the Stribeck velocity, the silicone's damping,
-the thumb's damping) and ``cup_overrides`` (per material, fields of ``envs.cups.CupParameters``;
+(``envs.hand_model.HandParameters``: the FSR's tilt, the silicone's damping, the thumb's damping) and ``cup_overrides`` (per material, fields of ``envs.cups.CupParameters``;
 a material's ``striker_contact_s`` is how long the striker's hit on its rim lasts).
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from envs.cups import CupParameters
-from envs.disturbances import first_sample_reached
+from envs.disturbances import DEFAULT_STRIKER_HIT, STRIKER_HIT_SIDES, first_sample_reached
 from envs.hand_model import HandParameters
 from envs.layout import SAMPLE_PERIOD_S
 from envs.trial import simulate_trial
@@ -40,16 +38,14 @@ SLIP_OBJECTS = (  # slip paper, Table I: (material, mass_kg)
     ("paper", 0.265),
     ("paper", 0.315),
 )
-# Where the pads are placed on the wall's texture: a fraction of its wavelength (envs.simulate_trial's
-# texture_phase), or "drawn" from each trial's seed, as a cup placed by hand would be.
-PLACEMENT_DRAWN = "drawn"
+# Where the striker comes down on the cup (envs.disturbances.STRIKER_HIT_SIDES).
+STRIKER_HITS = tuple(STRIKER_HIT_SIDES)
 
 # The seed scheme: each trial's seed is the run's seed x 100 000 plus an offset per kind of trial;
 # every Table III row and no-slip trial has this many seeds set aside for its repeats.
 REPEAT_SEED_STRIDE = 8
 LOAD_UNLOAD_SLOT = 9  # a no-slip object's load/unload trial's slot among its seeds (its knocks take 0, 1, ...)
 _KNOCK_STREAM = 1  # the knock time's stream of a trial's seed
-_TEXTURE_STREAM = 2  # the drawn placement's stream of a trial's seed
 
 
 @dataclass(frozen=True)
@@ -63,9 +59,12 @@ class PaperProtocol:
     is left to chance (two samples span both pairings and every offset within a sample).  The
     slip paper grasps with "the grasping force of human hand, pre-measured": a light, human
     grasp, here ``slip_grasp_factor`` over the least force that holds the cup statically.
-    Every trial is placed at the run's placement (``--placement``, 0 by default, where the
-    calibration was chosen); each Table III row's own trial (its seed, so its knock time and
-    noise) is also run placed at each of ``placements``.
+    Where the striker comes down: the weight paper's force analysis (its Fig. 3 and eq. 1) puts
+    the disturbing force on the cup's axis, so its trials hit there (``weight_striker_hit``);
+    the slip paper says only that the striker hits the top of the cup, whose top is its rim, so
+    its trials hit the rim (``slip_striker_hit``, the environment's default side), and each
+    Table III row's own trial (its seed, so its knock time, roughness and noise) is also run
+    with the striker at each of ``striker_hits``.
     """
 
     impulse_time_s: float = 0.2  # the striker's hit starts this long into each recording (s) ...
@@ -77,7 +76,9 @@ class PaperProtocol:
     slip_grasp_factor: float = 1.12  # the slip grasp over the least force that holds the cup statically
     slip_trial_s: float = 0.5  # a slip trial's length (s)
     table_iii_repeats: int = 8  # each Table III row and no-slip trial is run again with this many more seeds
-    placements: tuple[float | str, ...] = (0.0, 0.25, 0.5, 0.75, PLACEMENT_DRAWN)  # Table III rows rerun placed here
+    weight_striker_hit: str = "axis"  # the weight paper's knocks: on the cup's axis (its Fig. 3)
+    slip_striker_hit: str = DEFAULT_STRIKER_HIT  # the slip paper's knocks: on the rim
+    striker_hits: tuple[str, ...] = STRIKER_HITS  # Table III rows rerun with the striker at each of these
     decline_window_s: float = 0.1  # dF: pre-knock level minus the lowest reading this long after the slip onset (s)
     pre_knock_s: float = 0.05  # the pre-knock level is the mean over this long before the knock (s)
     validation_disturbance_n: float = 2.0  # Table IV: the fresh tests' knock (N)
@@ -136,40 +137,6 @@ def knock_time_s(trial_seed: int, protocol: PaperProtocol = PAPER_PROTOCOL) -> f
     return protocol.impulse_time_s + float(draw)
 
 
-def texture_phase_drawn(trial_seed: int) -> float:
-    """A placement on the wall's texture (a fraction of its wavelength) drawn from its own
-    stream of the trial's seed, so the knock time and the noise are the seed's as before."""
-    return float(np.random.default_rng([trial_seed, _TEXTURE_STREAM]).uniform(0.0, 1.0))
-
-
-def placement_phase(placement: float | str, trial_seed: int) -> float:
-    """The texture phase a trial is placed at: ``placement`` itself, or drawn from the seed."""
-    return texture_phase_drawn(trial_seed) if placement == PLACEMENT_DRAWN else float(placement)
-
-
-def placement_label(placement: float | str) -> str:
-    """The placement as ``--placement`` takes it back: "drawn", or the fraction in full ("0" for 0)."""
-    if placement == PLACEMENT_DRAWN:
-        return PLACEMENT_DRAWN
-    text = repr(float(placement))
-    return text.removesuffix(".0")
-
-
-def parse_placement(text: str) -> float | str:
-    """``--placement``: a fraction of the texture's wavelength in [0, 1), or "drawn"."""
-    if text == PLACEMENT_DRAWN:
-        return PLACEMENT_DRAWN
-    try:
-        value = float(text)
-    except ValueError:
-        value = math.nan
-    if not 0.0 <= value < 1.0:
-        raise ValueError(
-            f"--placement must be a fraction of the texture's wavelength in [0, 1) or {PLACEMENT_DRAWN!r}, got {text!r}"
-        )
-    return value + 0.0  # -0 is 0
-
-
 def cup(material: str, mass_kg: float, cup_overrides: dict[str, dict] | None = None) -> CupParameters:
     """The cup a trial grasps: the material's, with ``cup_overrides[material]``'s fields changed."""
     return CupParameters.from_material(material, mass_kg, **(cup_overrides or {}).get(material, {}))
@@ -197,7 +164,6 @@ def _counter(progress, total: int, label: str):
 def run_weight_protocol(
     seed: int,
     progress,
-    placement: float | str = 0.0,
     *,
     protocol: PaperProtocol = PAPER_PROTOCOL,
     hand: HandParameters | None = None,
@@ -216,7 +182,7 @@ def run_weight_protocol(
         trial_seed = seed * 100_000 + index
         record = _simulate(
             group.material, group.mass_kg, force, disturbance, duration_s=protocol.weight_trial_s, seed=trial_seed,
-            impulse_time_s=knock_time_s(trial_seed, protocol), texture_phase=placement_phase(placement, trial_seed),
+            impulse_time_s=knock_time_s(trial_seed, protocol), striker_hit=protocol.weight_striker_hit,
             hand=hand, cup_overrides=cup_overrides,
         )  # fmt: skip
         start = first_sample_reached(record.impulse_time_s, SAMPLE_PERIOD_S)
@@ -228,7 +194,7 @@ def run_weight_protocol(
             "disturbing_force_n": disturbance,
             "seed": trial_seed,
             "knock_s": record.impulse_time_s,
-            "texture_phase": record.params["texture_phase"],
+            "striker_hit": record.params["striker_hit"],
             "slipped": record.slip_onset_s is not None,
         }
         for method in MASS_METHODS:
@@ -250,7 +216,7 @@ def slip_trial(
     disturbance_n: float,
     seed: int,
     duration_s: float | None = None,
-    texture_phase: float = 0.0,
+    striker_hit: str | None = None,
     *,
     protocol: PaperProtocol = PAPER_PROTOCOL,
     hand: HandParameters | None = None,
@@ -258,11 +224,11 @@ def slip_trial(
 ) -> dict:
     """One trial read as the slip paper reads it: d1^2 max, grip decline, detection time.
 
-    ``duration_s`` defaults to the protocol's ``slip_trial_s``."""
+    ``duration_s`` defaults to the protocol's ``slip_trial_s``, ``striker_hit`` to its ``slip_striker_hit``."""
     record = _simulate(
         material, mass_kg, grasp_force_n, disturbance_n,
         duration_s=protocol.slip_trial_s if duration_s is None else duration_s, seed=seed,
-        impulse_time_s=knock_time_s(seed, protocol), texture_phase=texture_phase, hand=hand,
+        impulse_time_s=knock_time_s(seed, protocol), striker_hit=striker_hit or protocol.slip_striker_hit, hand=hand,
         cup_overrides=cup_overrides,
     )  # fmt: skip
     fsr = record.fsr_n
@@ -289,8 +255,7 @@ def slip_trial(
         "disturbing_force_n": disturbance_n,
         "seed": seed,
         "knock_s": record.impulse_time_s,
-        "texture_phase": texture_phase,
-        "texture_phase_at_rest": record.params["texture_phase_at_rest"],
+        "striker_hit": record.params["striker_hit"],
         "slipped": onset is not None,
         "slip_onset_s": onset,
         "d1sq_max": float(d1sq.max()),
@@ -305,22 +270,21 @@ def slip_trial(
 def run_slip_protocol(
     seed: int,
     progress,
-    placement: float | str = 0.0,
     *,
     protocol: PaperProtocol = PAPER_PROTOCOL,
     hand: HandParameters | None = None,
     cup_overrides: dict[str, dict] | None = None,
 ) -> dict:
-    """The slip paper's trials: Table III (each row, its repeats and its placements), the refit of
-    eq. 6, Table IV's fresh trials and the no-slip trials, every trial placed at ``placement``.
+    """The slip paper's trials: Table III (each row, its repeats and its trial at each striker hit),
+    the refit of eq. 6, Table IV's fresh trials and the no-slip trials.
     The result also holds the protocol and the hand it ran with (``protocol``, ``hand``)."""
     hand = hand or HandParameters()
     objects = protocol.slip_objects_run
     plan = [(m, mass, d) for m, mass in objects for d in protocol.slip_disturbances_run_n]
     n_no_slip = len(objects) * (len(protocol.no_slip_disturbances_n) + 1) * (1 + protocol.repeats_run)
-    n_steps = len(plan) * (1 + protocol.repeats_run + len(protocol.placements)) + len(objects) + n_no_slip
-    run = _SlipRun(seed, placement, protocol, hand, cup_overrides, _counter(progress, n_steps, "slip"))
-    trials, repeats, placements = run.table_iii(plan)
+    n_steps = len(plan) * (1 + protocol.repeats_run + len(protocol.striker_hits)) + len(objects) + n_no_slip
+    run = _SlipRun(seed, protocol, hand, cup_overrides, _counter(progress, n_steps, "slip"))
+    trials, repeats, hits = run.table_iii(plan)
     fit_rows = [t for t in trials if t["slipped"] and t["delta_f_n"] is not None]
     fit = None
     if len(fit_rows) >= 3:
@@ -328,7 +292,7 @@ def run_slip_protocol(
     validation = run.table_iv(objects, fit)
     no_slip, no_slip_repeats = run.no_slip(objects)
     return {
-        "placement": placement_label(placement), "trials": trials, "repeats": repeats, "placements": placements,
+        "trials": trials, "repeats": repeats, "striker_hits": hits,
         "fit": fit, "validation": validation, "no_slip": no_slip, "no_slip_repeats": no_slip_repeats,
         "protocol": protocol, "hand": hand,
     }  # fmt: skip
@@ -336,20 +300,17 @@ def run_slip_protocol(
 
 @dataclass(frozen=True)
 class _SlipRun:
-    """One run of the slip protocol: its seed, placement, protocol and physics, and its progress."""
+    """One run of the slip protocol: its seed, protocol and physics, and its progress."""
 
     seed: int
-    placement: float | str
     protocol: PaperProtocol
     hand: HandParameters
     cup_overrides: dict[str, dict] | None
     tick: object
 
-    def trial(self, material, mass, grasp, disturbance, trial_seed, texture_phase=None, **kwargs) -> dict:
-        if texture_phase is None:
-            texture_phase = placement_phase(self.placement, trial_seed)
+    def trial(self, material, mass, grasp, disturbance, trial_seed, **kwargs) -> dict:
         return slip_trial(
-            material, mass, grasp, disturbance, trial_seed, texture_phase=texture_phase, protocol=self.protocol,
+            material, mass, grasp, disturbance, trial_seed, protocol=self.protocol,
             hand=self.hand, cup_overrides=self.cup_overrides, **kwargs,
         )  # fmt: skip
 
@@ -357,13 +318,13 @@ class _SlipRun:
         return cup(material, mass, self.cup_overrides).holding_force_n()
 
     def table_iii(self, plan) -> tuple[list[dict], list[dict], list[dict]]:
-        """Each row's trial beside the printed one, its repeats, and its trial at each placement."""
+        """Each row's trial beside the printed one, its repeats, and its trial at each striker hit."""
         printed = {
             (r["material"], float(r["mass_kg"]), float(r["disturbing_force_N"])): r
             for r in read_csv("slip_experiments.csv")
         }
         base = self.seed * 100_000
-        trials, repeats, placements = [], [], []
+        trials, repeats, hits = [], [], []
         for index, (material, mass, disturbance) in enumerate(plan):
             grasp = self.protocol.slip_grasp_factor * self.holding_force_n(material, mass)
             row_seed = base + 10_000 + index
@@ -381,16 +342,15 @@ class _SlipRun:
                 row.update(grasp_force_n=grasp, kind=f"repeat {k + 1}")
                 repeats.append(row)
                 self.tick()
-            for at in self.protocol.placements:
-                phase = placement_phase(at, row_seed)
-                if phase == table_row["texture_phase"]:  # the row's own seed placed as the table was: that trial again
+            for hit in self.protocol.striker_hits:
+                if hit == table_row["striker_hit"]:  # the row's own seed hit as the table was: that trial again
                     row = {k: v for k, v in table_row.items() if not k.startswith("paper_")}
                 else:
-                    row = self.trial(material, mass, grasp, disturbance, row_seed, texture_phase=phase)
-                row.update(grasp_force_n=grasp, kind=f"placement {placement_label(at)}")
-                placements.append(row)
+                    row = self.trial(material, mass, grasp, disturbance, row_seed, striker_hit=hit)
+                row.update(grasp_force_n=grasp, kind=f"hit {hit}")
+                hits.append(row)
                 self.tick()
-        return trials, repeats, placements
+        return trials, repeats, hits
 
     def table_iv(self, objects, fit) -> list[dict]:
         """Fresh trials at the validation knock, with the refit's and eq. 7's predictions."""

@@ -11,8 +11,8 @@ from envs.cli import git_commit, package_versions, write_json_atomic
 from envs.cups import MATERIALS
 from eval.paper.analysis import eq7_zero_d1sq, f_critical, friction_decline_bound_n, summarize, worst_rel_error_pct
 from eval.paper.departures import departures
-from eval.paper.protocol import PAPER_PROTOCOL, PaperProtocol, placement_label
-from eval.paper.wording import describe_placement, fmt, fmt_phase_range
+from eval.paper.protocol import PAPER_PROTOCOL, PaperProtocol
+from eval.paper.wording import fmt
 from features import MASS_METHODS, SLIP_THRESHOLD_D1SQ, predict_grip_decline
 
 WEIGHT_TABLE_COLUMNS = [
@@ -24,8 +24,8 @@ SLIP_TABLE_COLUMNS = [
     "paper_delta_f_n", "paper_detection_ms",
 ]  # fmt: skip
 SLIP_TRIALS_COLUMNS = [
-    "set", "kind", "material", "mass_kg", "grasp_force_n", "disturbing_force_n", "seed", "knock_s", "texture_phase",
-    "texture_phase_at_rest", "slipped", "slip_onset_s", "d1sq_max", "detected", "detection_ms", "delta_f_n",
+    "set", "kind", "material", "mass_kg", "grasp_force_n", "disturbing_force_n", "seed", "knock_s", "striker_hit",
+    "slipped", "slip_onset_s", "d1sq_max", "detected", "detection_ms", "delta_f_n",
 ]  # fmt: skip
 # The refit of eq. 6 as the slip paper prints it.
 PAPER_FIT = {
@@ -35,20 +35,17 @@ PAPER_FIT = {
 VERSIONS_OF = ("prosgrasp", "mujoco", "numpy", "pywavelets", "numba", "gymnasium", "scipy", "matplotlib")
 
 
-def run_info(
-    seed: int, argv: list[str], placement: float | str = 0.0, protocol: PaperProtocol = PAPER_PROTOCOL
-) -> dict:
+def run_info(seed: int, argv: list[str], protocol: PaperProtocol = PAPER_PROTOCOL) -> dict:
     """What made the report: its command, and the commit and packages it ran on.  A protocol other
     than the default one (or the default quick one) is recorded field by field, as ``protocol``."""
     commit = git_commit()
     packages = package_versions(VERSIONS_OF)
     # The report names what determines its content; the output folder does not.
-    quick, label = protocol.quick, placement_label(placement)
+    quick = protocol.quick
     reproduce = "python -m eval.paper" + (" --quick" if quick else "") + f" --seed {seed}"
-    reproduce += "" if label == "0" else f" --placement {label}"
     info = {
         "command": "python -m eval.paper " + " ".join(argv), "reproduce": reproduce, "seed": seed, "quick": quick,
-        "placement": label, "git_commit": commit, "python": platform.python_version(), "packages": packages,
+        "physics": "v1", "git_commit": commit, "python": platform.python_version(), "packages": packages,
     }  # fmt: skip
     changed = _changed_fields(protocol, PaperProtocol(quick=quick))
     if changed:
@@ -73,7 +70,7 @@ def write_report(out: Path, weight_trials, weight_table, slip, info, figures, el
         *weight_section(weight_table, protocol),
         *slip_section(slip, summary),
         *repeated_section(slip, summary),
-        *placements_section(slip, summary),
+        *hits_section(slip, summary),
         *fit_section(fit_json, protocol.f_test_alpha),
         *validation_section(slip),
         *no_slip_section(slip),
@@ -102,7 +99,7 @@ def write_tables(out: Path, weight_trials, weight_table, slip) -> None:
     _write_csv(out / "slip_table.csv", SLIP_TABLE_COLUMNS, slip["trials"])
     sets = (
         ("table_iii", slip["trials"]), ("table_iii_repeat", slip["repeats"]),
-        ("table_iii_placement", slip["placements"]), ("table_iv", slip["validation"]),
+        ("table_iii_hit", slip["striker_hits"]), ("table_iv", slip["validation"]),
         ("no_slip", slip["no_slip"]), ("no_slip_repeat", slip["no_slip_repeats"]),
     )  # fmt: skip
     rows = ({"set": name, "kind": row.get("kind", "knock"), **row} for name, rows in sets for row in rows)
@@ -142,10 +139,11 @@ def header_section(info: dict) -> list[str]:
         "",
         "Every number below is read from the simulated FSR stream (`envs.simulate_trial`, noise on, one seed per "
         "trial) "
-        "with `features`; the papers' printed numbers are beside them. The cups are the calibrated materials of "
-        "`envs.hand_model.MATERIALS` (wall taper at the pads, and the striker's contact time on the rim): "
+        "with `features`; the papers' printed numbers are beside them. The cups are the materials of "
+        "`envs.cups.MATERIALS` (wall taper at the pads, and the striker's contact time on the rim): "
         + cups
-        + ".",
+        + f". The weight paper's knocks come down on the cup's axis, as its force analysis has them; the slip "
+        f"paper's on the rim, on the {protocol_hit_side()} side (`PaperProtocol`).",
         "",
     ]
 
@@ -245,38 +243,35 @@ def repeated_section(slip: dict, summary: dict) -> list[str]:
     return lines
 
 
-def placements_section(slip: dict, summary: dict) -> list[str]:
+def protocol_hit_side(protocol: PaperProtocol = PAPER_PROTOCOL) -> str:
+    """The slip protocol's rim side in words."""
+    return {"rim_fingers": "fingers'", "rim_thumb": "thumb's"}.get(protocol.slip_striker_hit, protocol.slip_striker_hit)
+
+
+def hits_section(slip: dict, summary: dict) -> list[str]:
     forces = sorted({t["disturbing_force_n"] for t in slip["trials"]})
     lines = [
         "",
-        "### Where the pads rest on the wall's texture",
+        "### Where the striker comes down",
         "",
-        "The wall's texture makes the friction limit swing along the wall (`texture_wavelength_m`, `friction_ripple`), "
-        f"and every trial above places the pads at {describe_placement(slip['placement'])} (`--placement`). "
-        "Here each row's own trial (same seed, knock time and noise) is placed at each of 0 (the mean friction, with a "
-        "dip "
-        "ahead; the placement the calibration was chosen at), a quarter, half and three quarters of a wavelength (0.5 "
-        "also "
-        "has the mean friction at rest, with an asperity ahead; 0.75 is the asperity's top), and at a placement "
-        "drawn from its seed, as a cup placed by hand would be. A pad placed where the texture cannot hold the cup "
-        "slides "
-        "during the hand-over to where it can, so the table gives where the thumb's pad came to rest (a fraction of "
-        "the "
-        "wavelength). Slips per disturbing force "
-        + " / ".join(f"{d:g}" for d in forces)
-        + " N, and the median d1² max of those slips:",
+        "The papers say only that the striker hits the top of the cup. Off the axis, a hit's moment turns the cup in "
+        "the grasp, so the pads' normal and friction forces change with the knock. Here each row's own trial (same "
+        "seed, knock time, roughness and noise) is run with the striker on the axis and on the rim on either side. "
+        "Slips per disturbing force " + " / ".join(f"{d:g}" for d in forces) + " N, the median d1² max of those "
+        "slips, and the rank correlations with the disturbing force (the paper's: d1² max 0.93, ΔF 0.94):",
         "",
-        "| placement | thumb pad at rest | rows that slip | declared | dropped | slips by F_d | median d1² max of the "
-        "slips by F_d |",
-        "|---|---|---|---|---|---|---|",
+        "| striker | rows that slip | declared | dropped | slips by F_d | median d1² max of the slips by F_d | "
+        "ρ(d1² max) | ρ(ΔF) | median ΔF/F_d |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
-    for name, v in summary["texture_placements"].items():
+    for name, v in summary["striker_hits"].items():
         medians = v["median_d1sq_max_of_slips_by_disturbing_force"].values()
+        rho = v["rank_correlation_with_disturbing_force"]
         lines.append(
-            f"| {name} | {fmt_phase_range(v['thumb_pad_at_rest'])} | {v['slipped']} of {v['rows']} | "
-            f"{v['slips_detected']} | "
-            f"{v['dropped']} | {' / '.join(str(n) for n in v['slipped_by_disturbing_force'].values())} | "
-            f"{' / '.join(fmt(x) for x in medians)} |"
+            f"| {name} | {v['slipped']} of {v['rows']} | {v['slips_detected']} | {v['dropped']} | "
+            f"{' / '.join(str(n) for n in v['slipped_by_disturbing_force'].values())} | "
+            f"{' / '.join(fmt(x) for x in medians)} | {fmt(rho['d1sq_max'], 2)} | {fmt(rho['delta_f_n'], 2)} | "
+            f"{fmt(v['decline_over_disturbing_force_median'], 3)} |"
         )
     return lines
 

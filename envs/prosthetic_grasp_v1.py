@@ -1,4 +1,4 @@
-"""``ProstheticGrasp-v0``: hold a cup with a single-DOF prosthetic hand while it is knocked and filled."""
+"""``ProstheticGrasp-v1``: hold a cup with a single-DOF prosthetic hand while it is knocked and filled."""
 
 from __future__ import annotations
 
@@ -10,6 +10,8 @@ import numpy as np
 from gymnasium import spaces
 
 from envs.disturbances import (
+    DEFAULT_STRIKER_HIT,
+    STRIKER_HIT_SIDES,
     DEFAULT_IMPULSE_DURATION_S,
     STRIKER_MAX_FORCE_N,
     Impulse,
@@ -21,7 +23,7 @@ from envs.disturbances import (
 )
 from envs import layout as L
 from envs.fsr import FSR402
-from envs.cups import check_texture_phase, equivalent_stiffness_from_axial
+from envs.cups import equivalent_stiffness_from_axial
 from envs.hand_model import SLIP_ONSET_DISTANCE_M, HandSimulator
 from envs.layout import SAMPLE_PERIOD_S
 from envs.scenarios import Scenario, get_scenario_set
@@ -45,8 +47,8 @@ class ProstheticGraspEnv(gym.Env):
     adds a force on top of it to keep the cup from slipping when a striker knocks it on
     the rim or liquid is poured in, without squeezing harder than the load needs.  The
     hand's only touch sense is an FSR 402 on the thumb pad, sampled at 1 kHz.  The
-    physics (pad compliance, Stribeck friction, the motor) is in :mod:`envs.hand_model`
-    and :mod:`envs.interface`.
+    physics (pad compliance, rate-and-state friction over a rough wall, the motor) is in
+    :mod:`envs.hand_model` and :mod:`envs.interface`.
 
     ## Action Space
 
@@ -89,9 +91,10 @@ class ProstheticGraspEnv(gym.Env):
 
     ## Starting State
 
-    A cup is drawn from the ``scenario`` set, grasped at $F_d$ with the pads placed at
-    ``texture_phase`` on its wall's texture, handed over and settled (0.15 s, not part of
-    the episode).  Impulses and a pour are scheduled at random.
+    A cup is drawn from the ``scenario`` set with a fresh roughness of its wall under each pad
+    (drawn from ``np_random``), grasped at $F_d$, handed over and settled (0.15 s, not part
+    of the episode).  Impulses, which come down at ``striker_hit``, and a pour are scheduled
+    at random.
 
     ## Episode End
 
@@ -110,8 +113,7 @@ class ProstheticGraspEnv(gym.Env):
     ``samples`` (sensor samples simulated this step), ``slip_velocity_m_s``, ``slip_distance_m`` (total),
     ``slip_onset_s`` (first, or None), ``slip_onsets_s``, ``disturbance_events`` (started
     this step), ``dropped``, ``crushed``, ``time_s``, and the ``reward_<term>`` values.
-    ``reset`` returns the scenario, the whole disturbance schedule, and ``texture_phase`` (where the pads
-    were placed) and ``texture_phase_at_rest`` (where the thumb's pad came to rest after the hand-over).
+    ``reset`` returns the scenario and the whole disturbance schedule.
 
     ## Arguments
 
@@ -138,7 +140,7 @@ class ProstheticGraspEnv(gym.Env):
     | ``crush_penalty`` | 50.0 | | one-off cost of a crush |
     | ``render_mode`` | None | | ``"rgb_array"`` renders headless (``MUJOCO_GL=egl``) |
     | ``width``, ``height`` | 480, 360 | px | render size |
-    | ``texture_phase`` | 0.0 | | where the pads are placed on the wall's texture, a fraction of its wavelength in [0, 1) (``HandSimulator.grasp``; a pad placed where the texture cannot hold the cup slides to where it can during the hand-over). None draws it per episode from ``np_random`` (one draw more, so the sensor noise differs from a fixed placement's). Which light knocks slip depends on it (``python -m eval.paper``); the shipped policy was trained at 0 |
+    | ``striker_hit`` | ``"rim_fingers"`` | | where the striker comes down on the cup's top: ``"axis"``, ``"rim_thumb"`` or ``"rim_fingers"``; off the axis a hit turns the cup in the grasp |
     | ``feature_groups`` | None | | ``gym.make`` only: ``features.FEATURE_GROUPS`` to observe instead of the raw observation (a list or a comma-separated string), through ``features.FeatureObservation`` |
     | ``feature_options`` | None | | ``gym.make`` only, with ``feature_groups``: keyword arguments of ``features.FeatureObservation`` (``stiffness_n_per_m``, ``mass_method``, ``slip_threshold``) |
 
@@ -152,6 +154,11 @@ class ProstheticGraspEnv(gym.Env):
 
     ## Version History
 
+    * v1: rate-and-state friction (Dieterich-Ruina, aging law) with a random roughness of the
+      wall drawn per episode, in place of v0's Stribeck friction over a periodic wall texture,
+      whose slip signal depended on where the pads came to rest on it; the striker hits the
+      rim (``striker_hit``), so a knock carries a moment; ``texture_phase`` is gone.
+      ``gym.make("ProstheticGrasp-v0")`` says so.
     * v0: initial release (knocks 0.5-12 N, pours 0.1-0.5 kg/s with probability 0.5);
       ``texture_phase`` added later, its default the placement every episode had before.
     """
@@ -182,7 +189,7 @@ class ProstheticGraspEnv(gym.Env):
         render_mode: str | None = None,
         width: int = 480,
         height: int = 360,
-        texture_phase: float | None = 0.0,
+        striker_hit: str = DEFAULT_STRIKER_HIT,
     ) -> None:
         self.scenario_set = get_scenario_set(scenario)
         _check_int("policy_period_ms", policy_period_ms, 1, 1000)
@@ -192,8 +199,8 @@ class ProstheticGraspEnv(gym.Env):
         _check_interval("impulse_force_range_n", impulse_force_range_n, 0.0, STRIKER_MAX_FORCE_N, "N")
         # None: each episode's cup brings its own contact time, which CupParameters checks.
         validate_impulse(impulse_force_range_n[1], DEFAULT_IMPULSE_DURATION_S if impulse_duration_s is None else impulse_duration_s, "impulse_force_range_n")
-        if texture_phase is not None:
-            check_texture_phase(texture_phase)
+        if striker_hit not in STRIKER_HIT_SIDES:
+            raise ValueError(f"striker_hit must be one of {sorted(STRIKER_HIT_SIDES)}, got {striker_hit!r}")
         _check_number("impulse_rate_hz", impulse_rate_hz, 0.0, 50.0, "1/s")
         _check_number("pour_probability", pour_probability, 0.0, 1.0, "")
         _check_interval("pour_rate_range_kg_s", pour_rate_range_kg_s, 0.0, 2.0, "kg/s")
@@ -216,7 +223,7 @@ class ProstheticGraspEnv(gym.Env):
         self.impulse_rate_hz = float(impulse_rate_hz)
         self.impulse_force_range_n = tuple(float(v) for v in impulse_force_range_n)
         self.impulse_duration_s = None if impulse_duration_s is None else float(impulse_duration_s)
-        self.texture_phase = None if texture_phase is None else float(texture_phase)
+        self.striker_hit = striker_hit
         self.pour_probability = float(pour_probability)
         self.pour_rate_range_kg_s = tuple(float(v) for v in pour_rate_range_kg_s)
         self.pour_duration_range_s = tuple(float(v) for v in pour_duration_range_s)
@@ -261,9 +268,9 @@ class ProstheticGraspEnv(gym.Env):
         rng = self.np_random
         self.scenario = self.scenario_set.sample(rng)
         self._schedule_disturbances(rng)
-        self._episode_texture_phase = float(rng.uniform(0.0, 1.0)) if self.texture_phase is None else self.texture_phase
         self.sim.configure(self.scenario.cup)
-        self.sim.grasp(self.scenario.desired_force_n, self._episode_texture_phase)
+        self.sim.set_striker_hit(self.striker_hit)
+        self.sim.grasp(self.scenario.desired_force_n, rng)
         self.fsr.reset(rng, self.scenario.fsr)
         self._onsets.reset()
         self._last_action_n = 0.0
@@ -277,8 +284,6 @@ class ProstheticGraspEnv(gym.Env):
         self._history[self.fsr_history_ms :] = readings
         info = self._scenario_info(self.sim.cup_mass_kg)
         info["disturbances"] = [imp.as_event() for imp in self._impulses] + ([self._pour.as_event()] if self._pour else [])
-        info["texture_phase"] = self._episode_texture_phase
-        info["texture_phase_at_rest"] = self.sim.thumb_texture_phase
         return self._get_obs(), info
 
     def step(self, action):
