@@ -123,7 +123,14 @@ class MotorParameters:
 
 @dataclass(frozen=True)
 class HandParameters:
-    """The hand's own physical parameters that are not the motor's (see the module docstring)."""
+    """The hand's own physical parameters that are not the motor's (see the module docstring).
+
+    The FSR lies flat on the thumb's pulp; a single-DOF thumb closes on an arc about its joint,
+    so the pulp meets the cup inclined, and the sensor carries part of the wall force's vertical
+    component.  The papers do not give the hand's geometry, so ``fsr_tilt_deg`` is not sourced:
+    it is v0's value, kept, and ``docs/model.md`` ("Where the parameters come from") measures
+    what other tilts do.
+    """
 
     fsr_tilt_deg: float = FSR_TILT_DEG  # the FSR's axis (flat on the pulp), tilted up from the grasp axis (deg)
     kelvin_voigt_tau_s: float = KELVIN_VOIGT_TAU_S  # silicone damping time constant, c = k*tau (s)

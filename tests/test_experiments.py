@@ -12,7 +12,7 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 LINE_KEYS = [
     "cfg", "weight", "detected", "slipped", "median", "ns_cross", "ns_eq7", "ns_slipped", "rho", "dropped", "d1g",
-    "dFg", "rep_slipped", "rep_detected", "rep_d1g", "rep_dFg", "rep_undeclared", "ns_max_d1sq", "separability",
+    "dFg", "rep_slipped", "rep_detected", "rep_detected_by_f", "rep_d1g", "rep_dFg", "rep_undeclared", "ns_max_d1sq", "separability",
     "hits", "held_knocks", "decline_per_n", "rep_median_d1sq",
 ]  # fmt: skip
 
@@ -120,3 +120,17 @@ def test_results_hold_no_code_and_the_experiments_patch_nothing():
     assert not sorted((ROOT / "results").rglob("*.py"))
     for path in (ROOT / "eval" / "experiments").glob("*.py"):
         assert "sys.path" not in path.read_text(), path
+
+
+def test_runner_reads_configurations_one_a_line(tmp_path, capsys):
+    from eval.experiments.runner import main
+
+    configs = tmp_path / "configs.jsonl"
+    configs.write_text('{"tilt": 5.0}\n\n{"hit": "axis"}\n')
+    assert main([str(configs), str(tmp_path / "out.jsonl"), "--dry-run", "--quick"]) == 0
+    assert [json.loads(line) for line in capsys.readouterr().out.splitlines()] == [
+        {"tilt": 5.0, "quick": True}, {"hit": "axis", "quick": True},
+    ]  # fmt: skip
+    configs.write_text('{"tilt": 5.0}\n{"hit": "middle"}\n')  # a bad one stops the command before any runs
+    assert main([str(configs), str(tmp_path / "out.jsonl")]) == 2
+    assert "bad configuration" in capsys.readouterr().err and not (tmp_path / "out.jsonl").exists()

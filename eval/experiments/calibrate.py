@@ -135,6 +135,7 @@ def calibrate(cfg: dict) -> dict:
         # Over every trial of each row (Table III's own and its repeats), and the no-slip trials' largest d1^2.
         "rep_slipped": repeated["slipped"],
         "rep_detected": repeated["slips_detected"],
+        "rep_detected_by_f": repeated["slips_detected_by_disturbing_force"],
         "rep_d1g": repeated["objects_whose_median_d1sq_grows"],
         "rep_dFg": repeated["objects_whose_median_decline_grows"],
         "rep_undeclared": repeated["rows_with_undeclared_slips"],

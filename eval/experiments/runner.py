@@ -1,5 +1,7 @@
 """``eval.experiments.calibrate`` on many configurations, two at a time, each line appended to a .jsonl file.
 
+    python -m eval.experiments.runner CONFIGS OUT.jsonl [--dry-run] [--quick] [--workers 2]
+
 Each configuration runs in a process of its own (``python -m eval.experiments.calibrate CFG OUT``),
 which appends its line, so the lines come out in the order the runs finish.
 """
@@ -61,3 +63,25 @@ def run_or_list(configs: list[dict], out: Path | None, args) -> int:
     failed = run_configs(configs, out.resolve(), args.workers)
     print(f"{len(configs) - failed} of {len(configs)} sets appended to {out}", file=sys.stderr)
     return 1 if failed else 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m eval.experiments.runner CONFIGS OUT``: the configurations of a file, one JSON
+    object a line (``-`` reads standard input), each run by ``calibrate`` into ``OUT``."""
+    from envs.cli import ArgumentParser, error
+
+    parser = ArgumentParser(prog="python -m eval.experiments.runner", description=main.__doc__.split("\n")[0])
+    parser.add_argument("configs", help="a file of configurations, one JSON object a line; - for standard input")
+    parser.add_argument("out", type=Path, help="the .jsonl file to append each run's line to")
+    add_run_options(parser)
+    args = parser.parse_args(sys.argv[1:] if argv is None else argv)
+    try:
+        text = sys.stdin.read() if args.configs == "-" else Path(args.configs).read_text()
+        configs = [json.loads(line) for line in text.splitlines() if line.strip()]
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        return error(f"cannot read configurations from {args.configs}: {exc}")
+    return run_or_list(configs, args.out, args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -212,6 +212,12 @@ def table_iii_repeated(slip: dict) -> dict:
         "trials": len(rows),
         "slipped": len(slipped),
         "slips_detected": sum(1 for t in slipped if t["detected"]),
+        # Of each knock's slips over every row (its own trial and the repeats), how many are declared.
+        "slips_detected_by_disturbing_force": {
+            f"{d:g} N": f"{sum(1 for t in slipped if t['disturbing_force_n'] == d and t['detected'])} of "
+            f"{sum(1 for t in slipped if t['disturbing_force_n'] == d)}"
+            for d in sorted({t["disturbing_force_n"] for t in rows})
+        },
         "objects": len(by_object),
         "objects_whose_median_d1sq_grows": sum(1 for v in by_object.values() if v["d1sq_grows"]),
         "objects_whose_median_decline_grows": sum(1 for v in by_object.values() if v["decline_grows"]),
