@@ -92,7 +92,8 @@ def test_mass_error_of_each_method_on_simulated_table_one_objects(capsys):
         k_e = CupParameters.from_material(material, mass).stiffness_n_per_m
         estimates = {m: [] for m in MASS_METHODS}
         for seed in range(4):
-            record = simulate_trial(material, mass, forces[1], 2.0, duration_s=0.5, seed=seed)
+            # On the axis, as the weight paper's knocks (its Fig. 3).
+            record = simulate_trial(material, mass, forces[1], 2.0, duration_s=0.5, seed=seed, striker_hit="axis")
             start = int(round(record.impulse_time_s * FS_HZ))
             for m in MASS_METHODS:
                 estimates[m].append(estimate_mass(record.fsr_n[start:], FS_HZ, k_e, method=m).mass_kg)

@@ -107,7 +107,7 @@ def test_on_the_simulator_it_cuts_slip_against_doing_nothing():
                 obs, _, terminated, truncated, info = env.step(action)
                 done = terminated or truncated
             slid[name] += info["slip_distance_m"]
-    assert slid["rule"] < 0.9 * slid["zero"]  # measured 0.41 (0.44 vs 1.06 mm)
+    assert slid["rule"] < 0.9 * slid["zero"]  # measured under v1: 0.73 (9.17 vs 12.55 mm)
 
 
 @pytest.mark.parametrize("kwargs,name", [({"safety_margin": 0.0}, "safety_margin"), ({"policy_period_ms": 64}, "policy_period_ms"), ({"stiffness_n_per_m": -1.0}, "stiffness_n_per_m")])
