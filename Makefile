@@ -20,7 +20,7 @@ $(STAMP): pyproject.toml
 
 setup: $(STAMP)
 
-# The main job: train the default PPO policy (about 5 minutes here), then benchmark it
+# The main job: train the default PPO policy, then benchmark it (about 7 minutes here)
 # against the papers' rule-based controller on 200 held-out scenarios.
 demo: $(STAMP)
 	MUJOCO_GL=egl $(PY) -m train.default_job --out runs/default
