@@ -23,6 +23,9 @@ POUR_SPEED_M_S = 1.0  # speed of the poured stream at the rim
 # is the fingers' (docs/model.md: the striker's hit).
 STRIKER_HIT_SIDES = {"axis": 0.0, "rim_thumb": -1.0, "rim_fingers": 1.0}
 DEFAULT_STRIKER_HIT = "rim_fingers"
+# The weight paper's force analysis (its Fig. 3 and eq. 1) puts the disturbing force on the cup's
+# axis: the ring it describes is the axial mode, which an off-axis hit mixes with the cup's rocking.
+WEIGHT_PAPER_STRIKER_HIT = "axis"
 
 
 @dataclass(frozen=True)

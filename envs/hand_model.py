@@ -45,20 +45,16 @@ from envs import interface as itf
 from envs import layout as L
 from envs.disturbances import DEFAULT_STRIKER_HIT, STRIKER_HIT_SIDES
 from envs.layout import FRAME_SKIP, PHYSICS_TIMESTEP_S, SAMPLE_PERIOD_S
-from envs.cups import (  # noqa: F401 - the cups, re-exported: hand_model is where the simulator's users look
+from envs.cups import (
     CUP_RGBA,
     CUP_TAPER_DEG,
     GRAVITY_M_S2,
-    MASS_RANGE_KG,
-    MATERIALS,
     ROUGHNESS_LENGTH_M,
     ROUGHNESS_STEP_M,
     SHEAR_TO_NORMAL,
-    CupMaterial,
     CupParameters,
     _check_range,
     roughness_profiles,
-    equivalent_stiffness_from_axial,
 )
 
 ASSET_PATH = Path(__file__).with_name("assets") / "prosthetic_hand.xml"

@@ -206,7 +206,7 @@ def squeeze_calibration(
     the finger's angle sensor: ramp the grasp force over ``force_range_n``, fit force against
     thumb travel (``features.estimate_stiffness``), and convert the axial stiffness of the
     two sides in series to the equivalent vertical stiffness per side with the hand's pad
-    geometry (``hand_model.equivalent_stiffness_from_axial``).
+    geometry (``cups.equivalent_stiffness_from_axial``).
     """
     from features.stiffness import estimate_stiffness
 

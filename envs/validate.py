@@ -27,6 +27,7 @@ import mujoco
 import numpy as np
 
 from envs.cups import GRAVITY_M_S2, MATERIALS, CupParameters
+from envs.disturbances import WEIGHT_PAPER_STRIKER_HIT
 from envs.scenarios import PAPER_OBJECTS
 from envs.trial import simulate_trial
 from features import estimate_mass, frequency_from_mass, haar_d1_energy
@@ -40,12 +41,6 @@ def damped_sine_frequency_hz(signal: np.ndarray) -> tuple[float, float]:
     return est.damped_frequency_hz, est.damping_ratio
 
 
-# The weight paper's model of the ring (its Fig. 3 and eq. 1) puts the disturbing force on
-# the cup's axis: the ring it describes is the axial mode, which an off-axis hit mixes with
-# the cup's rocking.
-AXIAL_HIT = "axis"
-
-
 def max_d1sq(x: np.ndarray) -> float:
     return float(haar_d1_energy(x).max())
 
@@ -55,7 +50,7 @@ def frequencies() -> list[dict]:
     for material, group, mass, forces in PAPER_OBJECTS:
         k_e = CupParameters.from_material(material, mass).stiffness_n_per_m
         expected = frequency_from_mass(mass, k_e)
-        record = simulate_trial(material, mass, max(forces), 2.0, duration_s=0.6, noise=False, striker_hit=AXIAL_HIT)
+        record = simulate_trial(material, mass, max(forces), 2.0, duration_s=0.6, noise=False, striker_hit=WEIGHT_PAPER_STRIKER_HIT)
         f, zeta = damped_sine_frequency_hz(record.true_force_n[208:508])
         rows.append(
             {
@@ -78,7 +73,7 @@ def mass_doubling() -> list[dict]:
         grasp = 3.0 * CupParameters.from_material(material, 2 * mass).holding_force_n()
         f = []
         for m in (mass, 2 * mass):
-            record = simulate_trial(material, m, grasp, 2.0, duration_s=0.6, noise=False, striker_hit=AXIAL_HIT)
+            record = simulate_trial(material, m, grasp, 2.0, duration_s=0.6, noise=False, striker_hit=WEIGHT_PAPER_STRIKER_HIT)
             f.append(damped_sine_frequency_hz(record.true_force_n[208:508])[0])
         rows.append({"material": material, "mass_kg": mass, "ratio": round(f[0] / f[1], 4), "sqrt2": round(math.sqrt(2), 4)})
     return rows

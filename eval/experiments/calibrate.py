@@ -82,7 +82,7 @@ def overrides(cfg: dict) -> Overrides:
     if unknown:
         raise ValueError(f"unknown configuration keys {unknown}; known: {', '.join(KEYS)}")
     protocol_fields = {field: cfg[key] for key, field in PROTOCOL_KEYS.items() if key in cfg}
-    if protocol_fields.get("slip_striker_hit", "axis") not in STRIKER_HIT_SIDES:
+    if "hit" in cfg and cfg["hit"] not in STRIKER_HIT_SIDES:
         raise ValueError(f"hit must be one of {sorted(STRIKER_HIT_SIDES)}, got {cfg['hit']!r}")
     make = PaperProtocol.quick_subset if cfg.get("quick", False) else PaperProtocol
     hand = HandParameters(**{field: cfg[key] for key, field in HAND_KEYS.items() if key in cfg})

@@ -12,10 +12,9 @@ from envs.cli import USAGE_ERROR, ArgumentParser, error, make_out_dir, out_holds
 from eval.paper.figures import plot_slips, plot_weight
 from eval.paper.protocol import PAPER_PROTOCOL, PaperProtocol, run_slip_protocol
 from eval.paper.protocol import run_weight_protocol
-from eval.paper.report import run_info, write_report
+from eval.paper.report import PHYSICS, run_info, write_report
 
 COMMAND = "python -m eval.paper"
-PHYSICS = "v1"  # the environment version whose physics the trials run (envs.ENV_ID)
 
 
 def parser() -> ArgumentParser:

@@ -5,7 +5,8 @@ post-processed.  Each trial's seed draws its sensor noise and when its knock sta
 ``PaperProtocol.knock_jitter_s``: the rig's striker is not synchronised with its acquisition
 card).  The protocol's open choices are the fields of ``PaperProtocol``.  The physics can be
 changed for a run by parameter objects, never by changing a module's attributes: ``hand``
-(``envs.hand_model.HandParameters``: the FSR's tilt, the silicone's damping, the thumb's damping) and ``cup_overrides`` (per material, fields of ``envs.cups.CupParameters``;
+(``envs.hand_model.HandParameters``: the FSR's tilt, the silicone's damping, the thumb's damping)
+and ``cup_overrides`` (per material, fields of ``envs.cups.CupParameters``;
 a material's ``striker_contact_s`` is how long the striker's hit on its rim lasts).
 """
 
@@ -16,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from envs.cups import CupParameters
-from envs.disturbances import DEFAULT_STRIKER_HIT, STRIKER_HIT_SIDES, first_sample_reached
+from envs.disturbances import DEFAULT_STRIKER_HIT, STRIKER_HIT_SIDES, WEIGHT_PAPER_STRIKER_HIT, first_sample_reached
 from envs.hand_model import HandParameters
 from envs.layout import SAMPLE_PERIOD_S
 from envs.trial import simulate_trial
@@ -76,7 +77,7 @@ class PaperProtocol:
     slip_grasp_factor: float = 1.12  # the slip grasp over the least force that holds the cup statically
     slip_trial_s: float = 0.5  # a slip trial's length (s)
     table_iii_repeats: int = 8  # each Table III row and no-slip trial is run again with this many more seeds
-    weight_striker_hit: str = "axis"  # the weight paper's knocks: on the cup's axis (its Fig. 3)
+    weight_striker_hit: str = WEIGHT_PAPER_STRIKER_HIT  # the weight paper's knocks: on the cup's axis (its Fig. 3)
     slip_striker_hit: str = DEFAULT_STRIKER_HIT  # the slip paper's knocks: on the rim
     striker_hits: tuple[str, ...] = STRIKER_HITS  # Table III rows rerun with the striker at each of these
     decline_window_s: float = 0.1  # dF: pre-knock level minus the lowest reading this long after the slip onset (s)

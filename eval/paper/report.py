@@ -7,6 +7,7 @@ import csv
 import platform
 from pathlib import Path
 
+from envs import ENV_ID
 from envs.cli import git_commit, package_versions, write_json_atomic
 from envs.cups import MATERIALS
 from eval.paper.analysis import eq7_zero_d1sq, f_critical, friction_decline_bound_n, summarize, worst_rel_error_pct
@@ -32,6 +33,8 @@ PAPER_FIT = {
     "a1": 0.3739, "a2": 1.9181, "S": 4.9523, "U": 4.7648, "Q": 0.1864, "residual_std": 0.07632, "F": 903.32,
     "F_critical_1_30": 7.56,
 }  # fmt: skip
+# The environment version whose physics the trials run: "v1" of envs.ENV_ID.
+PHYSICS = ENV_ID.rsplit("-", 1)[-1]
 VERSIONS_OF = ("prosgrasp", "mujoco", "numpy", "pywavelets", "numba", "gymnasium", "scipy", "matplotlib")
 
 
@@ -45,7 +48,7 @@ def run_info(seed: int, argv: list[str], protocol: PaperProtocol = PAPER_PROTOCO
     reproduce = "python -m eval.paper" + (" --quick" if quick else "") + f" --seed {seed}"
     info = {
         "command": "python -m eval.paper " + " ".join(argv), "reproduce": reproduce, "seed": seed, "quick": quick,
-        "physics": "v1", "git_commit": commit, "python": platform.python_version(), "packages": packages,
+        "physics": PHYSICS, "git_commit": commit, "python": platform.python_version(), "packages": packages,
     }  # fmt: skip
     changed = _changed_fields(protocol, PaperProtocol(quick=quick))
     if changed:
