@@ -73,7 +73,7 @@ def make_prosthetic_grasp(feature_groups=None, feature_options: dict | None = No
     from envs.prosthetic_grasp_v1 import ProstheticGraspEnv
 
     env = ProstheticGraspEnv(**kwargs)
-    steps = int(round(env.episode_duration_s / env.dt))
+    steps = env.episode_steps
     if feature_groups is not None:
         from features.observations import FeatureObservation
 

@@ -54,8 +54,9 @@ class ProstheticGraspEnv(gym.Env):
 
     ``Box(-max_added_force_n, max_added_force_n, (1,), float32)``: the added grasp force
     (N).  The motor is asked for $\max(F_d + a, 0.05)$ N, held for the whole policy
-    period.  Actions outside the box are clipped to it; NaN or infinite actions raise
-    ``ValueError``.
+    period.  Actions outside the box are clipped to it.  An action is a real number or a
+    1-element real array; NaN, infinity, strings, bools, complex numbers and other shapes
+    raise ``ValueError``.
 
     ## Observation Space
 
@@ -75,19 +76,34 @@ class ProstheticGraspEnv(gym.Env):
 
     ## Rewards
 
-    Per policy step, ``reward = sum of info["reward_<term>"]``:
+    Per policy step, ``reward = sum of info["reward_<term>"]``; the terms rank what a
+    prosthesis user cares about: the cup kept first, then a gentle and smooth grip.
 
-    | term | value |
-    |---|---|
-    | ``hold`` | ``+hold_reward`` while the cup is held |
-    | ``slip`` | ``-slip_weight * s/(s + slip_scale_mm)``, s = distance slid this step (mm) |
-    | ``excess`` | ``-excess_force_weight * x/(x + 1)``, x = (grip - holding force)/holding force, grip above it (grip: the thumb's squeeze, averaged over the step) |
-    | ``effort`` | ``-effort_weight * (a/max_added_force_n)^2`` |
-    | ``drop`` | ``-drop_penalty`` on the step the cup is dropped |
-    | ``crush`` | ``-crush_penalty`` on the step the cup is crushed |
+    | term | value | bound per step |
+    |---|---|---|
+    | ``hold`` | ``+hold_reward`` while the cup is held | |
+    | ``slip`` | ``-slip_weight * s/(s + slip_scale_mm)``, s = distance slid this step (mm) | ``slip_weight`` |
+    | ``excess`` | ``-excess_force_weight * x/(x + 1)``, x = (grip - ``safety_band`` * holding force)/holding force, grip above the band (grip: the thumb's squeeze, averaged over the step) | ``excess_force_weight`` |
+    | ``smooth`` | ``-smooth_weight * c/(c + smooth_scale_n)``, c = change of the added force since the last step (N) | ``smooth_weight`` |
+    | ``effort`` | ``-effort_weight * (a/max_added_force_n)^2`` | ``effort_weight`` |
+    | ``drop`` | ``-(hold_reward * steps left + drop_penalty)`` on the step the cup is dropped | |
+    | ``crush`` | ``-(hold_reward * steps left + crush_penalty)`` on the step the cup is crushed (a step that drops it too is charged as a drop) | |
 
     The holding force is the least grasp force that holds the cup's current mass at its
-    static friction (``CupParameters.holding_force_n``).
+    static friction (``CupParameters.holding_force_n``).  Grip up to ``safety_band`` times
+    it is free: people keep 30-40 % above the least holding force (Johansson & Westling
+    1984), and a policy should not be paid to give that margin up.
+
+    A lost cup outweighs anything a policy could save by gripping less.  ``drop_penalty``
+    and ``crush_penalty`` default to a whole episode's worth, ``episode steps * (hold_reward
+    + slip_weight + excess_force_weight + smooth_weight + effort_weight)``: the most holding
+    can earn plus the most the four costs can take.  A loss also forfeits the hold reward of
+    the steps left, charged at once so that a discounted return sees it.  So of two episodes
+    over the same steps, the one that keeps the cup scores more, whenever the other loses it
+    (``tests/test_reward_ranking.py`` checks the bound by hand and on paired episodes).  The
+    weights are set so that the mean return ranks policies as a user would (measured in
+    ``results/eval_default``): the papers' controller, which keeps more cups, above the zero
+    policy, though it grips about twice as hard.
 
     ## Starting State
 
@@ -100,7 +116,8 @@ class ProstheticGraspEnv(gym.Env):
 
     Terminates when the cup is dropped (fallen 20 mm through the grasp) or
     crushed (a pad's normal force beyond the material's crush force).  Truncates through
-    ``TimeLimit`` after ``episode_duration_s``.
+    ``TimeLimit`` after ``episode_duration_s``.  A ``step`` after the episode ended (lost
+    cup or time up) raises ``RuntimeError``: call ``reset``.
 
     ## Information
 
@@ -119,25 +136,28 @@ class ProstheticGraspEnv(gym.Env):
 
     | argument | default | unit | meaning |
     |---|---|---|---|
-    | ``scenario`` | ``"train"`` | | scenario set: ``paper``, ``train``, ``val`` or ``heldout`` |
+    | ``scenario`` | ``"train"`` | | scenario set: ``paper``, ``train``, ``val``, ``heldout`` or ``stress`` (``envs.scenarios``) |
     | ``policy_period_ms`` | 10 | ms | sensor samples per policy step (1 works) |
     | ``episode_duration_s`` | 2.0 | s | episode length |
     | ``fsr_history_ms`` | 32 | ms | FSR samples in the observation |
     | ``max_added_force_n`` | 10.0 | N | action bound |
     | ``sensor_noise`` | True | | FSR noise on |
-    | ``impulse_rate_hz`` | 1.5 | 1/s | mean rate of striker hits |
-    | ``impulse_force_range_n`` | (0.5, 12.0) | N | range of the hits' peak forces (within 0-20) |
+    | ``impulse_rate_hz`` | None | 1/s | mean rate of striker hits; None: the scenario set's (1.5; ``stress`` 3.0) |
+    | ``impulse_force_range_n`` | None | N | range of the hits' peak forces (within 0-20); None: the set's ((0.5, 12); ``stress`` (4, 18)) |
     | ``impulse_duration_s`` | 0.005 | s | the striker's contact time on every cup; None takes each cup's ``striker_contact_s``, the calibrated one ``simulate_trial`` uses (the shipped policy was trained with 0.005) |
-    | ``pour_probability`` | 0.5 | | chance that liquid is poured in during an episode |
-    | ``pour_rate_range_kg_s`` | (0.1, 0.5) | kg/s | range of pour rates |
-    | ``pour_duration_range_s`` | (0.2, 0.8) | s | range of pour durations |
+    | ``pour_probability`` | None | | chance that liquid is poured in during an episode; None: the set's (0.5; ``stress`` 0.8) |
+    | ``pour_rate_range_kg_s`` | None | kg/s | range of pour rates; None: the set's ((0.1, 0.5); ``stress`` (0.5, 1.0)) |
+    | ``pour_duration_range_s`` | None | s | range of pour durations; None: the set's ((0.2, 0.8); ``stress`` (0.15, 0.35)) |
     | ``hold_reward`` | 1.0 | | per-step reward while held |
     | ``slip_weight`` | 1.0 | | weight of the slip cost |
     | ``slip_scale_mm`` | 0.1 | mm | slip distance at which the slip cost is half its weight |
-    | ``excess_force_weight`` | 0.5 | | weight of the excess-grip cost |
+    | ``excess_force_weight`` | 0.25 | | weight of the excess-grip cost |
+    | ``safety_band`` | 1.4 | | grip up to this many times the holding force costs nothing (1-3) |
+    | ``smooth_weight`` | 0.5 | | weight of the cost on changing the added force |
+    | ``smooth_scale_n`` | 0.5 | N | change of the added force at which the smoothness cost is half its weight |
     | ``effort_weight`` | 0.05 | | weight of the effort cost |
-    | ``drop_penalty`` | 50.0 | | one-off cost of a drop |
-    | ``crush_penalty`` | 50.0 | | one-off cost of a crush |
+    | ``drop_penalty`` | None | | fixed cost of a drop, on top of the steps left; None: the most the costs can take from an episode (see Rewards) |
+    | ``crush_penalty`` | None | | fixed cost of a crush, likewise |
     | ``render_mode`` | None | | ``"rgb_array"`` renders headless (``MUJOCO_GL=egl``) |
     | ``width``, ``height`` | 480, 360 | px | render size |
     | ``striker_hit`` | ``"rim_fingers"`` | | where the striker comes down on the cup's top: ``"axis"``, ``"rim_thumb"`` or ``"rim_fingers"``; off the axis a hit turns the cup in the grasp |
@@ -158,7 +178,12 @@ class ProstheticGraspEnv(gym.Env):
       wall drawn per episode, in place of v0's Stribeck friction over a periodic wall texture,
       whose slip signal depended on where the pads came to rest on it; the striker hits the
       rim (``striker_hit``), so a knock carries a moment; ``texture_phase`` is gone.
-      ``gym.make("ProstheticGrasp-v0")`` says so.
+      ``gym.make("ProstheticGrasp-v0")`` says so.  Its reward ranks the cup first (issue 19,
+      before v1 was released as prosgrasp 0.2.0): a loss costs the steps left plus a whole
+      episode's worth (``drop_penalty``, ``crush_penalty`` default to None) in place of a fixed
+      50; grip up to ``safety_band`` times the holding force is free and ``excess_force_weight``
+      is 0.25 (was 0.5); a new ``smooth`` term charges for changing the added force; the disturbance kwargs default to
+      the scenario set's (``stress`` knocks and pours harder).
     * v0: initial release (knocks 0.5-12 N, pours 0.1-0.5 kg/s with probability 0.5);
       ``texture_phase`` added later, its default the placement every episode had before.
     """
@@ -173,29 +198,40 @@ class ProstheticGraspEnv(gym.Env):
         fsr_history_ms: int = 32,
         max_added_force_n: float = 10.0,
         sensor_noise: bool = True,
-        impulse_rate_hz: float = 1.5,
-        impulse_force_range_n: tuple[float, float] = (0.5, 12.0),
+        impulse_rate_hz: float | None = None,
+        impulse_force_range_n: tuple[float, float] | None = None,
         impulse_duration_s: float | None = DEFAULT_IMPULSE_DURATION_S,
-        pour_probability: float = 0.5,
-        pour_rate_range_kg_s: tuple[float, float] = (0.1, 0.5),
-        pour_duration_range_s: tuple[float, float] = (0.2, 0.8),
+        pour_probability: float | None = None,
+        pour_rate_range_kg_s: tuple[float, float] | None = None,
+        pour_duration_range_s: tuple[float, float] | None = None,
         hold_reward: float = 1.0,
         slip_weight: float = 1.0,
         slip_scale_mm: float = 0.1,
-        excess_force_weight: float = 0.5,
+        excess_force_weight: float = 0.25,
+        safety_band: float = 1.4,
+        smooth_weight: float = 0.5,
+        smooth_scale_n: float = 0.5,
         effort_weight: float = 0.05,
-        drop_penalty: float = 50.0,
-        crush_penalty: float = 50.0,
+        drop_penalty: float | None = None,
+        crush_penalty: float | None = None,
         render_mode: str | None = None,
         width: int = 480,
         height: int = 360,
         striker_hit: str = DEFAULT_STRIKER_HIT,
     ) -> None:
         self.scenario_set = get_scenario_set(scenario)
+        # The disturbances not given are the scenario set's (see envs.scenarios).
+        given = {"impulse_rate_hz": impulse_rate_hz, "impulse_force_range_n": impulse_force_range_n, "pour_probability": pour_probability}
+        given.update(pour_rate_range_kg_s=pour_rate_range_kg_s, pour_duration_range_s=pour_duration_range_s)
+        chosen = {name: getattr(self.scenario_set, name) if value is None else value for name, value in given.items()}
+        impulse_rate_hz, impulse_force_range_n, pour_probability = chosen["impulse_rate_hz"], chosen["impulse_force_range_n"], chosen["pour_probability"]
+        pour_rate_range_kg_s, pour_duration_range_s = chosen["pour_rate_range_kg_s"], chosen["pour_duration_range_s"]
         _check_int("policy_period_ms", policy_period_ms, 1, 1000)
         _check_int("fsr_history_ms", fsr_history_ms, policy_period_ms, 4096, "(at least policy_period_ms)")
         _check_number("episode_duration_s", episode_duration_s, policy_period_ms * SAMPLE_PERIOD_S, 600.0, "s")
         _check_number("max_added_force_n", max_added_force_n, 0.01, 30.0, "N")
+        if not isinstance(sensor_noise, (bool, np.bool_)):  # "false" would be truthy
+            raise ValueError(f"sensor_noise must be True or False, got {sensor_noise!r}")
         _check_interval("impulse_force_range_n", impulse_force_range_n, 0.0, STRIKER_MAX_FORCE_N, "N")
         # None: each episode's cup brings its own contact time, which CupParameters checks.
         validate_impulse(impulse_force_range_n[1], DEFAULT_IMPULSE_DURATION_S if impulse_duration_s is None else impulse_duration_s, "impulse_force_range_n")
@@ -206,16 +242,20 @@ class ProstheticGraspEnv(gym.Env):
         _check_interval("pour_rate_range_kg_s", pour_rate_range_kg_s, 0.0, 2.0, "kg/s")
         _check_interval("pour_duration_range_s", pour_duration_range_s, 0.0, 600.0, "s")
         weights = {"hold_reward": hold_reward, "slip_weight": slip_weight, "excess_force_weight": excess_force_weight}
-        weights.update(effort_weight=effort_weight, drop_penalty=drop_penalty, crush_penalty=crush_penalty)
+        weights.update(smooth_weight=smooth_weight, effort_weight=effort_weight)
+        weights.update({k: v for k, v in (("drop_penalty", drop_penalty), ("crush_penalty", crush_penalty)) if v is not None})
         for name, value in weights.items():
             _check_number(name, value, 0.0, 1e6, "")
         _check_number("slip_scale_mm", slip_scale_mm, 1e-6, 1e3, "mm")
+        _check_number("safety_band", safety_band, 1.0, 3.0, "(times the holding force)")
+        _check_number("smooth_scale_n", smooth_scale_n, 1e-6, 1e3, "N")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be None or one of {self.metadata['render_modes']}, got {render_mode!r}")
         _check_int("width", width, 16, 4096)
         _check_int("height", height, 16, 4096)
 
         self.policy_period_ms = int(policy_period_ms)
+        self.dt = self.policy_period_ms * SAMPLE_PERIOD_S
         self.episode_duration_s = float(episode_duration_s)
         self.fsr_history_ms = int(fsr_history_ms)
         self.max_added_force_n = float(max_added_force_n)
@@ -231,9 +271,16 @@ class ProstheticGraspEnv(gym.Env):
         self.slip_weight = float(slip_weight)
         self.slip_scale_mm = float(slip_scale_mm)
         self.excess_force_weight = float(excess_force_weight)
+        self.safety_band = float(safety_band)
+        self.smooth_weight = float(smooth_weight)
+        self.smooth_scale_n = float(smooth_scale_n)
         self.effort_weight = float(effort_weight)
-        self.drop_penalty = float(drop_penalty)
-        self.crush_penalty = float(crush_penalty)
+        self.episode_steps = int(round(self.episode_duration_s / self.dt))
+        # A whole episode: the most holding can earn and the most the costs can take (each
+        # per-step cost is below its weight).
+        an_episode = self.episode_steps * (self.hold_reward + self.slip_weight + self.excess_force_weight + self.smooth_weight + self.effort_weight)
+        self.drop_penalty = an_episode if drop_penalty is None else float(drop_penalty)
+        self.crush_penalty = an_episode if crush_penalty is None else float(crush_penalty)
         self.render_mode = render_mode
         self.width, self.height = int(width), int(height)
         self.metadata = {**self.metadata, "render_fps": int(round(1000 / self.policy_period_ms))}
@@ -242,7 +289,6 @@ class ProstheticGraspEnv(gym.Env):
         self.model = self.sim.model
         self.data = self.sim.data
         self.frame_skip = self.sim.frame_skip * self.policy_period_ms  # physics steps per env step
-        self.dt = self.policy_period_ms * SAMPLE_PERIOD_S
         self.fsr = FSR402(noise=self.sensor_noise)
         self._onsets = SlipOnsetTracker(SLIP_ONSET_DISTANCE_M)
         self.action_space = spaces.Box(-self.max_added_force_n, self.max_added_force_n, (1,), np.float32)
@@ -260,6 +306,8 @@ class ProstheticGraspEnv(gym.Env):
         self._last_action_n = 0.0
         self._holding_for_mass_kg = math.nan  # holding force cache (see step)
         self._holding_n = 0.0
+        self._dropped = self._crushed = False
+        self._steps_done = self.episode_steps  # no episode until reset()
 
     # -- gymnasium API ------------------------------------------------------------------
 
@@ -274,6 +322,7 @@ class ProstheticGraspEnv(gym.Env):
         self.fsr.reset(rng, self.scenario.fsr)
         self._onsets.reset()
         self._last_action_n = 0.0
+        self._steps_done = 0
         self._holding_for_mass_kg = math.nan
         self._dropped = self._crushed = False
         self._history_pos[0] = 0
@@ -287,6 +336,8 @@ class ProstheticGraspEnv(gym.Env):
         return self._get_obs(), info
 
     def step(self, action):
+        if self._dropped or self._crushed or self._steps_done >= self.episode_steps:
+            raise RuntimeError("step() after the episode ended (the cup was lost or the episode's time is up): call reset() first")
         added_n = self._validated_action(action)
         command_n = max(MIN_COMMAND_N, self.scenario.desired_force_n + added_n)
         sim = self.sim
@@ -307,13 +358,16 @@ class ProstheticGraspEnv(gym.Env):
         while self._next_event < len(schedule) and schedule[self._next_event][0] < end:
             events.append(schedule[self._next_event][1])
             self._next_event += 1
+        change_n = added_n - self._last_action_n
         self._last_action_n = added_n
+        self._steps_done += 1
         mass_kg = sim.cup_mass_kg
         if mass_kg != self._holding_for_mass_kg:  # it changes only while liquid is poured in
             self._holding_for_mass_kg = mass_kg
             self._holding_n = self.scenario.cup.holding_force_n(mass_kg)
         holding_n = self._holding_n
-        reward, reward_info = self._get_rew(totals[L.OUTP_SLID_SUM], totals[L.OUTP_GRIP_SUM] / samples, holding_n, added_n)
+        steps_left = max(0, self.episode_steps - self._steps_done)
+        reward, reward_info = self._get_rew(totals[L.OUTP_SLID_SUM], totals[L.OUTP_GRIP_SUM] / samples, holding_n, added_n, change_n, steps_left)
         terminated = self._dropped or self._crushed
         info = {
             **self._scenario_info(mass_kg),
@@ -378,26 +432,26 @@ class ProstheticGraspEnv(gym.Env):
         obs[h:] = (self.scenario.desired_force_n, sim.motor_force_n, sim.thumb_position_m * 1e3, sim.thumb_velocity_m_s * 1e3, self._last_action_n)
         return obs.copy()
 
-    def _get_rew(self, slid_m: float, grip_n: float, holding_n: float, added_n: float) -> tuple[float, dict]:
+    def _get_rew(self, slid_m: float, grip_n: float, holding_n: float, added_n: float, change_n: float, steps_left: int) -> tuple[float, dict]:
         held = not (self._dropped or self._crushed)
-        excess_ratio = max(0.0, grip_n - holding_n) / holding_n if holding_n > 0 else 0.0
+        band_n = self.safety_band * holding_n
+        excess_ratio = max(0.0, grip_n - band_n) / holding_n if holding_n > 0 else 0.0
         hold = self.hold_reward if held else 0.0
         slip = -self.slip_weight * saturating_cost(slid_m * 1e3, self.slip_scale_mm)
         excess = -self.excess_force_weight * saturating_cost(excess_ratio, 1.0)
+        smooth = -self.smooth_weight * saturating_cost(abs(change_n), self.smooth_scale_n)
         effort = -self.effort_weight * (added_n / self.max_added_force_n) ** 2
-        drop = -self.drop_penalty if self._dropped else 0.0
-        crush = -self.crush_penalty if self._crushed else 0.0
-        terms = {"reward_hold": hold, "reward_slip": slip, "reward_excess": excess, "reward_effort": effort, "reward_drop": drop, "reward_crush": crush}
-        return float(hold + slip + excess + effort + drop + crush), terms
+        forfeit = self.hold_reward * steps_left  # the hold reward a loss gives up
+        drop = -(forfeit + self.drop_penalty) if self._dropped else 0.0
+        crush = -(forfeit + self.crush_penalty) if self._crushed and not self._dropped else 0.0
+        terms = {"reward_hold": hold, "reward_slip": slip, "reward_excess": excess, "reward_smooth": smooth, "reward_effort": effort, "reward_drop": drop, "reward_crush": crush}
+        return float(hold + slip + excess + smooth + effort + drop + crush), terms
 
     def _validated_action(self, action) -> float:
-        if type(action) is np.ndarray and action.shape == (1,):  # what SB3 and the evaluator pass
+        if type(action) is np.ndarray and action.shape == (1,) and action.dtype.kind == "f":  # what SB3 and the evaluator pass
             value = float(action[0])
         else:
-            a = np.asarray(action, dtype=np.float64).reshape(-1)
-            if a.shape != (1,):
-                raise ValueError(f"action must have shape (1,) (added grasp force in N), got shape {np.shape(action)}")
-            value = float(a[0])
+            value = _real_scalar(action)
         if not math.isfinite(value):
             raise ValueError(f"action must be a finite added grasp force in N, got {value!r}")
         return min(self.max_added_force_n, max(-self.max_added_force_n, value))
@@ -445,6 +499,25 @@ class ProstheticGraspEnv(gym.Env):
             "stiffness_n_per_m": cup.stiffness_n_per_m,
             "desired_force_n": self.scenario.desired_force_n,
         }
+
+
+def _real_scalar(action) -> float:
+    """The added force of an action given as a real number or a 1-element real array
+    (shape (1,)); anything else (a string, a bool, a complex number, a nested list) is refused."""
+    what = "action must be a real number or a 1-element real array (added grasp force in N)"
+    if isinstance(action, (bool, np.bool_, str, bytes)) or isinstance(action, dict):
+        raise ValueError(f"{what}, got {action!r}")
+    if isinstance(action, (int, float, np.integer, np.floating)):
+        return float(action)
+    try:
+        a = np.asarray(action)
+    except Exception:
+        raise ValueError(f"{what}, got {type(action).__name__}") from None
+    if a.shape != (1,):
+        raise ValueError(f"action must have shape (1,) (added grasp force in N), got shape {a.shape}")
+    if a.dtype.kind not in "iuf":
+        raise ValueError(f"{what}, got {action!r}")
+    return float(a[0])
 
 
 def _check_number(name: str, value, low: float, high: float, unit: str) -> None:

@@ -7,6 +7,17 @@
 * ``val`` - ``train``'s ranges, for the periodic evaluation during training.
 * ``heldout`` - masses and stiffness scales outside ``train``'s ranges, for evaluation
   on objects the policy has not seen.
+* ``stress`` - beyond the papers: ``train``'s masses on slippery (friction 0.55-0.85 of the
+  material's) and soft (stiffness 0.5-0.7 of it) cups, knocked twice as often and up to
+  18 N, and filled fast (0.5-1.0 kg/s for 0.15-0.35 s, with probability 0.8).  Where the
+  papers' controller should fail: its Haar detector needs a steep force drop, which a slow
+  slide under a pour does not give, and its fixed friction guess (mu = 1.0) under-grips a
+  cup slipperier than that.  A stress condition, not a measured one: the friction scale
+  stands for a wet or greasy wall, the stiffness scale for a thinner cup.
+
+The disturbances (``impulse_rate_hz``, ``impulse_force_range_n``, ``pour_probability``,
+``pour_rate_range_kg_s``, ``pour_duration_range_s``) belong to the set; the environment's
+kwargs of those names override them.
 
 Every draw uses the generator it is given (the environment's ``np_random``).
 """
@@ -74,6 +85,11 @@ class ScenarioSet:
     hysteresis_n: Interval = (0.0, 0.0)
     drift_n_per_s: Interval = (0.0, 0.0)
     paper_objects: bool = False  # draw Table I objects and grasp forces instead of ranges
+    impulse_rate_hz: float = 1.5  # mean rate of striker hits (1/s)
+    impulse_force_range_n: Interval = (0.5, 12.0)  # the hits' peak forces (N)
+    pour_probability: float = 0.5  # chance of a pour in an episode
+    pour_rate_range_kg_s: Interval = (0.1, 0.5)  # pour rates (kg/s)
+    pour_duration_range_s: Interval = (0.2, 0.8)  # pour durations (s)
 
     def sample(self, rng: np.random.Generator) -> Scenario:
         fsr = FSRParameters(
@@ -150,6 +166,16 @@ SCENARIO_SETS: dict[str, ScenarioSet] = {
 
 # Validation draws from train's ranges; evaluations use their own seeds.
 SCENARIO_SETS["val"] = SCENARIO_SETS["train"].replace(name="val")
+SCENARIO_SETS["stress"] = SCENARIO_SETS["train"].replace(
+    name="stress",
+    friction_scale=(0.55, 0.85),
+    stiffness_scale=((0.5, 0.7),),
+    impulse_rate_hz=3.0,
+    impulse_force_range_n=(4.0, 18.0),
+    pour_probability=0.8,
+    pour_rate_range_kg_s=(0.5, 1.0),
+    pour_duration_range_s=(0.15, 0.35),
+)
 
 
 def get_scenario_set(name: str) -> ScenarioSet:

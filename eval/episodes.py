@@ -50,6 +50,7 @@ SCENARIO_COLUMNS = (
 METRICS: dict[str, tuple[str, str, bool]] = {
     "dropped": ("", "the cup fell 20 mm through the grasp", False),
     "crushed": ("", "a pad pressed the wall beyond the material's crush force", False),
+    "lost": ("", "the cup was dropped or crushed: what a user counts as a failure", False),
     "slip_distance_mm": ("mm", "distance the cup slid past the pads", False),
     "slip_events": ("", "true slip onsets (20 um of sliding after sticking)", False),
     "detection_latency_ms": ("ms", "true onset to the Haar d1^2 detector's declaration on the FSR stream, over the onsets detected", False),
@@ -58,7 +59,8 @@ METRICS: dict[str, tuple[str, str, bool]] = {
     "reacted_fraction": ("", f"share of true slip onsets followed by that rise within {int(REACTION_WINDOW_S * 1e3)} ms", True),
     "mean_grip_force_n": ("N", "grip force (the thumb's squeeze along the grasp axis) over the episode", False),
     "peak_grip_force_n": ("N", "largest grip force", False),
-    "safety_margin": ("", "grip over the least force that holds the load, minus 1 (humans keep 0.3-0.4)", False),
+    "safety_margin": ("", "grip over the least force that holds the load, averaged over the episode (humans keep 1.3-1.4)", False),
+    "grip_change_n": ("N", "mean |change| of the grip force from one policy step to the next (10 ms by default): how smooth the grip is", False),
     "effort_n": ("N", "mean |added force| the policy asked for", False),
     "episode_return": ("", "sum of rewards", True),
 }
@@ -101,7 +103,8 @@ def _load_trained(path: Path) -> LoadedPolicy:
     import pickle
 
     import yaml
-    from stable_baselines3 import PPO, SAC, TD3
+
+    from train.algos import ALGORITHMS, algo_class
 
     if path.is_dir():
         model_path = path / "best_model.zip" if (path / "best_model.zip").exists() else path / "final_model.zip"
@@ -117,9 +120,9 @@ def _load_trained(path: Path) -> LoadedPolicy:
         raise PolicyError(f"{run_dir}/config.yml is missing or unreadable: cannot tell the policy's feature groups") from None
     if not isinstance(config, dict):
         raise PolicyError(f"{run_dir}/config.yml is not a run configuration")
-    algo = {"ppo": PPO, "sac": SAC, "td3": TD3}.get(config.get("algo"))
-    if algo is None:
+    if config.get("algo") not in ALGORITHMS:
         raise PolicyError(f"{run_dir}/config.yml names an unknown algo {config.get('algo')!r}")
+    algo = algo_class(config["algo"])
     try:
         model = algo.load(model_path, device="cpu")
     except Exception as exc:  # a corrupt zip raises many kinds
@@ -151,10 +154,18 @@ def _load_trained(path: Path) -> LoadedPolicy:
         def normalize(obs, rms=obs_rms, clip=clip, eps=eps):
             return np.clip((obs - rms.mean) / np.sqrt(rms.var + eps), -clip, clip).astype(np.float32)
 
-    def act(obs):
-        return model.predict(obs, deterministic=True)[0]
+    # A recurrent policy carries its LSTM state from step to step; the others ignore it.
+    memory = {"state": None, "start": np.ones(1, dtype=bool)}
 
-    return LoadedPolicy(str(path), act, lambda: None, features, normalize, env_kwargs)
+    def act(obs):
+        action, memory["state"] = model.predict(obs, state=memory["state"], episode_start=memory["start"], deterministic=True)
+        memory["start"] = np.zeros(1, dtype=bool)
+        return action
+
+    def reset():
+        memory["state"], memory["start"] = None, np.ones(1, dtype=bool)
+
+    return LoadedPolicy(str(path), act, reset, features, normalize, env_kwargs)
 
 
 def _observation_shape(features, env_kwargs) -> tuple[int, ...]:
@@ -285,6 +296,7 @@ def run_episodes(policy: LoadedPolicy, scenarios: str, seeds, *, env_kwargs=None
         row.update(
             dropped=bool(info["dropped"]),
             crushed=bool(info["crushed"]),
+            lost=bool(info["dropped"] or info["crushed"]),
             slip_distance_mm=info["slip_distance_m"] * 1e3,
             slip_events=len(onsets),
             detection_latency_ms=_nan_mean(latencies := _detection_latencies_ms(onsets, detections)),
@@ -293,7 +305,8 @@ def run_episodes(policy: LoadedPolicy, scenarios: str, seeds, *, env_kwargs=None
             reacted_fraction=len(reactions) / len(onsets) if onsets else math.nan,
             mean_grip_force_n=float(grip_n.mean()),
             peak_grip_force_n=float(grip_n.max()),
-            safety_margin=float(np.mean(grip_n / holding_n - 1.0)),
+            safety_margin=float(np.mean(grip_n / holding_n)),
+            grip_change_n=float(np.mean(np.abs(np.diff(grip_n)))) if grip_n.size > 1 else math.nan,
             effort_n=float(np.mean(added)),
             episode_return=float(total),
             episode_steps=len(step_t),

@@ -18,8 +18,10 @@ import numpy as np
 from eval.episodes import METRICS, REACTION_RISE_N, EpisodeTrace
 from features import SLIP_THRESHOLD_D1SQ
 
-FIGURE_METRICS = ("dropped", "slip_distance_mm", "mean_grip_force_n", "safety_margin", "reaction_time_ms", "episode_return")
-TABLE_METRICS = ("dropped", "crushed", "slip_distance_mm", "slip_events", "detection_latency_ms", "detected_fraction", "reaction_time_ms", "reacted_fraction", "mean_grip_force_n", "peak_grip_force_n", "safety_margin", "effort_n", "episode_return")
+FIGURE_METRICS = ("lost", "slip_distance_mm", "mean_grip_force_n", "safety_margin", "grip_change_n", "episode_return")
+# Ranked as a user ranks them: cups kept, then a gentle and smooth grip.
+TABLE_METRICS = ("lost", "dropped", "crushed", "mean_grip_force_n", "safety_margin", "grip_change_n", "peak_grip_force_n", "slip_distance_mm", "slip_events", "detection_latency_ms", "detected_fraction", "reaction_time_ms", "reacted_fraction", "effort_n", "episode_return")
+RATE_LABELS = {"lost": "loss rate", "dropped": "drop rate", "crushed": "crush rate"}
 
 
 def short_name(name: str) -> str:
@@ -112,13 +114,13 @@ def plot_metrics(summaries: dict[str, dict], path: Path) -> None:
         ax.bar(x, np.nan_to_num(means), color=[f"C{i}" for i in range(len(names))], alpha=0.8)
         ax.errorbar(x, np.nan_to_num(means), yerr=[np.nan_to_num(means - low), np.nan_to_num(high - means)], fmt="none", ecolor="k", capsize=4)
         ax.set_xticks(x, [short_name(n) for n in names], rotation=15, fontsize=8)
-        label = "drop rate" if metric == "dropped" else metric.replace("_", " ")
+        label = RATE_LABELS.get(metric, metric.replace("_", " "))
         ax.set_title(f"{label}" + (f" ({unit})" if unit else ""), fontsize=10)
         if metric == "reaction_time_ms":
             ax.axhspan(60, 90, color="tab:green", alpha=0.15, label="human reflex")
             ax.legend(fontsize=7)
         if metric == "safety_margin":
-            ax.axhspan(0.3, 0.4, color="tab:green", alpha=0.15, label="human")
+            ax.axhspan(1.3, 1.4, color="tab:green", alpha=0.15, label="human")
             ax.legend(fontsize=7)
     fig.suptitle("Per-policy means with 95 % bootstrap intervals (episodes resampled)")
     fig.tight_layout()
@@ -135,21 +137,21 @@ def plot_tradeoff(summaries: dict[str, dict], material_summaries: list[dict], pa
     fig, ax = plt.subplots(figsize=(7, 5))
     markers = {"metal": "s", "plastic": "^", "paper": "o"}
     for i, (name, s) in enumerate(summaries.items()):
-        x, y = s["mean_grip_force_n"], s["dropped"]
+        x, y = s["mean_grip_force_n"], s["lost"]
         ax.errorbar(
             x, y,
             xerr=[[x - s["mean_grip_force_n_ci_low"]], [s["mean_grip_force_n_ci_high"] - x]],
-            yerr=[[y - s["dropped_wilson_low"]], [s["dropped_wilson_high"] - y]],
+            yerr=[[y - s["lost_wilson_low"]], [s["lost_wilson_high"] - y]],
             fmt="D", color=f"C{i}", ms=9, capsize=4, label=short_name(name),
         )
         for row in material_summaries:
             if row["policy"] == name and row["group_by"] == "material":
-                ax.plot(row["mean_grip_force_n"], row["dropped"], markers.get(row["group"], "x"), color=f"C{i}", alpha=0.5, ms=6)
+                ax.plot(row["mean_grip_force_n"], row["lost"], markers.get(row["group"], "x"), color=f"C{i}", alpha=0.5, ms=6)
     for material, marker in markers.items():
         ax.plot([], [], marker, color="0.4", alpha=0.6, label=material)
     ax.set_xlabel("mean grip force (N)")
-    ax.set_ylabel("drop rate (Wilson 95 % interval)")
-    ax.set_title("Drop rate against grip force: lower-left is better")
+    ax.set_ylabel("loss rate: dropped or crushed (Wilson 95 % interval)")
+    ax.set_title("Cups lost against grip force: lower-left is better")
     ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
@@ -165,10 +167,11 @@ def write_markdown(path: Path, *, command: str, meta: dict, summaries: dict[str,
         f"Scenario set `{meta['scenarios']}`, {meta['episodes']} episodes per policy on scenario seeds {meta['first_seed']}-{meta['first_seed'] + meta['episodes'] - 1} "
         f"(every policy meets the same scenarios); commit `{meta.get('git_commit')}`; " + ", ".join(f"{k} {v}" for k, v in meta.get("packages", {}).items() if v) + ".",
         "",
-        "Means with 95 % bootstrap intervals over episodes (2000 resamples); drop and crush rates with Wilson score intervals. "
+        "Means with 95 % bootstrap intervals over episodes (2000 resamples); loss (dropped or crushed), drop and crush rates with Wilson score intervals. "
         f"Reaction time: true slip onset to the motor force rising {REACTION_RISE_N} N, at the policy's step resolution, averaged over the onsets reacted to "
         "(`reacted_fraction` says how many); detection latency likewise over the onsets the Haar detector declared (`detected_fraction`). "
-        "Safety margin: grip force over the least force that holds the current load, minus 1.",
+        "Safety margin: grip force over the least force that holds the current load, averaged over each episode (humans keep 1.3-1.4); its median over episodes has its own row. "
+        "Grip change: mean |change| of the grip force from one policy step to the next.",
         "",
     ]
     if failures:
@@ -177,8 +180,9 @@ def write_markdown(path: Path, *, command: str, meta: dict, summaries: dict[str,
         lines += ["## Per policy", "", "| metric | " + " | ".join(f"`{short_name(n)}`" for n in summaries) + " |", "|---|" + "---|" * len(summaries)]
         for metric in TABLE_METRICS:
             unit = METRICS[metric][0]
-            label = {"dropped": "drop rate", "crushed": "crush rate"}.get(metric, metric)
+            label = RATE_LABELS.get(metric, metric)
             lines.append(f"| {label}{f' ({unit})' if unit else ''} | " + " | ".join(_cell(s, metric) for s in summaries.values()) + " |")
+        lines.append("| safety margin, median over episodes | " + " | ".join(_fmt(s["safety_margin_median"], 3) for s in summaries.values()) + " |")
         lines.append("| return IQM | " + " | ".join(f"{_fmt(s['episode_return_iqm'], 1)} [{_fmt(s['episode_return_iqm_ci_low'], 1)}, {_fmt(s['episode_return_iqm_ci_high'], 1)}]" for s in summaries.values()) + " |")
         lines.append("")
     if pairs:
@@ -194,14 +198,14 @@ def write_markdown(path: Path, *, command: str, meta: dict, summaries: dict[str,
             lines.append(f"| `{short_name(a)}` | " + " | ".join(_fmt(wins[a][b], 2) for b in names) + " |")
         lines.append("")
     if group_summaries:
-        lines += ["## By material and by disturbance", "", "`pour`: liquid poured in (knocks may come too); `impulse`: knocks only.", "", "| group | policy | episodes | drop rate | slip (mm) | mean grip (N) | safety margin | return |", "|---|---|---|---|---|---|---|---|"]
+        lines += ["## By material and by disturbance", "", "`pour`: liquid poured in (knocks may come too); `impulse`: knocks only.", "", "| group | policy | episodes | loss rate | drop rate | slip (mm) | mean grip (N) | safety margin | return |", "|---|---|---|---|---|---|---|---|---|"]
         for row in group_summaries:
             lines.append(
-                f"| {row['group_by']} = {row['group']} | `{short_name(row['policy'])}` | {row['episodes']} | {_cell(row, 'dropped')} | {_cell(row, 'slip_distance_mm')} | "
+                f"| {row['group_by']} = {row['group']} | `{short_name(row['policy'])}` | {row['episodes']} | {_cell(row, 'lost')} | {_cell(row, 'dropped')} | {_cell(row, 'slip_distance_mm')} | "
                 f"{_cell(row, 'mean_grip_force_n')} | {_cell(row, 'safety_margin')} | {_cell(row, 'episode_return')} |"
             )
         lines.append("")
-        shown = [r for r in group_pairs if r["metric"] in ("dropped", "mean_grip_force_n", "episode_return")]
+        shown = [r for r in group_pairs if r["metric"] in ("lost", "mean_grip_force_n", "episode_return")]
         if shown:
             lines += ["Paired differences against the baseline within each group:", "", "| group | policy | metric | difference | P(better) |", "|---|---|---|---|---|"]
             for row in shown:

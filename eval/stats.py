@@ -71,12 +71,12 @@ def bootstrap_ci(values, statistic=np.mean, *, seed: int = 0, n_bootstrap: int =
 
 
 def mean_ci(values, *, seed: int = 0) -> dict:
-    """``{"mean", "ci_low", "ci_high", "n"}`` over the finite values (NaN if none)."""
+    """``{"mean", "ci_low", "ci_high", "median", "n"}`` over the finite values (NaN if none)."""
     x = finite(values)
     if x.size == 0:
-        return {"mean": math.nan, "ci_low": math.nan, "ci_high": math.nan, "n": 0}
+        return {"mean": math.nan, "ci_low": math.nan, "ci_high": math.nan, "median": math.nan, "n": 0}
     low, high = bootstrap_ci(x, seed=seed)
-    return {"mean": float(x.mean()), "ci_low": low, "ci_high": high, "n": int(x.size)}
+    return {"mean": float(x.mean()), "ci_low": low, "ci_high": high, "median": float(np.median(x)), "n": int(x.size)}
 
 
 def iqm_ci(values, *, seed: int = 0) -> dict:
@@ -96,7 +96,10 @@ def wilson_interval(successes: int, n: int, confidence: float = CONFIDENCE) -> t
     denom = 1 + z * z / n
     centre = (p + z * z / (2 * n)) / denom
     half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denom
-    return (max(0.0, centre - half), min(1.0, centre + half))
+    # At 0 or n successes the bound is exactly 0 or 1; the formula's rounding leaves ~1e-17.
+    low = 0.0 if successes == 0 else max(0.0, centre - half)
+    high = 1.0 if successes == n else min(1.0, centre + half)
+    return (low, high)
 
 
 def _normal_quantile(p: float) -> float:

@@ -1,7 +1,7 @@
 """Aggregate per-episode rows into the evaluator's tables.
 
 * ``policy_summary``: per policy, every metric's mean with its 95 % bootstrap interval
-  (episodes resampled), the rates' Wilson intervals, and the interquartile mean of the
+  (episodes resampled) and its median, the rates' Wilson intervals, and the interquartile mean of the
   return with its interval.
 * ``paired_comparisons``: per policy against a baseline on the same scenario seeds, the
   mean paired difference of every metric with its interval (pairs resampled) and the
@@ -21,7 +21,7 @@ import numpy as np
 from eval.episodes import METRICS
 from eval.stats import iqm_ci, mean_ci, paired_difference, probability_of_improvement, wilson_interval
 
-RATE_METRICS = ("dropped", "crushed")
+RATE_METRICS = ("dropped", "crushed", "lost")
 GROUP_BY = ("material", "disturbance")
 
 
@@ -39,6 +39,7 @@ def policy_summary(rows: list[dict], *, seed: int = 0) -> dict:
         out[f"{metric}_ci_low"] = stats["ci_low"]
         out[f"{metric}_ci_high"] = stats["ci_high"]
         out[f"{metric}_n"] = stats["n"]
+        out[f"{metric}_median"] = stats["median"]
     for metric in RATE_METRICS:
         low, high = wilson_interval(int(sum(bool(r[metric]) for r in rows)), len(rows))
         out[f"{metric}_wilson_low"], out[f"{metric}_wilson_high"] = low, high

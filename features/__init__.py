@@ -20,9 +20,10 @@ from features.slip import (
 from features.stiffness import StiffnessEstimate, estimate_stiffness
 from features.streaming import ImpulseOnsetDetector, StreamingMassEstimator
 from features.weight import MASS_METHODS, MassEstimate, estimate_mass, frequency_from_mass, mass_from_frequency
-from features.observations import FEATURE_GROUPS, FeatureObservation, validate_feature_groups
+from features.observations import DEFAULT_FEATURE_GROUPS, FEATURE_GROUPS, FeatureObservation, validate_feature_groups
 
 __all__ = [
+    "DEFAULT_FEATURE_GROUPS",
     "FEATURE_GROUPS",
     "MASS_METHODS",
     "PAPER_A1",

@@ -39,6 +39,8 @@ from features.streaming import StreamingMassEstimator
 from features.weight import MASS_METHODS
 
 FEATURE_GROUPS = ("fsr_window", "weight_fft", "slip_dwt", "grip_decline", "true_mass")
+# What the default policy observes: the raw window with the papers' features (no oracle).
+DEFAULT_FEATURE_GROUPS = ("fsr_window", "weight_fft", "slip_dwt", "grip_decline")
 GROUP_SIZES = {"weight_fft": 4, "slip_dwt": 4, "grip_decline": 1, "true_mass": 1}
 N_MOTOR = 5
 DEFAULT_STIFFNESS_N_PER_M = 38343.0  # plastic cup, weight paper Table I

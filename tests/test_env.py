@@ -68,7 +68,7 @@ def test_reward_terms_sum_to_reward_and_info_has_ground_truth(env):
     for _ in range(20):
         _, reward, _, _, info = env.step(np.array([1.0], dtype=np.float32))
         terms = {k: v for k, v in info.items() if k.startswith("reward_")}
-        assert set(terms) == {"reward_hold", "reward_slip", "reward_excess", "reward_effort", "reward_drop", "reward_crush"}
+        assert set(terms) == {"reward_hold", "reward_slip", "reward_excess", "reward_smooth", "reward_effort", "reward_drop", "reward_crush"}
         assert reward == pytest.approx(sum(terms.values()))
     for key in ("true_mass_kg", "material", "true_force_n", "grip_force_n", "slip_velocity_m_s", "slip_distance_m", "slip_onset_s", "disturbance_events", "holding_force_n"):
         assert key in info
@@ -76,8 +76,8 @@ def test_reward_terms_sum_to_reward_and_info_has_ground_truth(env):
 
 def test_reward_terms_have_their_documented_values():
     """One step of a 5 N added force on a quiet grasp, each term worked out by hand from the
-    class docstring's Rewards table and the default weights (hold 1, effort 0.05, excess 0.5,
-    slip 1 at 0.1 mm, action bound 10 N)."""
+    class docstring's Rewards table and the default weights (hold 1, effort 0.05, excess 0.25
+    beyond 1.4 times the holding force, smooth 0.5 at 0.5 N, slip 1 at 0.1 mm, action bound 10 N)."""
     import math
 
     quiet = {"impulse_rate_hz": 0, "pour_probability": 0}
@@ -86,6 +86,8 @@ def test_reward_terms_have_their_documented_values():
     _, reward, terminated, _, info = env.step(np.array([5.0], dtype=np.float32))
     assert not terminated and info["added_force_n"] == 5.0
     assert info["reward_effort"] == pytest.approx(-0.05 * (5.0 / 10.0) ** 2, rel=1e-12)  # -0.0125
+    # The first step changes the added force from 0 to 5 N: -0.5 * 5/(5 + 0.5).
+    assert info["reward_smooth"] == pytest.approx(-0.5 * 5.0 / 5.5, rel=1e-12)
     assert info["reward_hold"] == 1.0
     assert info["reward_drop"] == 0.0 and info["reward_crush"] == 0.0
     # No knock, no pour: the cup does not slide, and the slip term is nothing.
@@ -103,10 +105,20 @@ def test_reward_terms_have_their_documented_values():
     grips = [per_sample.step(np.array([5.0], dtype=np.float32))[4]["grip_force_n"] for _ in range(10)]
     assert grips[-1] == pytest.approx(info["grip_force_n"], rel=1e-12)  # the same physics
     grip = float(np.mean(grips))
-    assert grip > info["holding_force_n"]  # squeezing harder than needed: the term is not zero
-    x = (grip - info["holding_force_n"]) / info["holding_force_n"]
-    assert info["reward_excess"] == pytest.approx(-0.5 * x / (x + 1.0), rel=1e-9)
-    assert reward == pytest.approx(1.0 - 0.0125 - 0.5 * x / (x + 1.0), rel=1e-9)
+    assert grip > 1.4 * info["holding_force_n"]  # beyond the free safety band: the term is not zero
+    x = (grip - 1.4 * info["holding_force_n"]) / info["holding_force_n"]
+    assert info["reward_excess"] == pytest.approx(-0.25 * x / (x + 1.0), rel=1e-9)
+    assert reward == pytest.approx(1.0 - 0.0125 - 0.25 * x / (x + 1.0) - 0.5 * 5.0 / 5.5, rel=1e-9)
+    # A second step at the same 5 N changes nothing: the smoothness term is 0.
+    _, _, _, _, info = env.step(np.array([5.0], dtype=np.float32))
+    assert info["reward_smooth"] == 0.0
+
+
+def test_grip_within_the_safety_band_costs_nothing():
+    env = gym.make(ENV_ID, impulse_rate_hz=0, pour_probability=0, safety_band=3.0)
+    env.reset(seed=0)
+    _, _, _, _, info = env.step(np.array([0.0], dtype=np.float32))
+    assert info["grip_force_n"] < 3.0 * info["holding_force_n"] and info["reward_excess"] == 0.0
 
 
 def test_exposes_model_data_and_frame_skip(env):
@@ -197,7 +209,10 @@ def test_giving_up_the_grip_drops_the_cup_and_terminates():
         _, reward, terminated, truncated, info = e.step(np.array([-10.0], dtype=np.float32))
         if terminated or truncated:
             break
-    assert terminated and info["dropped"] and info["reward_drop"] == -50.0
+    # The steps left's hold reward plus a whole episode's worth:
+    # 200 steps * (hold 1 + slip 1 + excess 0.25 + smooth 0.5 + effort 0.05) = 560.
+    steps_left = 200 - e.unwrapped._steps_done
+    assert terminated and info["dropped"] and info["reward_drop"] == pytest.approx(-(steps_left + 560.0))
     assert info["slip_onset_s"] is not None
 
 
@@ -211,7 +226,7 @@ def test_squeezing_a_paper_cup_crushes_it_and_terminates():
         _, _, terminated, truncated, info = e.step(np.array([10.0], dtype=np.float32))
         if terminated or truncated:
             break
-    assert terminated and info["crushed"] and info["reward_crush"] == -50.0
+    assert terminated and info["crushed"] and info["reward_crush"] == pytest.approx(-(200 - e.unwrapped._steps_done + 560.0))
 
 
 def test_pouring_raises_the_mass_in_info():
@@ -324,3 +339,42 @@ def test_the_docstring_arguments_table_is_the_constructors_keywords_with_their_d
     # The two that gym.make passes to the entry point (envs.make_prosthetic_grasp), not the class.
     entry = {n: p.default for n, p in inspect.signature(envs.make_prosthetic_grasp).parameters.items() if n != "kwargs"}
     assert documented == {**signature, **entry}
+
+
+@pytest.mark.parametrize("bad", ["2.5", True, b"1", 1 + 2j, [[1.0]], {"force": 1.0}, np.array(["1"])])
+def test_an_action_must_be_a_real_number_or_a_one_element_real_array(bad):
+    e = gym.make(ENV_ID).unwrapped
+    e.reset(seed=0)
+    with pytest.raises(ValueError, match="action must"):
+        e.step(bad)
+
+
+@pytest.mark.parametrize("good", [2.5, 2, np.float64(2.5), [2.5], np.array([2.5], dtype=np.float64), np.array([2])])
+def test_plain_real_actions_are_accepted(good):
+    e = gym.make(ENV_ID).unwrapped
+    e.reset(seed=0)
+    assert e.step(good)[4]["added_force_n"] == float(np.asarray(good).reshape(-1)[0])
+
+
+@pytest.mark.parametrize("bad", ["false", 0, 1, None])
+def test_sensor_noise_takes_only_a_bool(bad):
+    with pytest.raises(ValueError, match="sensor_noise must be True or False"):
+        gym.make(ENV_ID, sensor_noise=bad)
+
+
+def test_a_step_after_the_episode_ended_is_an_error_not_another_penalty():
+    e = gym.make(ENV_ID, scenario="paper", impulse_rate_hz=0.0, pour_probability=0.0).unwrapped
+    with pytest.raises(RuntimeError, match="call reset"):
+        e.step(0.0)  # before any reset
+    e.reset(seed=0)
+    terminated = False
+    while not terminated:
+        terminated = e.step(-10.0)[2]
+    with pytest.raises(RuntimeError, match="episode ended"):
+        e.step(0.0)
+    timed = gym.make(ENV_ID, episode_duration_s=0.05).unwrapped
+    timed.reset(seed=0)
+    for _ in range(5):
+        timed.step(0.0)
+    with pytest.raises(RuntimeError, match="time is up"):
+        timed.step(0.0)

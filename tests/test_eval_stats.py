@@ -5,6 +5,7 @@ import math
 import numpy as np
 import pytest
 
+from eval.episodes import METRICS
 from eval.stats import bootstrap_ci, iqm, mean_ci, paired_difference, probability_of_improvement, wilson_interval
 
 
@@ -48,6 +49,12 @@ def test_wilson_interval_by_hand():
     assert (low + high) / 2 == pytest.approx(0.5) and high - 0.5 == pytest.approx(0.26340, abs=1e-4)
 
 
+@pytest.mark.parametrize("n", [5, 10, 17, 20, 1000])
+def test_wilson_bounds_are_exactly_0_and_1_at_the_ends(n):
+    # The rounding of centre - half left 1.39e-17 at 0 of 20, a negative error bar for matplotlib.
+    assert wilson_interval(0, n)[0] == 0.0 and wilson_interval(n, n)[1] == 1.0
+
+
 def test_probability_of_improvement_counts_ties_half():
     assert probability_of_improvement([1, 2, 3], [0, 2, 4]) == pytest.approx(0.5)  # one win, one tie, one loss
     assert probability_of_improvement([1, 2, 3], [0, 0, 0]) == 1.0
@@ -86,7 +93,7 @@ def test_paired_comparisons_use_only_common_scenarios():
     from eval.summary import paired_comparisons
 
     def rows(policy, seeds, ret):
-        return [{"policy": policy, "scenario_seed": s, **{m: 0.0 for m in ("dropped", "crushed", "slip_distance_mm", "slip_events", "detection_latency_ms", "detected_fraction", "reaction_time_ms", "reacted_fraction", "mean_grip_force_n", "peak_grip_force_n", "safety_margin", "effort_n")}, "episode_return": ret(s)} for s in seeds]
+        return [{"policy": policy, "scenario_seed": s, **{m: 0.0 for m in METRICS if m != "episode_return"}, "episode_return": ret(s)} for s in seeds]
 
     by_policy = {"base": rows("base", [1, 2, 3], lambda s: 10.0 * s), "a": rows("a", [2, 3, 4], lambda s: 10.0 * s + 1.0)}
     diff = next(r for r in paired_comparisons(by_policy, "base") if r["metric"] == "episode_return")

@@ -42,3 +42,24 @@ def test_paper_set_draws_table_one_objects_and_forces():
     for _ in range(50):
         s = SCENARIO_SETS["paper"].sample(rng)
         assert s.desired_force_n in objects[(s.cup.material, s.cup.mass_kg)]
+
+
+def test_stress_set_draws_slippery_soft_cups_and_harder_disturbances():
+    import gymnasium as gym
+
+    from envs import ENV_ID
+    from envs.cups import MATERIALS
+
+    stress, train = SCENARIO_SETS["stress"], SCENARIO_SETS["train"]
+    rng = np.random.default_rng(0)
+    for _ in range(200):
+        cup = stress.sample(rng).cup
+        base = MATERIALS[cup.material]
+        assert 0.55 <= cup.static_friction / base.static_friction <= 0.85
+        assert 0.5 <= cup.stiffness_n_per_m / base.stiffness_n_per_m <= 0.7
+    assert stress.impulse_rate_hz == 2 * train.impulse_rate_hz and stress.impulse_force_range_n[1] > train.impulse_force_range_n[1]
+    env = gym.make(ENV_ID, scenario="stress").unwrapped
+    assert (env.impulse_rate_hz, env.impulse_force_range_n, env.pour_rate_range_kg_s) == (3.0, (4.0, 18.0), (0.5, 1.0))
+    # A disturbance kwarg given to the env wins over the set's.
+    assert gym.make(ENV_ID, scenario="stress", impulse_rate_hz=0.5).unwrapped.impulse_rate_hz == 0.5
+    assert gym.make(ENV_ID).unwrapped.impulse_rate_hz == train.impulse_rate_hz == 1.5

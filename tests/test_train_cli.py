@@ -39,7 +39,9 @@ def test_each_algorithm_trains_a_few_hundred_steps(tmp_path, algo, extra):
         (["--algo", "dqn"], "--algo must be one of"),
         (["--features", "fsr_window,gps"], "--features must be"),
         (["--timesteps", "-1"], "--timesteps must be an integer >= 1"),
-        (["--scenarios", "moon"], "--scenarios must be one of"),
+        (["--scenarios", "moon"], "--scenarios must be one or more of"),
+        (["--scenarios", "train,train"], "without repeats"),
+        (["--scenarios", "train,stress", "--n-envs", "1"], "--n-envs must be at least 2"),
         (["--hyperparams", "oops"], "--hyperparams takes KEY=VALUE"),
         # Refused by SB3 itself, found by building the model once before the folder exists.
         (["--hyperparams", "n_stepz=64"], "hyperparams of ppo: PPO.__init__() got an unexpected keyword argument 'n_stepz'"),
@@ -69,7 +71,7 @@ def test_help_lists_every_config_field_with_its_default():
     text = " ".join(result.stdout.split())  # as one line, whatever the wrapping
     for f in dataclasses.fields(TrainConfig):
         assert (f"--{f.name.replace('_', '-')} " if f.metadata["option"] else f" {f.name}: ") in text, f.name
-    for shown in ("--timesteps TIMESTEPS environment steps", "(default: 100000 steps)", "(default: fsr_window)", "(default: the hyperparameters' n_envs, else 1)", "normalize: normalise"):
+    for shown in ("--timesteps TIMESTEPS environment steps", "(default: 100000 steps)", "(default: fsr_window,weight_fft,slip_dwt,grip_decline)", "(default: the hyperparameters' n_envs, else 1)", "normalize: normalise"):
         assert shown in text
 
 

@@ -17,10 +17,11 @@ from pathlib import Path
 import yaml
 
 from envs.scenarios import SCENARIO_SETS
-from features.observations import FEATURE_GROUPS, validate_feature_groups
+from features.observations import DEFAULT_FEATURE_GROUPS, FEATURE_GROUPS, validate_feature_groups
+
+from train.algos import ALGOS
 
 HYPERPARAMS_DIR = Path(__file__).with_name("hyperparams")
-ALGOS = ("ppo", "sac", "td3")
 ENV_ID = "ProstheticGrasp-v1"
 # Keys of a hyperparameter file that configure the run rather than the SB3 algorithm.
 RUN_KEYS = ("n_envs", "normalize", "n_timesteps")
@@ -55,8 +56,8 @@ class TrainConfig:
     """
 
     algo: str = setting("ppo", f"SB3 algorithm: {', '.join(ALGOS)}")
-    features: tuple[str, ...] = setting(("fsr_window",), f"comma-separated feature groups the policy observes: {', '.join(FEATURE_GROUPS)}")
-    scenarios: str = setting("train", f"scenario set to train on: {', '.join(sorted(SCENARIO_SETS))}")
+    features: tuple[str, ...] = setting(DEFAULT_FEATURE_GROUPS, f"comma-separated feature groups the policy observes: {', '.join(FEATURE_GROUPS)}")
+    scenarios: str = setting("train", f"scenario set to train on: {', '.join(sorted(SCENARIO_SETS))}; comma-separated sets are dealt to the training environments in turn (n_envs at least their number)")
     eval_scenarios: str = setting("val", "scenario set of the periodic evaluation that keeps the best model")
     timesteps: int = setting(100_000, "environment steps to train for (policy steps, not physics steps; PPO trains whole rollouts of n_steps x n_envs, so it may run past this)", unit="steps")
     seed: int = setting(0, "one seed for python, numpy, torch and the environments")
@@ -76,15 +77,19 @@ class TrainConfig:
             self.features = validate_feature_groups(self.features)
         except ValueError:
             raise ConfigError(f"--features must be a comma-separated list of {', '.join(FEATURE_GROUPS)}, got {','.join(self.features) or '(empty)'}") from None
-        for name in ("scenarios", "eval_scenarios"):
-            if getattr(self, name) not in SCENARIO_SETS:
-                raise ConfigError(f"--{name.replace('_', '-')} must be one of {', '.join(sorted(SCENARIO_SETS))}, got {getattr(self, name)!r}")
+        if self.eval_scenarios not in SCENARIO_SETS:
+            raise ConfigError(f"--eval-scenarios must be one of {', '.join(sorted(SCENARIO_SETS))}, got {self.eval_scenarios!r}")
+        sets = self.scenarios.split(",") if isinstance(self.scenarios, str) else [None]
+        if not all(name in SCENARIO_SETS for name in sets) or len(set(sets)) != len(sets):
+            raise ConfigError(f"--scenarios must be one or more of {', '.join(sorted(SCENARIO_SETS))}, comma-separated without repeats, got {self.scenarios!r}")
         for name, low in (("timesteps", 1), ("n_envs", 1), ("eval_episodes", 1), ("checkpoint_freq", 1), ("torch_threads", 1), ("eval_freq", 0), ("seed", 0)):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < low:
                 raise ConfigError(f"--{name.replace('_', '-')} must be an integer >= {low}, got {value!r}")
         if not isinstance(self.normalize, bool):  # bool("maybe") would be True
             raise ConfigError(f"hyperparams normalize must be true or false, got {self.normalize!r}")
+        if len(sets) > self.n_envs:
+            raise ConfigError(f"--scenarios {self.scenarios} deals {len(sets)} sets to the training environments: --n-envs must be at least {len(sets)}, got {self.n_envs}")
         if self.seed > MAX_SEED:
             # numpy and SB3 take 32-bit seeds, and the environments' seeds run above this one.
             raise ConfigError(f"--seed must be an integer in [0, {MAX_SEED}], got {self.seed}")

@@ -1,10 +1,11 @@
 """The default job: train the default PPO policy, then benchmark it against the papers'
-rule-based controller on the held-out scenarios, side by side.
+rule-based controller and the zero policy (the user's grasp alone) on the held-out
+scenarios, side by side.
 
     python -m train.default_job [--timesteps 400000] [--episodes 200] [--out runs/default]
     python -m train.default_job --policy agents/pretrained/ppo_default   # benchmark only
 
-Both policies meet the same ``--episodes`` held-out scenarios (seeds ``--seed`` + i).
+All three meet the same ``--episodes`` held-out scenarios (seeds ``--seed`` + i).
 Writes the evaluator's files (``episodes.csv``, ``summary.csv``, ``report.md``, figures)
 under ``<out>/benchmark_heldout/``.
 """
@@ -28,14 +29,19 @@ def benchmark(policy_spec: str, episodes: int, seed: int, out: Path):
     from eval.report import short_name
 
     folder = out / "benchmark_heldout"
+    policies = [policy_spec, "rule-based", "zero"]
     result = evaluate(
-        [policy_spec, "rule-based"], scenarios="heldout", episodes=episodes, seed=seed, out=folder,
-        progress=progress_printer("episodes"), command=f"python -m eval --policy {policy_spec} --policy rule-based --scenarios heldout --episodes {episodes} --seed {seed} --out {folder}",
+        policies, scenarios="heldout", episodes=episodes, seed=seed, out=folder,
+        progress=progress_printer("episodes"), command=f"python -m eval {' '.join(f'--policy {p}' for p in policies)} --scenarios heldout --episodes {episodes} --seed {seed} --out {folder}",
     )
-    print(f"{'policy':<24} {'drop rate':>10} {'95% CI':>15} {'mean grip N':>11} {'slip mm':>8} {'return':>8}")
+    # What a user counts first (cups lost), then how gently and smoothly they were held.
+    print(f"{'policy':<24} {'lost':>6} {'95% CI':>15} {'mean grip N':>11} {'grip/holding':>12} {'grip change N':>13} {'return':>8}")
     for name, s in result.summaries.items():
-        ci = f"[{s['dropped_wilson_low']:.3f}, {s['dropped_wilson_high']:.3f}]"
-        print(f"{short_name(name)[-24:]:<24} {s['dropped']:>10.3f} {ci:>15} {s['mean_grip_force_n']:>11.3f} {s['slip_distance_mm']:>8.3f} {s['episode_return']:>8.1f}")
+        ci = f"[{s['lost_wilson_low']:.3f}, {s['lost_wilson_high']:.3f}]"
+        print(
+            f"{short_name(name)[-24:]:<24} {s['lost']:>6.3f} {ci:>15} {s['mean_grip_force_n']:>11.3f} {s['safety_margin_median']:>12.2f} "
+            f"{s['grip_change_n']:>13.3f} {s['episode_return']:>8.1f}"
+        )
     print(f"wrote {folder / 'report.md'}")
     return result
 

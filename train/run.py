@@ -30,16 +30,11 @@ import numpy as np
 import yaml
 
 from envs.cli import git_commit, package_versions, write_json_atomic
+from train.algos import algo_class, default_policy
 from train.config import ENV_ID, RUN_KEYS, ConfigError, TrainConfig, build_policy_kwargs, check_finite_numbers
 
 KEEP_CHECKPOINTS = 2  # the newest checkpoints kept on disk
 STATUS_RUNNING, STATUS_DONE, STATUS_INTERRUPTED, STATUS_FAILED = "running", "done", "interrupted", "failed"
-
-
-def _algo_class(algo: str):
-    from stable_baselines3 import PPO, SAC, TD3
-
-    return {"ppo": PPO, "sac": SAC, "td3": TD3}[algo]
 
 
 def seed_everything(seed: int, torch_threads: int) -> None:
@@ -52,15 +47,20 @@ def seed_everything(seed: int, torch_threads: int) -> None:
 
 
 def make_vec_env(config: TrainConfig, scenario: str, n_envs: int, seed: int):
+    """``n_envs`` monitored environments of the config's features in a ``DummyVecEnv``;
+    ``scenario`` names one scenario set or several, comma-separated, dealt to the
+    environments in turn (environment ``i`` takes set ``i mod len``)."""
     import gymnasium as gym
     from stable_baselines3.common.monitor import Monitor
     from stable_baselines3.common.vec_env import DummyVecEnv
 
     import envs  # noqa: F401  (registers the env)
 
+    sets = scenario.split(",")
+
     def make(rank: int):
         def thunk():
-            env = gym.make(ENV_ID, scenario=scenario, feature_groups=list(config.features), **config.env_kwargs)
+            env = gym.make(ENV_ID, scenario=sets[rank % len(sets)], feature_groups=list(config.features), **config.env_kwargs)
             return Monitor(env, info_keywords=("dropped", "crushed", "slip_distance_m"))
 
         return thunk
@@ -88,8 +88,8 @@ def new_model(config: TrainConfig, env, **options):
     """A fresh SB3 model of ``config`` on ``env``: its algorithm and hyperparameters, on the
     CPU (``options``: seed, tensorboard_log)."""
     kwargs = _sb3_kwargs(config, env.action_space.shape[0])
-    policy = kwargs.pop("policy", "MlpPolicy")
-    return _algo_class(config.algo)(policy, env, device="cpu", verbose=0, **options, **kwargs)
+    policy = kwargs.pop("policy", default_policy(config.algo))
+    return algo_class(config.algo)(policy, env, device="cpu", verbose=0, **options, **kwargs)
 
 
 def check_buildable(config: TrainConfig) -> None:
@@ -326,7 +326,7 @@ def train(config: TrainConfig, run_dir: Path, *, resume: bool = False, progress:
     from stable_baselines3.common.vec_env import VecNormalize
 
     seed_everything(config.seed, config.torch_threads)
-    algo_cls = _algo_class(config.algo)
+    algo_cls = algo_class(config.algo)
     train_env = make_vec_env(config, config.scenarios, config.n_envs, config.seed)
     eval_env = make_vec_env(config, config.eval_scenarios, 1, config.seed + 10_000)
     checkpoint = latest_checkpoint(run_dir) if resume else None

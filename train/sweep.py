@@ -53,7 +53,7 @@ class SweepConfig:
     baseline_feature_set: str = "fsr_window"
     """the feature set every other one is compared with."""
     algos: list = field(default_factory=lambda: ["ppo"])
-    """SB3 algorithms (ppo, sac, td3)."""
+    """SB3 algorithms (train.algos.ALGOS: ppo, sac, td3, recurrent_ppo, tqc, crossq)."""
     seeds: list = field(default_factory=lambda: [0])
     """training seeds; each trains a separate run."""
     scenario_sets: list = field(default_factory=lambda: ["train"])

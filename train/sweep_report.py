@@ -24,7 +24,7 @@ from envs.cli import write_csv_atomic
 from eval.episodes import METRICS
 from eval.stats import finite, iqm_ci, mean_ci, probability_of_improvement
 
-REPORT_METRICS = ("episode_return", "dropped", "slip_distance_mm", "mean_grip_force_n", "safety_margin", "reaction_time_ms")
+REPORT_METRICS = ("episode_return", "lost", "dropped", "mean_grip_force_n", "safety_margin", "grip_change_n", "slip_distance_mm", "reaction_time_ms")
 BASELINE_POLICY = "rule-based"
 
 
@@ -137,7 +137,7 @@ def _trial_row(r: dict) -> dict:
     s = r.get("summary") or {}
     return {
         "id": r["id"], "feature_set": r["feature_set"], "algo": r["algo"], "scenarios": r["scenarios"], "seed": r["seed"], "status": r["status"],
-        "error": r.get("error", ""), "seconds": r.get("seconds"), "episode_return": s.get("episode_return"), "drop_rate": s.get("dropped"),
+        "error": r.get("error", ""), "seconds": r.get("seconds"), "episode_return": s.get("episode_return"), "loss_rate": s.get("lost"), "drop_rate": s.get("dropped"),
         "mean_grip_force_n": s.get("mean_grip_force_n"), "slip_distance_mm": s.get("slip_distance_mm"),
     }
 
@@ -210,7 +210,7 @@ def _plot(path: Path, table, config, baseline) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    shown = ("episode_return", "dropped", "mean_grip_force_n", "slip_distance_mm")
+    shown = ("episode_return", "lost", "mean_grip_force_n", "grip_change_n")
     fig, axes = plt.subplots(1, len(shown), figsize=(4.2 * len(shown), 4.2))
     sets = list(config.feature_sets)
     combos = [(a, sc) for a in config.algos for sc in config.scenario_sets if any(t["algo"] == a and t["trained_on"] == sc for t in table)]
@@ -231,7 +231,7 @@ def _plot(path: Path, table, config, baseline) -> None:
         if math.isfinite(baseline[metric]):
             ax.axhline(baseline[metric], color="k", ls="--", lw=1, label="rule-based")
         ax.set_xticks(range(len(sets)), sets, rotation=30, ha="right", fontsize=8)
-        ax.set_title({"dropped": "drop rate"}.get(metric, metric.replace("_", " ")), fontsize=10)
+        ax.set_title({"lost": "loss rate (dropped or crushed)", "dropped": "drop rate"}.get(metric, metric.replace("_", " ")), fontsize=10)
     axes[0].legend(fontsize=8)
     fig.suptitle("Feature-set ablation: mean over seeds, 95 % bootstrap interval over seeds")
     fig.tight_layout()

@@ -1,0 +1,15 @@
+# CrossQ (sb3-contrib) for ProstheticGrasp-v1 (rl-baselines3-zoo layout; plain values only).
+# No target networks; batch renormalisation in the critic, so one gradient step per env step.
+ProstheticGrasp-v1:
+  n_envs: 1
+  normalize: true
+  policy: MlpPolicy
+  learning_starts: 1000
+  buffer_size: 200000
+  batch_size: 256
+  gamma: 0.98
+  train_freq: 1
+  gradient_steps: 1
+  learning_rate: 0.001
+  policy_kwargs:
+    net_arch: [256, 256]

@@ -1,0 +1,17 @@
+# TQC (sb3-contrib) for ProstheticGrasp-v1 (rl-baselines3-zoo layout; plain values only).
+ProstheticGrasp-v1:
+  n_envs: 1
+  normalize: true
+  policy: MlpPolicy
+  learning_starts: 1000
+  buffer_size: 200000
+  batch_size: 256
+  gamma: 0.98
+  tau: 0.02
+  train_freq: 1
+  gradient_steps: 1
+  learning_rate: 0.0003
+  top_quantiles_to_drop_per_net: 2
+  policy_kwargs:
+    net_arch: [128, 128]
+    n_critics: 2
