@@ -227,12 +227,15 @@ class HandSimulator:
     @property
     def compiled_sample(self) -> bool:
         """Whether the physics step runs compiled; set False to run its reference."""
-        return self._advance is itf.advance_period
+        return self._compiled
 
     @compiled_sample.setter
     def compiled_sample(self, compiled: bool) -> None:
         compiled = bool(compiled) and itf.HAVE_COMPILED_SAMPLE and hasattr(self.data, "_address")
+        self._compiled = compiled
         self._advance = itf.advance_period if compiled else self._reference["advance_period"]
+        # After its first call, the compiled step is called past numba's dispatch (run_period).
+        self._dispatch_pending = compiled
 
     # -- set-up -------------------------------------------------------------------------
 
@@ -365,6 +368,8 @@ class HandSimulator:
         sensor = (fsr.vector, fsr.state, fsr.noise_block, history, history_pos, onsets.state, self._onsets_out)
         out = self.period_out
         reason = self._advance(self.index, self._mj, self._contact, self.sim_state, schedule, sensor, self._period, out)
+        if self._dispatch_pending:  # every later call passes these very arrays' types
+            self._advance, self._dispatch_pending = itf.entry_point(itf.advance_period), False
         n_onsets = int(out[L.OUTP_N_ONSETS])
         if n_onsets:
             onsets.onsets_s.extend(self._onsets_out[:n_onsets].tolist())

@@ -476,3 +476,18 @@ def _flush_cache_if_callees_changed(*dispatchers) -> None:
 
 if HAVE_COMPILED_SAMPLE:
     _flush_cache_if_callees_changed(interface_forces, set_cup_mass, _read_sensor, advance_period)
+
+
+def entry_point(dispatcher):
+    """The compiled function behind a numba ``dispatcher`` that has compiled one signature,
+    to call without numba's type dispatch; else the dispatcher itself.
+
+    ``advance_period`` takes 24 arrays, and typing them costs more than unboxing them:
+    about 7 µs a call through the dispatcher against 2.4 µs through the entry point
+    (``python -m eval.bench``).  Safe only where every call passes the same types, as the
+    simulator's preallocated arrays do: the entry point does not check them.
+    """
+    overloads = getattr(dispatcher, "overloads", None)
+    if not overloads or len(overloads) != 1:
+        return dispatcher
+    return getattr(next(iter(overloads.values())), "entry_point", dispatcher)

@@ -20,18 +20,19 @@ def tiny_run(tmp_path_factory):
     return out
 
 
-def test_benchmark_runs_both_policies_on_the_same_scenarios(tiny_run, tmp_path):
+def test_benchmark_runs_the_three_policies_on_the_same_scenarios(tiny_run, tmp_path):
     result = run("train.default_job", "--policy", tiny_run, "--episodes", 3, "--out", tmp_path)
     assert result.returncode == 0, result.stderr
-    assert "rule-based" in result.stdout and "drop rate" in result.stdout
+    for shown in ("rule-based", "zero", "lost", "grip/holding", "grip change N"):
+        assert shown in result.stdout, shown
     with (tmp_path / "benchmark_heldout" / "episodes.csv").open() as fh:
         rows = list(csv.DictReader(fh))
-    assert len(rows) == 6
+    assert len(rows) == 9
     by_policy = {}
     for r in rows:
         by_policy.setdefault(r["policy"], []).append((r["scenario_seed"], r["material"], r["mass_kg"]))
     seeds = list(by_policy.values())
-    assert len(seeds) == 2 and [s[:2] for s in seeds[0]] == [s[:2] for s in seeds[1]]  # paired
+    assert len(seeds) == 3 and [s[:2] for s in seeds[0]] == [s[:2] for s in seeds[1]] == [s[:2] for s in seeds[2]]  # paired
     summary = json.loads((tmp_path / "benchmark_heldout" / "summary.json").read_text())
     assert summary["meta"]["episodes"] == 3 and set(summary["policies"]) == set(by_policy)
     assert (tmp_path / "benchmark_heldout" / "report.md").exists()

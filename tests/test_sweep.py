@@ -21,7 +21,7 @@ def run(*args, timeout=900):
 def small_config(tmp_path, **changes):
     """The shipped ablation cut to two feature sets x PPO x two seeds."""
     data = yaml.safe_load(ABLATION.read_text())
-    data.update(name="small", feature_sets={"fsr_window": ["fsr_window"], "+slip_dwt": ["fsr_window", "slip_dwt"]}, algos=["ppo"], seeds=[0, 1])
+    data.update(name="small", feature_sets={"fsr_window": ["fsr_window"], "+slip_dwt": ["fsr_window", "slip_dwt"]}, algos=["ppo"], seeds=[0, 1], scenario_sets=["train"])
     data["quick"] = {**data["quick"], "seeds": [0, 1]}
     data.update(changes)
     path = tmp_path / "small.yml"
@@ -39,14 +39,15 @@ def test_the_shipped_ablation_runs_quick_and_reports(tmp_path):
     result = run(ABLATION, "--quick", "--out", out, "--no-progress", "--workers", 2)
     assert result.returncode == 0, result.stderr
     trials = read_trials(out)
-    assert len(trials) == 6 * 2 and all(t["status"] == "done" for t in trials.values())
+    assert len(trials) == 5 and all(t["status"] == "done" for t in trials.values())
+    assert all(t["scenarios"] == "train,stress" for t in trials.values())  # both sets dealt to the envs
     report = (out / "report.md").read_text()
-    for fs in ("fsr_window", "+weight_fft", "+slip_dwt", "+grip_decline", "all", "true_mass"):
+    for fs in ("fsr_window", "+weight_fft", "+slip_dwt", "+grip_decline", "papers"):
         assert f"`{fs}`" in report
     assert "rule-based controller" in report and (out / "ablation.png").exists()
     with (out / "ablation_paired.csv").open() as fh:
         paired = list(csv.DictReader(fh))
-    assert {p["feature_set"] for p in paired} == {"+weight_fft", "+slip_dwt", "+grip_decline", "all", "true_mass"}  # each against fsr_window
+    assert {p["feature_set"] for p in paired} == {"+weight_fft", "+slip_dwt", "+grip_decline", "papers"}  # each against fsr_window
 
 
 def test_resume_skips_done_trials_and_a_failing_trial_does_not_stop_the_others(tmp_path):
@@ -137,10 +138,11 @@ def test_every_training_scenario_set_gets_its_own_rows(tmp_path):
 def test_quick_overrides_merge_into_nested_hyperparameters(tmp_path):
     from train.sweep import SweepConfig
 
-    quick = SweepConfig.load(ABLATION, quick=True)
-    full = SweepConfig.load(ABLATION)
+    path = small_config(tmp_path, algos=["sac"], timesteps={"sac": 100}, hyperparams={"sac": {"learning_starts": 1000, "buffer_size": 20000}}, quick={"timesteps": {"sac": 50}, "hyperparams": {"sac": {"learning_starts": 50}}})
+    quick = SweepConfig.load(path, quick=True)
+    full = SweepConfig.load(path)
     assert quick.hyperparams["sac"]["learning_starts"] == 50  # the quick value ...
-    assert quick.hyperparams["sac"]["buffer_size"] == full.hyperparams["sac"]["buffer_size"]  # ... and the rest kept
+    assert quick.hyperparams["sac"]["buffer_size"] == full.hyperparams["sac"]["buffer_size"] == 20000  # ... and the rest kept
 
 
 def test_a_damaged_result_file_reads_as_a_trial_to_run_again(tmp_path):

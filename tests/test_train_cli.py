@@ -17,7 +17,10 @@ def train(*args, timeout=600):
     return subprocess.run([sys.executable, "-m", "train", "--no-progress", *map(str, args)], capture_output=True, text=True, timeout=timeout)
 
 
-@pytest.mark.parametrize("algo,extra", [("ppo", FAST_PPO), ("sac", ["--hyperparams", "learning_starts=50", "batch_size=32"]), ("td3", ["--hyperparams", "learning_starts=50", "batch_size=32"])])
+OFF_POLICY = ["--hyperparams", "learning_starts=50", "batch_size=32"]
+
+
+@pytest.mark.parametrize("algo,extra", [("ppo", FAST_PPO), ("recurrent_ppo", FAST_PPO), ("sac", OFF_POLICY), ("td3", OFF_POLICY), ("tqc", OFF_POLICY), ("crossq", OFF_POLICY)])
 def test_each_algorithm_trains_a_few_hundred_steps(tmp_path, algo, extra):
     out = tmp_path / algo
     result = train("--algo", algo, "--timesteps", 256, "--eval-freq", 128, "--eval-episodes", 1, "--checkpoint-freq", 128, "--features", "fsr_window,slip_dwt", "--out", out, *extra)
@@ -29,8 +32,15 @@ def test_each_algorithm_trains_a_few_hundred_steps(tmp_path, algo, extra):
         assert (out / name).exists(), name
     latest = out / "checkpoints" / (out / "checkpoints" / "LATEST").read_text()
     assert (latest / "model.zip").exists() and (latest / "rng.pkl").exists()
-    assert (latest / "replay_buffer.pkl").exists() == (algo != "ppo")
+    assert (latest / "replay_buffer.pkl").exists() == (algo not in ("ppo", "recurrent_ppo"))
     assert any((out / "tb").rglob("events.out.tfevents*"))
+    if algo == "recurrent_ppo":
+        # The evaluator carries the LSTM's state through an episode and clears it at the next:
+        # the same scenario twice gives the same episode.
+        from eval.episodes import load_policy, run_episodes
+
+        rows, _ = run_episodes(load_policy(str(out)), "heldout", [7, 7], env_kwargs={"episode_duration_s": 0.3})
+        assert rows[0] == rows[1]
 
 
 @pytest.mark.parametrize(

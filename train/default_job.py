@@ -1,6 +1,6 @@
-"""The default job: train the default PPO policy, then benchmark it against the papers'
-rule-based controller and the zero policy (the user's grasp alone) on the held-out
-scenarios, side by side.
+"""The default job: train the default PPO policy (the papers' features, on the ``train`` and
+``stress`` scenarios), then benchmark it against the papers' rule-based controller and the
+zero policy (the user's grasp alone) on the held-out scenarios, side by side.
 
     python -m train.default_job [--timesteps 400000] [--episodes 200] [--out runs/default]
     python -m train.default_job --policy agents/pretrained/ppo_default   # benchmark only
@@ -19,6 +19,9 @@ from pathlib import Path
 from envs.cli import USAGE_ERROR, ArgumentParser, error, make_out_dir, progress_printer
 
 DEFAULT_TIMESTEPS = 400_000
+# Half the training environments draw from train, half from stress: a policy that has met
+# hard knocks and fast pours keeps more of the held-out cups (docs/training.md).
+TRAIN_SCENARIOS = "train,stress"
 BENCHMARK_SEED = 1_000_000  # held-out scenario seeds start here: none is a training seed
 
 
@@ -82,7 +85,7 @@ def main(argv: list[str] | None = None) -> int:
         if (run / "run.json").exists() and json.loads((run / "run.json").read_text()).get("status") == "done":
             print(f"{run} is already trained; benchmarking it")
         else:
-            train_args = ["--resume", str(run)] if (run / "config.yml").exists() else ["--algo", "ppo", "--timesteps", str(args.timesteps), "--out", str(run)]
+            train_args = ["--resume", str(run)] if (run / "config.yml").exists() else ["--algo", "ppo", "--scenarios", TRAIN_SCENARIOS, "--timesteps", str(args.timesteps), "--out", str(run)]
             status = train_main(train_args)
             if status != 0:
                 return status

@@ -300,7 +300,7 @@ def prepare_run_dir(run_dir: Path, config: TrainConfig, argv: list[str]) -> None
             "command": " ".join(["python -m train", *argv]),
             "git_commit": git_commit(),
             "python": platform.python_version(),
-            "packages": package_versions(("prosgrasp", "stable-baselines3", "torch", "gymnasium", "mujoco", "numpy", "numba", "pywavelets")),
+            "packages": package_versions(("prosgrasp", "stable-baselines3", "sb3-contrib", "torch", "gymnasium", "mujoco", "numpy", "numba", "pywavelets")),
             "seed": config.seed,
             "status": STATUS_RUNNING,
             "steps": 0,

@@ -57,7 +57,7 @@ class SweepConfig:
     seeds: list = field(default_factory=lambda: [0])
     """training seeds; each trains a separate run."""
     scenario_sets: list = field(default_factory=lambda: ["train"])
-    """scenario sets to train on."""
+    """scenario sets to train on; an entry "train,stress" deals both to the training envs in turn."""
     timesteps: dict = field(default_factory=lambda: {"ppo": 100_000})
     """algo -> environment steps per run."""
     hyperparams: dict = field(default_factory=dict)
@@ -120,8 +120,9 @@ class SweepConfig:
             if not isinstance(self.timesteps.get(algo), int) or self.timesteps[algo] < 1:
                 raise ConfigError(f"{where}: timesteps must give a positive integer for {algo}")
         for s in self.scenario_sets:
-            if s not in SCENARIO_SETS:
-                raise ConfigError(f"{where}: scenario_sets must be among {', '.join(sorted(SCENARIO_SETS))}, got {s!r}")
+            # An entry may deal several sets to the training envs, as --scenarios does.
+            if not isinstance(s, str) or not all(name in SCENARIO_SETS for name in s.split(",")):
+                raise ConfigError(f"{where}: scenario_sets must be among {', '.join(sorted(SCENARIO_SETS))} (or comma-separated several), got {s!r}")
         if self.eval_scenarios not in SCENARIO_SETS:
             raise ConfigError(f"{where}: eval_scenarios must be one of {', '.join(sorted(SCENARIO_SETS))}, got {self.eval_scenarios!r}")
         if not self.seeds or any(isinstance(s, bool) or not isinstance(s, int) or s < 0 for s in self.seeds) or len(set(self.seeds)) != len(self.seeds):
