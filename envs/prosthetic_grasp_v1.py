@@ -208,7 +208,7 @@ class ProstheticGraspEnv(gym.Env):
         slip_weight: float = 1.0,
         slip_scale_mm: float = 0.1,
         excess_force_weight: float = 0.25,
-        safety_band: float = 1.3,
+        safety_band: float = 1.4,
         smooth_weight: float = 0.5,
         smooth_scale_n: float = 0.5,
         effort_weight: float = 0.05,
