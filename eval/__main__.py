@@ -82,10 +82,10 @@ def main(argv: list[str] | None = None) -> int:
         print(f"\ninterrupted: the policies finished so far are kept in {args.out}/policies; the same command reuses them", file=sys.stderr)
         return 130
     for name, s in result.summaries.items():
-        low, high = s["dropped_wilson_low"], s["dropped_wilson_high"]
-        print(
-            f"{short_name(name)[-24:]:<24} drop {s['dropped']:.3f} [{low:.3f}, {high:.3f}]  slip {s['slip_distance_mm']:.2f} mm  "
-            f"grip {s['mean_grip_force_n']:.2f} N  margin {s['safety_margin']:.2f}  return {s['episode_return']:.1f}"
+        low, high = s["lost_wilson_low"], s["lost_wilson_high"]
+        print(  # what a user counts first: cups lost; then how gently and smoothly they were held
+            f"{short_name(name)[-24:]:<24} lost {s['lost']:.3f} [{low:.3f}, {high:.3f}]  grip {s['mean_grip_force_n']:.2f} N  "
+            f"grip/holding {s['safety_margin_median']:.2f} (median)  change {s['grip_change_n']:.3f} N  return {s['episode_return']:.1f}"
         )
     print(f"wrote {args.out}/report.md")
     return 1 if result.failures else 0

@@ -1,7 +1,10 @@
 algo: ppo
 features:
 - fsr_window
-scenarios: train
+- weight_fft
+- slip_dwt
+- grip_decline
+scenarios: train,stress
 eval_scenarios: val
 timesteps: 400000
 seed: 0
