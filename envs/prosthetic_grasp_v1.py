@@ -156,7 +156,7 @@ class ProstheticGraspEnv(gym.Env):
     | ``smooth_weight`` | 0.5 | | weight of the cost on changing the added force |
     | ``smooth_scale_n`` | 0.5 | N | change of the added force at which the smoothness cost is half its weight |
     | ``effort_weight`` | 0.05 | | weight of the effort cost |
-    | ``drop_penalty`` | None | | fixed cost of a drop, on top of the steps left; None: the most the costs can take from an episode (see Rewards) |
+    | ``drop_penalty`` | None | | fixed cost of a drop, on top of the steps left; None: a whole episode's worth (see Rewards) |
     | ``crush_penalty`` | None | | fixed cost of a crush, likewise |
     | ``render_mode`` | None | | ``"rgb_array"`` renders headless (``MUJOCO_GL=egl``) |
     | ``width``, ``height`` | 480, 360 | px | render size |
@@ -221,11 +221,12 @@ class ProstheticGraspEnv(gym.Env):
     ) -> None:
         self.scenario_set = get_scenario_set(scenario)
         # The disturbances not given are the scenario set's (see envs.scenarios).
-        given = {"impulse_rate_hz": impulse_rate_hz, "impulse_force_range_n": impulse_force_range_n, "pour_probability": pour_probability}
-        given.update(pour_rate_range_kg_s=pour_rate_range_kg_s, pour_duration_range_s=pour_duration_range_s)
-        chosen = {name: getattr(self.scenario_set, name) if value is None else value for name, value in given.items()}
-        impulse_rate_hz, impulse_force_range_n, pour_probability = chosen["impulse_rate_hz"], chosen["impulse_force_range_n"], chosen["pour_probability"]
-        pour_rate_range_kg_s, pour_duration_range_s = chosen["pour_rate_range_kg_s"], chosen["pour_duration_range_s"]
+        sset = self.scenario_set
+        impulse_rate_hz = sset.impulse_rate_hz if impulse_rate_hz is None else impulse_rate_hz
+        impulse_force_range_n = sset.impulse_force_range_n if impulse_force_range_n is None else impulse_force_range_n
+        pour_probability = sset.pour_probability if pour_probability is None else pour_probability
+        pour_rate_range_kg_s = sset.pour_rate_range_kg_s if pour_rate_range_kg_s is None else pour_rate_range_kg_s
+        pour_duration_range_s = sset.pour_duration_range_s if pour_duration_range_s is None else pour_duration_range_s
         _check_int("policy_period_ms", policy_period_ms, 1, 1000)
         _check_int("fsr_history_ms", fsr_history_ms, policy_period_ms, 4096, "(at least policy_period_ms)")
         _check_number("episode_duration_s", episode_duration_s, policy_period_ms * SAMPLE_PERIOD_S, 600.0, "s")
@@ -366,7 +367,7 @@ class ProstheticGraspEnv(gym.Env):
             self._holding_for_mass_kg = mass_kg
             self._holding_n = self.scenario.cup.holding_force_n(mass_kg)
         holding_n = self._holding_n
-        steps_left = max(0, self.episode_steps - self._steps_done)
+        steps_left = self.episode_steps - self._steps_done  # >= 0: a step past the end raised above
         reward, reward_info = self._get_rew(totals[L.OUTP_SLID_SUM], totals[L.OUTP_GRIP_SUM] / samples, holding_n, added_n, change_n, steps_left)
         terminated = self._dropped or self._crushed
         info = {
@@ -505,7 +506,7 @@ def _real_scalar(action) -> float:
     """The added force of an action given as a real number or a 1-element real array
     (shape (1,)); anything else (a string, a bool, a complex number, a nested list) is refused."""
     what = "action must be a real number or a 1-element real array (added grasp force in N)"
-    if isinstance(action, (bool, np.bool_, str, bytes)) or isinstance(action, dict):
+    if isinstance(action, (bool, np.bool_, str, bytes, dict)):
         raise ValueError(f"{what}, got {action!r}")
     if isinstance(action, (int, float, np.integer, np.floating)):
         return float(action)
