@@ -483,8 +483,8 @@ def entry_point(dispatcher):
     to call without numba's type dispatch; else the dispatcher itself.
 
     ``advance_period`` takes 24 arrays, and typing them costs more than unboxing them:
-    about 7 µs a call through the dispatcher against 2.4 µs through the entry point
-    (``python -m eval.bench``).  Safe only where every call passes the same types, as the
+    ``python -m eval.bench`` times one call that runs no sample through each
+    (``physics_parts``' ``step_call_dispatcher_s`` and ``step_call_entry_point_s``).  Safe only where every call passes the same types, as the
     simulator's preallocated arrays do: the entry point does not check them.
     """
     overloads = getattr(dispatcher, "overloads", None)

@@ -166,7 +166,9 @@ def envs_vs_bare(named_envs: dict, steps: dict, rounds: int = 5) -> dict:
 def physics_parts(steps: int, rounds: int = 5) -> dict:
     """Per control step of a held cup (CPU seconds): the bare Python ``mj_step`` loop, the
     same ``mj_step`` calls from numba, the pad kernel alone, and kernel plus ``mj_step``
-    compiled together as ``env.step`` runs them; interleaved in the same rounds."""
+    compiled together as ``env.step`` runs them; and one call of the env's physics step that
+    runs no sample, through numba's dispatcher and through its entry point; interleaved in
+    the same rounds."""
     import mujoco
     import numba
 
@@ -211,7 +213,16 @@ def physics_parts(steps: int, rounds: int = 5) -> dict:
         for _ in range(n):
             mujoco.mj_step(m, d)
 
+    # One call of the env's physics step with no sample to run: the cost of calling it,
+    # through numba's dispatcher and through the entry point the simulator uses.
+    schedule, sensor, period, out = sim._step_schedule, sim._no_sensor, np.zeros_like(sim._period), np.zeros_like(sim.period_out)
+    step_args = (sim.index, sim._mj, sim._contact, sim.sim_state, schedule, sensor, period, out)
+    itf.advance_period(*step_args)  # compile (or load the cache) before taking the entry point
+    entry = itf.entry_point(itf.advance_period)
+
     parts = {
+        "step_call_dispatcher_s": lambda: itf.advance_period(*step_args),
+        "step_call_entry_point_s": lambda: entry(*step_args),
         "python_mj_step_loop_s": python_loop,
         "compiled_mj_step_loop_s": lambda: mj_steps_compiled(m._address, d._address, n),
         "pad_kernel_s": lambda: kernel_only(n, *args),

@@ -16,7 +16,7 @@ def test_bench_quick_writes_every_measurement(tmp_path):
     assert set(report["ratios"]) == {"env_default_to_bare", "env_all_features_to_bare", "inverted_pendulum_v5_to_bare", "env_heldout_mix_all_features_to_bare", "compiled_physics_to_bare", "feature_layer_share_of_step", "feature_layer_share_by_difference"}
     parts = report["physics_parts"]
     assert parts["substeps"] == 50
-    assert all(parts[k] > 0 for k in ("python_mj_step_loop_s", "compiled_mj_step_loop_s", "pad_kernel_s", "compiled_kernel_and_mj_step_s"))
+    assert all(parts[k] > 0 for k in ("python_mj_step_loop_s", "compiled_mj_step_loop_s", "pad_kernel_s", "compiled_kernel_and_mj_step_s", "step_call_dispatcher_s", "step_call_entry_point_s"))
     assert all(report["training"][k] > 0 for k in ("ppo_train_steps_per_s", "sac_train_steps_per_s", "ppo_peak_rss_mb"))
     assert report["vector_envs"]["dummy_2_env_steps_per_s"] > 0
     assert report["evaluation"]["rule_based_episodes_per_s_serial"] > 0 and report["evaluation"]["batch_speedup"] > 0

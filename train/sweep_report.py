@@ -22,6 +22,7 @@ import numpy as np
 
 from envs.cli import write_csv_atomic
 from eval.episodes import METRICS
+from eval.report import RATE_LABELS
 from eval.stats import finite, iqm_ci, mean_ci, probability_of_improvement
 
 REPORT_METRICS = ("episode_return", "lost", "dropped", "mean_grip_force_n", "safety_margin", "grip_change_n", "slip_distance_mm", "reaction_time_ms")
@@ -231,7 +232,7 @@ def _plot(path: Path, table, config, baseline) -> None:
         if math.isfinite(baseline[metric]):
             ax.axhline(baseline[metric], color="k", ls="--", lw=1, label="rule-based")
         ax.set_xticks(range(len(sets)), sets, rotation=30, ha="right", fontsize=8)
-        ax.set_title({"lost": "loss rate (dropped or crushed)", "dropped": "drop rate"}.get(metric, metric.replace("_", " ")), fontsize=10)
+        ax.set_title(RATE_LABELS.get(metric, metric.replace("_", " ")), fontsize=10)
     axes[0].legend(fontsize=8)
     fig.suptitle("Feature-set ablation: mean over seeds, 95 % bootstrap interval over seeds")
     fig.tight_layout()
