@@ -1,7 +1,8 @@
 """prosgrasp environments: the simulated prosthetic hand and its Gymnasium environment.
 
-``import envs`` registers ``ProstheticGrasp-v1``; ``envs.simulate_trial`` runs one scripted
-trial without RL.
+``import envs`` registers ``prosgrasp/ProstheticGrasp-v1`` (namespaced, so that no other
+package's id can clash with it; ``gym.make("envs:prosgrasp/ProstheticGrasp-v1")`` imports
+``envs`` itself); ``envs.simulate_trial`` runs one scripted trial without RL.
 
 The package's names are loaded on first use (PEP 562), so ``import envs`` and
 ``import envs.cli`` import neither MuJoCo nor numba: the command-line helpers serve
@@ -16,11 +17,17 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 import gymnasium as gym  # noqa: E402
 
-ENV_ID = "ProstheticGrasp-v1"
-RETIRED_IDS = {
-    "ProstheticGrasp-v0": "ProstheticGrasp-v0 was replaced by ProstheticGrasp-v1, whose friction is rate-and-state with a "
+ENV_ID = "prosgrasp/ProstheticGrasp-v1"
+_V0_REPLACED = (
+    "ProstheticGrasp-v0 was replaced by prosgrasp/ProstheticGrasp-v1, whose friction is rate-and-state with a "
     "random wall roughness instead of v0's periodic wall texture (the slip signal depended on where the pads rested on "
-    "it) and whose striker hits the rim; gym.make('ProstheticGrasp-v1')",
+    "it) and whose striker hits the rim; gym.make('prosgrasp/ProstheticGrasp-v1')"
+)
+RETIRED_IDS = {
+    "ProstheticGrasp-v0": _V0_REPLACED,
+    "prosgrasp/ProstheticGrasp-v0": _V0_REPLACED,
+    "ProstheticGrasp-v1": "ProstheticGrasp-v1 is now namespaced, so that no other package's id can clash with it: "
+    "gym.make('prosgrasp/ProstheticGrasp-v1')",
 }
 
 # Each lazily exported name and the submodule that defines it.
@@ -57,7 +64,7 @@ def __dir__():
 
 
 def make_prosthetic_grasp(feature_groups=None, feature_options: dict | None = None, **kwargs) -> gym.Env:
-    """Entry point of ``ProstheticGrasp-v1``: the env inside a ``TimeLimit`` of its own length.
+    """Entry point of ``prosgrasp/ProstheticGrasp-v1``: the env inside a ``TimeLimit`` of its own length.
 
     feature_groups: list of ``features.FEATURE_GROUPS`` (or a comma-separated string) to
         observe instead of the raw observation; None keeps the raw one.

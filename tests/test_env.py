@@ -316,9 +316,20 @@ def test_each_episode_draws_its_own_wall_roughness_from_its_seed():
     assert abs(first.mean()) < 0.01 and 0.02 < first.std() < 0.04
 
 
-def test_retired_v0_id_names_its_replacement():
-    with pytest.raises(gym.error.Error, match="replaced by ProstheticGrasp-v1"):
+def test_retired_ids_name_their_replacement():
+    with pytest.raises(gym.error.Error, match="replaced by prosgrasp/ProstheticGrasp-v1"):
         gym.make("ProstheticGrasp-v0")
+    with pytest.raises(gym.error.Error, match="is now namespaced.*gym.make\\('prosgrasp/ProstheticGrasp-v1'\\)"):
+        gym.make("ProstheticGrasp-v1")
+
+
+def test_the_namespaced_id_makes_without_a_prior_import():
+    import subprocess
+    import sys
+
+    code = "import gymnasium as gym; env = gym.make('envs:prosgrasp/ProstheticGrasp-v1'); print(env.spec.id)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0 and out.stdout.strip() == "prosgrasp/ProstheticGrasp-v1", out.stderr
 
 
 def test_the_docstring_arguments_table_is_the_constructors_keywords_with_their_defaults():

@@ -16,13 +16,13 @@ from pathlib import Path
 
 import yaml
 
+from envs import ENV_ID
 from envs.scenarios import SCENARIO_SETS
 from features.observations import DEFAULT_FEATURE_GROUPS, FEATURE_GROUPS, validate_feature_groups
 
 from train.algos import ALGOS
 
 HYPERPARAMS_DIR = Path(__file__).with_name("hyperparams")
-ENV_ID = "ProstheticGrasp-v1"
 # Keys of a hyperparameter file that configure the run rather than the SB3 algorithm.
 RUN_KEYS = ("n_envs", "normalize", "n_timesteps")
 MAX_SEED = 2**31 - 1  # the evaluation environments' seeds are seed + 10000 and must stay below 2**32
@@ -67,7 +67,7 @@ class TrainConfig:
     eval_episodes: int = setting(10, "episodes per evaluation", unit="episodes")
     checkpoint_freq: int = setting(10_000, "checkpoint every this many environment steps", unit="steps")
     torch_threads: int = setting(1, "torch threads (torch.set_num_threads); 1 makes a seed reproduce the same model")
-    env_kwargs: dict = setting({}, "extra keyword arguments of ProstheticGrasp-v1", option=False)
+    env_kwargs: dict = setting({}, f"extra keyword arguments of {ENV_ID}", option=False)
     hyperparams: dict = setting({}, f"SB3 constructor arguments: the hyperparameter file's (less {', '.join(RUN_KEYS)}), then --hyperparams overrides", option=False)
 
     def validate(self) -> "TrainConfig":
@@ -124,7 +124,7 @@ def read_yaml(path: Path, what: str = ""):
 
 
 def load_hyperparams(algo: str, path: Path | None = None) -> dict:
-    """The ``ProstheticGrasp-v1`` entry of ``<algo>.yml`` (or of ``path``)."""
+    """The ``prosgrasp/ProstheticGrasp-v1`` entry of ``<algo>.yml`` (or of ``path``)."""
     path = path or HYPERPARAMS_DIR / f"{algo}.yml"
     data = read_yaml(path)
     if not isinstance(data, dict) or ENV_ID not in data or not isinstance(data[ENV_ID], dict):

@@ -1,7 +1,7 @@
 import numpy as np, gymnasium as gym, envs, sys  # noqa: F401  (envs registers the env)
 out={}
 for tag,kw,seed,act in [("default",{},3,0.0),("paper_drop",{"scenario":"paper"},0,-10.0),("crush",{"scenario":"paper","impulse_rate_hz":0.0},4,10.0),("pour",{"pour_probability":1.0},7,1.0),("period1",{"policy_period_ms":1,"fsr_history_ms":8,"episode_duration_s":0.3},5,0.5),("features",{"feature_groups":["fsr_window","weight_fft","slip_dwt","grip_decline","true_mass"]},9,2.0)]:
-    env=gym.make("ProstheticGrasp-v1", **kw)
+    env=gym.make("prosgrasp/ProstheticGrasp-v1", **kw)
     obs,info=env.reset(seed=seed); O=[obs]; R=[]; I=[]
     rng=np.random.default_rng(seed)
     done=False

@@ -1,6 +1,6 @@
-# CrossQ (sb3-contrib) for ProstheticGrasp-v1 (rl-baselines3-zoo layout; plain values only).
+# CrossQ (sb3-contrib) for prosgrasp/ProstheticGrasp-v1 (rl-baselines3-zoo layout; plain values only).
 # No target networks; batch renormalisation in the critic, so one gradient step per env step.
-ProstheticGrasp-v1:
+prosgrasp/ProstheticGrasp-v1:
   n_envs: 1
   normalize: true
   policy: MlpPolicy

@@ -1,5 +1,5 @@
-# PPO for ProstheticGrasp-v1 (rl-baselines3-zoo layout; plain values only).
-ProstheticGrasp-v1:
+# PPO for prosgrasp/ProstheticGrasp-v1 (rl-baselines3-zoo layout; plain values only).
+prosgrasp/ProstheticGrasp-v1:
   n_envs: 2
   normalize: true
   policy: MlpPolicy

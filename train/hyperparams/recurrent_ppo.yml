@@ -1,6 +1,6 @@
-# RecurrentPPO (sb3-contrib) for ProstheticGrasp-v1 (rl-baselines3-zoo layout; plain values only).
+# RecurrentPPO (sb3-contrib) for prosgrasp/ProstheticGrasp-v1 (rl-baselines3-zoo layout; plain values only).
 # PPO's settings with an LSTM of 64 units in front of the same heads.
-ProstheticGrasp-v1:
+prosgrasp/ProstheticGrasp-v1:
   n_envs: 2
   normalize: true
   policy: MlpLstmPolicy

@@ -1,5 +1,5 @@
-# SAC for ProstheticGrasp-v1 (rl-baselines3-zoo layout; plain values only).
-ProstheticGrasp-v1:
+# SAC for prosgrasp/ProstheticGrasp-v1 (rl-baselines3-zoo layout; plain values only).
+prosgrasp/ProstheticGrasp-v1:
   n_envs: 1
   normalize: true
   policy: MlpPolicy
