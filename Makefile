@@ -8,7 +8,7 @@ STAMP := $(VENV)/.prosgrasp-installed
 #   make test TORCH_PIP_ARGS="--index-url https://download.pytorch.org/whl/cpu"
 TORCH_PIP_ARGS ?=
 
-.PHONY: setup demo grasp-demo benchmark test clean
+.PHONY: setup demo grasp-demo benchmark test docs clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -36,5 +36,9 @@ grasp-demo: $(STAMP)
 test: $(STAMP)
 	MUJOCO_GL=egl $(PY) -m pytest -q
 
+# The documentation site in site/: docs/ and the API reference from the docstrings (mkdocs.yml).
+docs: $(STAMP)
+	$(PY) -m mkdocs build --strict --site-dir site
+
 clean:
-	rm -rf $(VENV) runs .pytest_cache
+	rm -rf $(VENV) runs site .pytest_cache
