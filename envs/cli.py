@@ -45,6 +45,23 @@ class ArgumentParser(argparse.ArgumentParser):
         self.exit(USAGE_ERROR, f"error: {message} (see {self.prog} --help)\n")
 
 
+def parse_key_values(items: list[str], option: str) -> dict:
+    """``KEY=VALUE`` words as a dict of YAML values (read with ``safe_load``); a ValueError
+    in one line naming ``option`` for a word that is not one."""
+    import yaml
+
+    values = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            raise ValueError(f"{option} takes KEY=VALUE, got {item!r}")
+        try:
+            values[key] = yaml.safe_load(value)
+        except yaml.YAMLError:
+            raise ValueError(f"{option} {key}: {value!r} is not a YAML value") from None
+    return values
+
+
 def progress_printer(unit: str = "", stream=None):
     """``progress(done, total, label)``: a one-line bar on stderr, redrawn at most twice a second."""
     import time
@@ -63,6 +80,93 @@ def progress_printer(unit: str = "", stream=None):
             out.flush()
 
     return progress
+
+
+MAX_NAME_BYTES = 255  # one path component, on the file systems these commands write to
+SOURCE_FOLDERS = ("envs", "features", "agents", "train", "eval", "tests", "docs", ".git", ".ci")
+LOCK_NAME = ".prosgrasp.lock"
+
+
+class OutputError(OSError):
+    """A file or folder that cannot be written, said in one line naming it."""
+
+
+def checked_out_path(path: Path) -> str | None:
+    """Why ``--out path`` cannot be used, in words, or None: the working folder itself, a
+    name too long for the file system, the repository's root or its source folders."""
+    text = str(path)
+    if text in ("", "."):
+        return "--out must name a folder of its own, not the working folder"
+    if any(len(part.encode()) > MAX_NAME_BYTES for part in Path(text).parts):
+        return f"--out {text[:60]}... has a name longer than {MAX_NAME_BYTES} bytes"
+    resolved = Path(text).resolve()
+    repo = Path(__file__).resolve().parents[1]
+    if (repo / ".git").exists():
+        if resolved == repo:
+            return f"--out {path} is the repository's root; pass a folder under runs/ or results/"
+        for name in SOURCE_FOLDERS:
+            if resolved == repo / name or (repo / name) in resolved.parents:
+                return f"--out {path} is inside the source folder {name}/; pass a folder under runs/ or results/"
+    return None
+
+
+class OutputFolder:
+    """An ``--out`` claimed by one command until ``release()`` (or the end of a ``with``):
+    checked (``checked_out_path``), created, and locked, so that a second command on the same
+    folder is refused in one line while the first runs; then the folder must be empty or
+    hold a ``run.json`` of the same command and ``identity`` (see ``out_holds_another_run``).
+
+    Use ``OutputFolder.claim(...)``: None after a one-line error."""
+
+    def __init__(self, path: Path, lock) -> None:
+        self.path, self._lock = path, lock
+
+    @classmethod
+    def claim(cls, path: Path, command: str, identity: dict | None = None, defaults: dict | None = None) -> "OutputFolder | None":
+        from filelock import FileLock, Timeout
+
+        problem = checked_out_path(path)
+        if problem:
+            error(problem)
+            return None
+        # Checked before anything is written (a refused folder is left as it was), and again
+        # under the lock, where no other command can be changing it.
+        if path.is_dir() and (out_holds_another_run(path, command, identity or {}, defaults) or cls(path, None)._holds_foreign_files()):
+            return None
+        if not make_out_dir(path):
+            return None
+        lock = FileLock(str(path / LOCK_NAME), timeout=0)
+        try:
+            lock.acquire()
+        except Timeout:
+            error(f"--out {path} is in use by another running command; wait for it to end or pass another --out")
+            return None
+        except OSError as exc:
+            error(f"cannot write to --out {path}: {exc.strerror or exc}")
+            return None
+        folder = cls(path, lock)
+        if out_holds_another_run(path, command, identity or {}, defaults) or folder._holds_foreign_files():
+            folder.release()
+            return None
+        return folder
+
+    def _holds_foreign_files(self) -> bool:
+        if (self.path / "run.json").is_file():
+            return False
+        others = sorted(p.name for p in self.path.iterdir() if p.name != LOCK_NAME)
+        if others:
+            error(f"--out {self.path} holds files another command made ({', '.join(others[:3])}{', ...' if len(others) > 3 else ''}) and no run.json; pass another --out")
+            return True
+        return False
+
+    def release(self) -> None:
+        self._lock.release()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.release()
 
 
 def make_out_dir(path: Path) -> bool:
@@ -141,22 +245,42 @@ def json_safe(value):
     return value
 
 
+def temporary_name(path: Path) -> Path:
+    """A temporary file beside ``path`` that no other process shares (its pid and a random
+    part), hidden, so a killed writer's leftover never looks like a result."""
+    return path.with_name(f".{path.name}.{os.getpid()}.{os.urandom(4).hex()}.tmp")
+
+
+def write_atomic(path: Path, write) -> None:
+    """``write(file)`` into a temporary file, then rename it to ``path``; on failure no
+    temporary file is left and an ``OutputError`` names ``path``."""
+    tmp = temporary_name(path)
+    try:
+        with tmp.open("w", newline="") as fh:
+            write(fh)
+        os.replace(tmp, path)
+    except OSError as exc:
+        raise OutputError(f"cannot write {path}: {exc.strerror or exc}") from None
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
 def write_json_atomic(path: Path, data, default=None) -> None:
     """Write ``data`` as indented JSON through a temporary file and a rename (``default`` as
     in ``json.dumps``, for values JSON has no type for)."""
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    tmp.write_text(json.dumps(data, indent=2, default=default))
-    os.replace(tmp, path)
+    text = json.dumps(data, indent=2, default=default)
+    write_atomic(path, lambda fh: fh.write(text))
 
 
 def write_csv_atomic(path: Path, rows: list[dict], columns=None) -> None:
     """Write ``rows`` as CSV (``columns``, default the first row's keys; extra keys are
     left out) through a temporary file and a rename."""
     columns = list(columns or (rows[0].keys() if rows else []))
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    with tmp.open("w", newline="") as fh:
+
+    def write(fh):
         if columns:  # no rows and no columns: an empty file
             writer = csv.DictWriter(fh, columns, extrasaction="ignore")
             writer.writeheader()
             writer.writerows(rows)
-    os.replace(tmp, path)
+
+    write_atomic(path, write)

@@ -3,10 +3,14 @@
     python -m eval --policy runs/A --policy rule-based --scenarios heldout --episodes 200 --seed 0 --out results/NAME
 
 A policy is a run folder of ``python -m train`` (its best model, with its own feature
-groups and VecNormalize statistics), a model ``.zip`` inside one, ``rule-based`` (the
-papers' controller) or ``zero`` (adds no force).  Writes episodes.csv/.parquet,
-summary.csv, paired.csv, groups.csv, summary.json, report.md and figures under --out.
-Running the same command again reuses the policies already evaluated there.
+groups and VecNormalize statistics), a model ``.zip`` inside one, an rl_zoo3 run folder, any
+SB3 model ``.zip`` (``--features`` where its observation's shape does not tell them),
+``pretrained`` (the shipped default policy), ``rule-based`` (the papers' controller) or
+``zero`` (adds no force).  No model file runs code when loaded; a pickled ``vecnormalize.pkl``
+(rl_zoo3's) is read only with ``--trust-pickle``.  Writes episodes.csv/.parquet, summary.csv,
+paired.csv, groups.csv, summary.json, report.md and figures under --out, which is locked
+while the command runs.  Running the same command again reuses the policies already
+evaluated there.
 """
 
 from __future__ import annotations
@@ -14,19 +18,22 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from envs.cli import USAGE_ERROR, ArgumentParser, error, make_out_dir, out_holds_another_run, progress_printer
+from envs.cli import USAGE_ERROR, ArgumentParser, OutputError, OutputFolder, error, parse_key_values, progress_printer
 from envs.scenarios import SCENARIO_SETS
 
 MAX_SEED = 2**62  # scenario seeds are stored as 64-bit integers (episodes.parquet)
 
 
 def build_parser() -> ArgumentParser:
-    p = ArgumentParser(prog="python -m eval", description=__doc__.split("\n\n")[0], epilog="Exit status: 0 all policies evaluated, 1 some failed (the others are written), 2 bad options.")
-    p.add_argument("--policy", action="append", required=True, help="a run folder, a model .zip, rule-based or zero; repeat for several")
+    p = ArgumentParser(prog="python -m eval", description=__doc__.split("\n\n")[0], epilog="Exit status: 0 all policies evaluated and every file written, 1 some policy failed or a figure or file could not be written (the others are written), 2 bad options.")
+    p.add_argument("--policy", action="append", required=True, help="a run folder (python -m train or rl_zoo3), a model .zip, pretrained, rule-based or zero; repeat for several")
     p.add_argument("--scenarios", default="heldout", help=f"scenario set: {', '.join(sorted(SCENARIO_SETS))}")
     p.add_argument("--episodes", type=int, default=200, help="episodes per policy (scenario seeds seed .. seed+episodes-1)")
     p.add_argument("--seed", type=int, default=0, help="first scenario seed; also seeds the bootstrap")
     p.add_argument("--out", type=Path, required=True, help="output folder; one that holds an evaluation of other scenarios, episodes or seeds is refused")
+    p.add_argument("--features", default=None, help="comma-separated feature groups of a model without a prosgrasp config.yml (a plain SB3 zip) whose observation's shape fits several")
+    p.add_argument("--trust-pickle", action="store_true", help="read a pickled vecnormalize.pkl (rl_zoo3 writes one): a pickle runs code, so only for files from a trusted source")
+    p.add_argument("--env-kwargs", nargs="*", default=[], metavar="KEY=VALUE", help="environment options for every policy (YAML values), e.g. episode_duration_s=1.0")
     p.add_argument("--baseline", default="rule-based", help="the policy the paired differences are taken against")
     p.add_argument("--video", type=int, default=0, metavar="N", help="write videos of the first N episodes of every policy")
     p.add_argument("--trace-episodes", type=int, default=None, help="matched episodes drawn in traces.png, 1-6 (default: 3, or --episodes if fewer)")
@@ -57,9 +64,45 @@ def main(argv: list[str] | None = None) -> int:
         return error("--policy lists the same policy twice")
     if args.baseline not in args.policy:
         print(f"note: --baseline {args.baseline} is not among the policies; no paired differences")
-    identity = {"scenarios": args.scenarios, "episodes": args.episodes, "first_seed": args.seed}
-    if out_holds_another_run(args.out, "python -m eval", identity) or not make_out_dir(args.out):
+    try:
+        env_kwargs = parse_env_kwargs(args.env_kwargs)
+        options = load_options(args.features, args.trust_pickle)
+    except ValueError as exc:
+        return error(str(exc))
+    identity = {"scenarios": args.scenarios, "episodes": args.episodes, "first_seed": args.seed, "env_kwargs": env_kwargs}
+    folder = OutputFolder.claim(args.out, "python -m eval", identity, defaults={"env_kwargs": {}})
+    if folder is None:
         return USAGE_ERROR
+    with folder:
+        return _evaluate(args, argv, env_kwargs, options)
+
+
+def parse_env_kwargs(items: list[str]) -> dict:
+    """``--env-kwargs KEY=VALUE ...`` as a dict of YAML values, checked by making the
+    environment once (a ValueError in one line otherwise)."""
+    kwargs = parse_key_values(items, "--env-kwargs")
+    if "feature_groups" in kwargs or "scenario" in kwargs:
+        raise ValueError("--env-kwargs sets the environment's options; the features are each policy's own (--features) and the scenarios --scenarios")
+    if kwargs:
+        import gymnasium as gym
+
+        import envs
+
+        try:
+            gym.make(envs.ENV_ID, **kwargs).close()
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"--env-kwargs: {str(exc).splitlines()[0]}") from None
+    return kwargs
+
+
+def load_options(features: str | None, trust_pickle: bool):
+    from eval.episodes import LoadOptions
+    from features.observations import validate_feature_groups
+
+    return LoadOptions(validate_feature_groups(features) if features is not None else None, trust_pickle)
+
+
+def _evaluate(args, argv, env_kwargs, options) -> int:
     from eval.evaluate import evaluate
     from eval.report import short_name
 
@@ -75,12 +118,17 @@ def main(argv: list[str] | None = None) -> int:
             trace_episodes=args.trace_episodes,
             figures=not args.no_figures,
             workers=args.workers,
+            env_kwargs=env_kwargs,
+            load_options=options,
             progress=None if args.no_progress else progress_printer("episodes"),
             command="python -m eval " + " ".join(argv),
         )
     except KeyboardInterrupt:
         print(f"\ninterrupted: the policies finished so far are kept in {args.out}/policies; the same command reuses them", file=sys.stderr)
         return 130
+    except OutputError as exc:
+        error(str(exc))
+        return 1
     for name, s in result.summaries.items():
         low, high = s["lost_wilson_low"], s["lost_wilson_high"]
         print(  # what a user counts first: cups lost; then how gently and smoothly they were held
@@ -88,7 +136,9 @@ def main(argv: list[str] | None = None) -> int:
             f"grip/holding {s['safety_margin_median']:.2f} (median)  change {s['grip_change_n']:.3f} N  return {s['episode_return']:.1f}"
         )
     print(f"wrote {args.out}/report.md")
-    return 1 if result.failures else 0
+    for name, why in result.output_errors.items():
+        error(f"{name} was not written: {why}")
+    return 1 if result.failures or result.output_errors else 0
 
 
 if __name__ == "__main__":

@@ -25,8 +25,8 @@ import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from envs.cli import error, git_commit, json_safe, package_versions, write_csv_atomic, write_json_atomic
-from eval.episodes import EPISODE_COLUMNS, PolicyError, load_policy, run_episodes, run_episodes_parallel
+from envs.cli import error, git_commit, json_safe, package_versions, write_atomic, write_csv_atomic, write_json_atomic
+from eval.episodes import EPISODE_COLUMNS, PRETRAINED, LoadOptions, PolicyError, load_policy, pretrained_dir, run_episodes, run_episodes_parallel
 from eval.summary import grouped, paired_comparisons, policy_summary, win_probabilities
 
 DEFAULT_BASELINE = "rule-based"
@@ -38,6 +38,7 @@ class Evaluation:
     rows: dict[str, list[dict]] = field(default_factory=dict)
     pairs: list[dict] = field(default_factory=list)
     failures: dict[str, str] = field(default_factory=dict)
+    output_errors: dict[str, str] = field(default_factory=dict)  # figures or videos that could not be written
 
 
 def _slug(name: str) -> str:
@@ -46,11 +47,11 @@ def _slug(name: str) -> str:
 
 def _fingerprint(spec: str) -> str:
     """Identifies a policy's files, so cached rows are reused only for the same model."""
-    path = Path(spec)
+    path = pretrained_dir() if spec == PRETRAINED else Path(spec)
     parts = [spec]
     if path.exists():
         folder = path.parent if path.is_file() else path
-        files = sorted(p for p in folder.glob("*") if p.is_file() and p.suffix in (".zip", ".pkl", ".yml"))
+        files = sorted(p for p in folder.glob("**/*") if p.is_file() and p.suffix in (".zip", ".npz", ".pkl", ".yml"))
         parts += [f"{p.name}:{p.stat().st_size}:{int(p.stat().st_mtime)}" for p in files]
     return hashlib.sha256("|".join(parts).encode()).hexdigest()[:16]
 
@@ -68,11 +69,13 @@ def evaluate(
     figures: bool = True,
     workers: int = 1,
     env_kwargs: dict | None = None,
+    load_options: LoadOptions = LoadOptions(),
     progress=None,
     command: str = "",
 ) -> Evaluation:
     """Evaluate ``policy_specs`` on ``episodes`` scenarios of ``scenarios`` from seed ``seed``;
-    ``env_kwargs`` set the evaluation's environment options for every policy."""
+    ``env_kwargs`` set the evaluation's environment options for every policy, and
+    ``load_options`` how trained policies are read (``eval.episodes.LoadOptions``)."""
     env_kwargs = dict(env_kwargs or {})
     out.mkdir(parents=True, exist_ok=True)
     (out / "policies").mkdir(exist_ok=True)
@@ -81,7 +84,24 @@ def evaluate(
     commit = git_commit()
     packages = package_versions(("prosgrasp", "stable-baselines3", "torch", "gymnasium", "mujoco", "numpy"))
     code_version = {"git_commit": commit, **packages}
-    loaded = _run_policies(policy_specs, result, scenarios, seeds, out, workers, env_kwargs, code_version, progress)
+    meta = {
+        "command": command,
+        "status": "running",
+        "scenarios": scenarios,
+        "episodes": episodes,
+        "first_seed": seed,
+        "baseline": baseline,
+        "policies": list(policy_specs),
+        "env_kwargs": env_kwargs,
+        "features": list(load_options.features) if load_options.features else None,
+        "trust_pickle": load_options.trust_pickle,
+        "git_commit": commit,
+        "python": platform.python_version(),
+        "packages": packages,
+    }
+    # Written first, so that the folder says from the start which command and run it holds.
+    write_json_atomic(out / "run.json", meta)
+    loaded = _run_policies(policy_specs, result, scenarios, seeds, out, workers, env_kwargs, load_options, code_version, progress)
 
     all_rows = [r for rows in result.rows.values() for r in rows]
     write_csv_atomic(out / "episodes.csv", all_rows, EPISODE_COLUMNS)
@@ -95,26 +115,13 @@ def evaluate(
     write_csv_atomic(out / "groups.csv", group_summaries)
     wins = win_probabilities(result.rows) if result.rows else {}
 
-    figure_files, video_files, output_errors = [], [], {}
+    figure_files, video_files, output_errors = [], [], result.output_errors
     if figures and result.rows:
         figure_files = _write_figures(result, group_summaries, loaded, scenarios, trace_episodes, env_kwargs, out, output_errors)
     if video and result.rows:
         video_files = _write_videos(result, loaded, scenarios, seeds[:video], env_kwargs, out, output_errors)
 
-    meta = {
-        "command": command,
-        "scenarios": scenarios,
-        "episodes": episodes,
-        "first_seed": seed,
-        "baseline": baseline,
-        "policies": list(policy_specs),
-        "env_kwargs": env_kwargs,
-        "failures": result.failures,
-        "output_errors": output_errors,
-        "git_commit": commit,
-        "python": platform.python_version(),
-        "packages": packages,
-    }
+    meta.update(status="done", failures=result.failures, output_errors=output_errors)
     write_json_atomic(out / "run.json", meta)
     summary = {"meta": meta, "policies": result.summaries, "paired": result.pairs, "win_probability_return": wins, "groups": group_summaries, "group_paired": group_pairs}
     write_json_atomic(out / "summary.json", json_safe(summary))
@@ -127,13 +134,13 @@ def evaluate(
     return result
 
 
-def _run_policies(policy_specs, result, scenarios, seeds, out, workers, env_kwargs, code_version, progress) -> dict:
+def _run_policies(policy_specs, result, scenarios, seeds, out, workers, env_kwargs, load_options, code_version, progress) -> dict:
     """Each policy's episode rows into ``result`` (reused from ``out/policies`` where the
     same policy files, options and code made them); returns the policies that loaded."""
     loaded = {}
     for spec in policy_specs:
         try:
-            policy = load_policy(spec)
+            policy = load_policy(spec, load_options)
         except PolicyError as exc:
             result.failures[spec] = str(exc)
             error(str(exc))
@@ -141,7 +148,8 @@ def _run_policies(policy_specs, result, scenarios, seeds, out, workers, env_kwar
         loaded[spec] = policy
         cache = out / "policies" / f"{_slug(spec)}.json"
         # Reused rows must come from the same policy files, options and code.
-        key = {"spec": spec, "fingerprint": _fingerprint(spec), "scenarios": scenarios, "seeds": [seeds[0], len(seeds)], "env_kwargs": env_kwargs, "code": code_version}
+        key = {"spec": spec, "fingerprint": _fingerprint(spec), "scenarios": scenarios, "seeds": [seeds[0], len(seeds)], "env_kwargs": env_kwargs,
+               "features": list(load_options.features or []), "code": code_version}
         if cache.exists():
             try:
                 cached = json.loads(cache.read_text())
@@ -153,7 +161,7 @@ def _run_policies(policy_specs, result, scenarios, seeds, out, workers, env_kwar
                 continue
         try:
             if workers > 1 and len(seeds) > 1:
-                rows = run_episodes_parallel(spec, scenarios, seeds, workers, env_kwargs=env_kwargs, progress=progress)
+                rows = run_episodes_parallel(spec, scenarios, seeds, workers, env_kwargs=env_kwargs, options=load_options, progress=progress)
             else:
                 rows, _ = run_episodes(policy, scenarios, seeds, env_kwargs=env_kwargs, progress=progress)
         except Exception as exc:  # a policy that breaks mid-run must not lose the others
@@ -162,9 +170,8 @@ def _run_policies(policy_specs, result, scenarios, seeds, out, workers, env_kwar
             continue
         rows = json_safe(rows)
         result.rows[spec] = rows
-        tmp = cache.with_suffix(".tmp")
-        tmp.write_text(json.dumps({"key": key, "rows": rows}))
-        tmp.replace(cache)
+        text = json.dumps({"key": key, "rows": rows})
+        write_atomic(cache, lambda fh: fh.write(text))
     return loaded
 
 
@@ -181,8 +188,9 @@ def _write_figures(result, group_summaries, loaded, scenarios, trace_episodes, e
 
     def traces_figure():
         trace_seeds = _informative_seeds(result.rows, trace_episodes)
-        traces = {name: run_episodes(loaded[name], scenarios, trace_seeds, env_kwargs=env_kwargs, trace_seeds=trace_seeds)[1] for name in result.rows}
-        report.plot_traces(traces, trace_seeds, out / "traces.png")
+        runs = {name: run_episodes(loaded[name], scenarios, trace_seeds, env_kwargs=env_kwargs, trace_seeds=trace_seeds) for name in result.rows}
+        # The rows of the very episodes traced say which dropped or crushed the cup.
+        report.plot_traces({n: r[1] for n, r in runs.items()}, trace_seeds, out / "traces.png", rows={n: r[0] for n, r in runs.items()})
 
     plots = {"traces.png": traces_figure, **plots}
     for name, make in plots.items():

@@ -49,7 +49,7 @@ def test_broken_policies_are_one_line_errors(tiny_run, tmp_path, breakage, messa
     elif breakage == "corrupt":
         (broken / "final_model.zip").write_bytes(b"not a zip")
     else:
-        (broken / "vecnormalize.pkl").unlink()
+        (broken / "vecnormalize.npz").unlink()
     result = run("train.default_job", "--policy", broken, "--episodes", 1, "--out", tmp_path / "out")
     assert result.returncode == 2 and message in result.stderr and "Traceback" not in result.stderr
     assert len(result.stderr.strip().splitlines()) == 1 and not (tmp_path / "out").exists()  # refused before the benchmark
@@ -67,7 +67,7 @@ def test_the_shipped_policy_loads_and_runs(tmp_path):
     from pathlib import Path
 
     shipped = Path(__file__).resolve().parents[1] / "agents" / "pretrained" / "ppo_default"
-    for name in ("best_model.zip", "best_vecnormalize.pkl", "config.yml", "run.json", "COMMAND.md"):
+    for name in ("best_model.zip", "best_vecnormalize.npz", "config.yml", "run.json", "COMMAND.md"):
         assert (shipped / name).exists(), name
     result = run("train.default_job", "--policy", shipped, "--episodes", 2, "--out", tmp_path)
     assert result.returncode == 0, result.stderr

@@ -28,11 +28,11 @@ def test_each_algorithm_trains_a_few_hundred_steps(tmp_path, algo, extra):
     record = json.loads((out / "run.json").read_text())
     assert record["status"] == "done" and record["steps"] == 256 and record["seed"] == 0
     assert record["packages"]["stable-baselines3"] and "python -m train" in record["command"]
-    for name in ("config.yml", "final_model.zip", "vecnormalize.pkl", "best_model.zip", "best_vecnormalize.pkl"):
+    for name in ("config.yml", "final_model.zip", "vecnormalize.npz", "best_model.zip", "best_vecnormalize.npz"):
         assert (out / name).exists(), name
     latest = out / "checkpoints" / (out / "checkpoints" / "LATEST").read_text()
-    assert (latest / "model.zip").exists() and (latest / "rng.pkl").exists()
-    assert (latest / "replay_buffer.pkl").exists() == (algo not in ("ppo", "recurrent_ppo"))
+    assert (latest / "model.zip").exists() and (latest / "rng.json").exists() and not list(out.rglob("*.pkl"))
+    assert (latest / "replay_buffer.npz").exists() == (algo not in ("ppo", "recurrent_ppo"))
     assert any((out / "tb").rglob("events.out.tfevents*"))
     if algo == "recurrent_ppo":
         # The evaluator carries the LSTM's state through an episode and clears it at the next:

@@ -15,9 +15,7 @@ import sys
 import textwrap
 from pathlib import Path
 
-import yaml
-
-from envs.cli import ArgumentParser, error
+from envs.cli import USAGE_ERROR, ArgumentParser, OutputError, OutputFolder, error, parse_key_values
 from envs.cli import HelpFormatter as BaseHelpFormatter
 from train.config import ALGOS, RUN_KEYS, ConfigError, TrainConfig, load_hyperparams
 
@@ -92,14 +90,10 @@ def build_parser() -> ArgumentParser:
 
 def config_from_args(args) -> TrainConfig:
     hyper = load_hyperparams(args.algo, args.config) if args.algo in ALGOS else {}
-    for item in args.hyperparams:
-        key, sep, value = item.partition("=")
-        if not sep or not key:
-            raise ConfigError(f"--hyperparams takes KEY=VALUE, got {item!r}")
-        try:
-            hyper[key] = yaml.safe_load(value)
-        except yaml.YAMLError:
-            raise ConfigError(f"--hyperparams {key}: {value!r} is not a YAML value") from None
+    try:
+        hyper.update(parse_key_values(args.hyperparams, "--hyperparams"))
+    except ValueError as exc:
+        raise ConfigError(str(exc)) from None
     values = {"hyperparams": {k: v for k, v in hyper.items() if k not in RUN_KEYS}}
     for f in dataclasses.fields(TrainConfig):
         if f.metadata["option"] and getattr(args, f.name) is not None:
@@ -131,13 +125,22 @@ def main(argv: list[str] | None = None) -> int:
             check_run_dir_free(args.out)  # before the seconds check_buildable takes
             check_buildable(config)
             run_dir = args.out
-            prepare_run_dir(run_dir, config, argv)
     except ConfigError as exc:
         return error(str(exc))
+    folder = OutputFolder.claim(run_dir, "python -m train")  # locked until the run ends
+    if folder is None:
+        return USAGE_ERROR
     try:
+        if args.resume is None:
+            prepare_run_dir(run_dir, config, argv)
         result = train(config, run_dir, resume=args.resume is not None, progress=not args.no_progress)
     except ConfigError as exc:
         return error(str(exc))
+    except OutputError as exc:  # a full disk, a folder made read-only mid-run
+        error(str(exc))
+        return 1
+    finally:
+        folder.release()
     fps = result.get("train_steps_per_s")
     print(f"{result['status']}: {result['steps']} steps in {run_dir}" + (f" at {fps:.0f} steps/s" if fps else ""))
     if result["status"] == "interrupted":

@@ -16,7 +16,7 @@ import json
 import sys
 from pathlib import Path
 
-from envs.cli import USAGE_ERROR, ArgumentParser, error, make_out_dir, progress_printer
+from envs.cli import USAGE_ERROR, ArgumentParser, OutputError, OutputFolder, error, make_out_dir, progress_printer
 
 DEFAULT_TIMESTEPS = 400_000
 # Half the training environments draw from train, half from stress: a policy that has met
@@ -27,16 +27,21 @@ BENCHMARK_SEED = 1_000_000  # held-out scenario seeds start here: none is a trai
 
 def benchmark(policy_spec: str, episodes: int, seed: int, out: Path):
     """The policy and the rule-based controller on the same held-out scenarios, through the
-    evaluator (``eval.evaluate``): tables, figures and report under ``<out>/benchmark_heldout/``."""
+    evaluator (``eval.evaluate``): tables, figures and report under ``<out>/benchmark_heldout/``
+    (None, after a one-line error, where that folder is in use or holds another run)."""
     from eval.evaluate import evaluate
     from eval.report import short_name
 
     folder = out / "benchmark_heldout"
     policies = [policy_spec, "rule-based", "zero"]
-    result = evaluate(
-        policies, scenarios="heldout", episodes=episodes, seed=seed, out=folder,
-        progress=progress_printer("episodes"), command=f"python -m eval {' '.join(f'--policy {p}' for p in policies)} --scenarios heldout --episodes {episodes} --seed {seed} --out {folder}",
-    )
+    claimed = OutputFolder.claim(folder, "python -m eval", {"scenarios": "heldout", "episodes": episodes, "first_seed": seed})
+    if claimed is None:
+        return None
+    with claimed:
+        result = evaluate(
+            policies, scenarios="heldout", episodes=episodes, seed=seed, out=folder,
+            progress=progress_printer("episodes"), command=f"python -m eval {' '.join(f'--policy {p}' for p in policies)} --scenarios heldout --episodes {episodes} --seed {seed} --out {folder}",
+        )
     # What a user counts first (cups lost), then how gently and smoothly they were held.
     print(f"{'policy':<24} {'lost':>6} {'95% CI':>15} {'mean grip N':>11} {'grip/holding':>12} {'grip change N':>13} {'return':>8}")
     for name, s in result.summaries.items():
@@ -92,8 +97,14 @@ def main(argv: list[str] | None = None) -> int:
         policy = str(run)
     elif not make_out_dir(args.out):
         return USAGE_ERROR
-    result = benchmark(policy, args.episodes, args.seed, args.out)
-    return USAGE_ERROR if result.failures else 0
+    try:
+        result = benchmark(policy, args.episodes, args.seed, args.out)
+    except OutputError as exc:
+        error(str(exc))
+        return 1
+    if result is None:  # its folder was refused, in one line
+        return USAGE_ERROR
+    return USAGE_ERROR if result.failures else (1 if result.output_errors else 0)
 
 
 if __name__ == "__main__":

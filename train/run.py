@@ -4,21 +4,23 @@ Run folder::
 
     config.yml        the resolved configuration (options over the YAML hyperparameters)
     run.json          command line, git commit, package versions, seeds, status, steps
-    checkpoints/      step_<N>/ (model.zip, vecnormalize.pkl, replay_buffer.pkl, rng.pkl)
+    checkpoints/      step_<N>/ (model.zip, vecnormalize.npz, replay_buffer.npz, rng.json)
                       and LATEST, the name of the newest complete one
-    best_model.zip    the best model of the periodic evaluation (with best_vecnormalize.pkl)
-    final_model.zip   the model at the end (with vecnormalize.pkl)
+    best_model.zip    the best model of the periodic evaluation (with best_vecnormalize.npz)
+    final_model.zip   the model at the end (with vecnormalize.npz)
     tb/               TensorBoard logs
 
 A checkpoint is written into a temporary folder and renamed into place, and LATEST is
-replaced atomically after it, so a crash or Ctrl-C never leaves a half-written "latest".
+replaced atomically after it, so a crash or Ctrl-C never leaves a half-written "latest";
+after Ctrl-C, run.json's ``steps`` are the last checkpoint's, where a resume starts.
+Nothing is pickled: statistics and buffers are ``.npz``, RNG states JSON, and models are
+loaded through ``train.model_files``, which never decodes the pickles SB3 puts in a zip.
 """
 
 from __future__ import annotations
 
 import json
 import os
-import pickle
 import platform
 import random
 import shutil
@@ -29,8 +31,9 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from envs.cli import git_commit, package_versions, write_json_atomic
+from envs.cli import OutputError, git_commit, package_versions, write_atomic, write_json_atomic
 from train.algos import algo_class, default_policy
+from train import model_files
 from train.config import ENV_ID, RUN_KEYS, ConfigError, TrainConfig, build_policy_kwargs, check_finite_numbers
 
 KEEP_CHECKPOINTS = 2  # the newest checkpoints kept on disk
@@ -119,38 +122,42 @@ def _first_line(exc: BaseException) -> str:
 def _rng_state() -> dict:
     import torch
 
-    return {"python": random.getstate(), "numpy": np.random.get_state(), "torch": torch.get_rng_state()}
+    return model_files.rng_state_to_json(random.getstate(), np.random.get_state(), torch.get_rng_state())
 
 
 def _set_rng_state(state: dict) -> None:
     import torch
 
-    random.setstate(state["python"])
-    np.random.set_state(state["numpy"])
-    torch.set_rng_state(state["torch"])
+    python_state, numpy_state, torch_state = model_files.rng_state_from_json(state)
+    random.setstate(python_state)
+    np.random.set_state(numpy_state)
+    torch.set_rng_state(torch_state)
 
 
 def save_checkpoint(run_dir: Path, model, vec_env) -> Path:
-    """Write checkpoints/step_<N>/ through a temporary folder, then point LATEST at it."""
+    """Write checkpoints/step_<N>/ through a temporary folder, then point LATEST at it; a
+    write that fails (a full disk) removes the temporary folder and raises ``OutputError``."""
     root = run_dir / "checkpoints"
-    root.mkdir(exist_ok=True)
     name = f"step_{model.num_timesteps:09d}"
     tmp = root / f".{name}.tmp"
-    shutil.rmtree(tmp, ignore_errors=True)
-    tmp.mkdir()
-    model.save(tmp / "model.zip")
-    if hasattr(vec_env, "save"):
-        vec_env.save(str(tmp / "vecnormalize.pkl"))
-    if hasattr(model, "replay_buffer") and model.replay_buffer is not None:
-        model.save_replay_buffer(tmp / "replay_buffer.pkl")
-    with (tmp / "rng.pkl").open("wb") as fh:
-        pickle.dump({"rng": _rng_state(), "env_rng": [e.unwrapped.np_random.bit_generator.state for e in _base_envs(vec_env)]}, fh)
-    final = root / name
-    shutil.rmtree(final, ignore_errors=True)
-    os.replace(tmp, final)
-    latest_tmp = root / "LATEST.tmp"
-    latest_tmp.write_text(name)
-    os.replace(latest_tmp, root / "LATEST")
+    try:
+        root.mkdir(exist_ok=True)
+        shutil.rmtree(tmp, ignore_errors=True)
+        tmp.mkdir()
+        model.save(tmp / "model.zip")
+        if hasattr(vec_env, "obs_rms"):
+            model_files.save_vecnormalize(vec_env, tmp / "vecnormalize.npz")
+        if getattr(model, "replay_buffer", None) is not None:
+            model_files.save_replay_buffer(model.replay_buffer, tmp / "replay_buffer.npz")
+        state = {"rng": _rng_state(), "env_rng": [e.unwrapped.np_random.bit_generator.state for e in _base_envs(vec_env)]}
+        (tmp / "rng.json").write_text(json.dumps(state))
+        final = root / name
+        shutil.rmtree(final, ignore_errors=True)
+        os.replace(tmp, final)
+    except OSError as exc:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise OutputError(f"cannot write checkpoint {root / name}: {exc.strerror or exc}") from None
+    write_atomic(root / "LATEST", lambda fh: fh.write(name))
     for old in sorted(p for p in root.glob("step_*") if p.name != name)[:-KEEP_CHECKPOINTS + 1 or None]:
         shutil.rmtree(old, ignore_errors=True)  # only after LATEST points at the new one
     return final
@@ -170,9 +177,20 @@ def latest_checkpoint(run_dir: Path) -> Path | None:
     pointer = root / "LATEST"
     named = [root / pointer.read_text().strip()] if pointer.is_file() else []
     for path in named + sorted(root.glob("step_*"), reverse=True):
-        if (path / "model.zip").is_file() and (path / "rng.pkl").is_file():
+        if (path / "model.zip").is_file() and (path / "rng.json").is_file():
             return path
+        if (path / "rng.pkl").is_file():
+            raise ConfigError(f"checkpoint {path} is from prosgrasp before 0.3 (pickled rng.pkl, which runs code when read); it is not loaded: start a new run")
     return None
+
+
+def _saved_steps(run_dir: Path) -> int:
+    """The steps of the newest checkpoint on disk (0 without one)."""
+    try:
+        checkpoint = latest_checkpoint(run_dir)
+    except ConfigError:
+        return 0
+    return int(checkpoint.name.split("_")[1]) if checkpoint is not None else 0
 
 
 def _unloadable(checkpoint: Path, exc: Exception) -> ConfigError:
@@ -255,7 +273,7 @@ class _Callbacks:
             def _on_step(self) -> bool:
                 vec = self.model.get_vec_normalize_env()
                 if vec is not None:
-                    vec.save(str(run_dir / "best" / "best_vecnormalize.pkl"))
+                    model_files.save_vecnormalize(vec, run_dir / "best" / "best_vecnormalize.npz")
                 return True
 
         callbacks = [ProgressBar(), InfoLogger(), Checkpoint()]
@@ -293,7 +311,8 @@ def prepare_run_dir(run_dir: Path, config: TrainConfig, argv: list[str]) -> None
         run_dir.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise ConfigError(f"cannot create --out {run_dir}: {exc.strerror}") from None
-    (run_dir / "config.yml").write_text(yaml.safe_dump(config.to_dict(), sort_keys=False))
+    text = yaml.safe_dump(config.to_dict(), sort_keys=False)
+    write_atomic(run_dir / "config.yml", lambda fh: fh.write(text))
     write_json_atomic(
         run_dir / "run.json",
         {
@@ -331,10 +350,10 @@ def train(config: TrainConfig, run_dir: Path, *, resume: bool = False, progress:
     eval_env = make_vec_env(config, config.eval_scenarios, 1, config.seed + 10_000)
     checkpoint = latest_checkpoint(run_dir) if resume else None
     if config.normalize:
-        if checkpoint is not None and (checkpoint / "vecnormalize.pkl").exists():
+        if checkpoint is not None and (checkpoint / "vecnormalize.npz").exists():
             try:
-                train_env = VecNormalize.load(str(checkpoint / "vecnormalize.pkl"), train_env)
-            except Exception as exc:  # a damaged pickle raises many kinds
+                train_env = model_files.load_vecnormalize(checkpoint / "vecnormalize.npz", train_env)
+            except model_files.UnsafeFileError as exc:
                 raise _unloadable(checkpoint, exc) from None
         else:
             train_env = VecNormalize(train_env, norm_obs=True, norm_reward=False)
@@ -342,11 +361,13 @@ def train(config: TrainConfig, run_dir: Path, *, resume: bool = False, progress:
     start_steps = 0
     if checkpoint is not None:
         try:
-            model = algo_cls.load(checkpoint / "model.zip", env=train_env, device="cpu", tensorboard_log=str(run_dir / "tb"))
-            if (checkpoint / "replay_buffer.pkl").exists():
-                model.load_replay_buffer(checkpoint / "replay_buffer.pkl")
-            with (checkpoint / "rng.pkl").open("rb") as fh:
-                saved = pickle.load(fh)
+            model = model_files.load_model(algo_cls, checkpoint / "model.zip", env=train_env, hyperparams=config.hyperparams, tensorboard_log=str(run_dir / "tb"))
+            kwargs = _sb3_kwargs(config, train_env.action_space.shape[0])
+            if "action_noise" in kwargs:
+                model.action_noise = kwargs["action_noise"]
+            if getattr(model, "replay_buffer", None) is not None and (checkpoint / "replay_buffer.npz").exists():
+                model_files.load_replay_buffer(model.replay_buffer, checkpoint / "replay_buffer.npz")
+            saved = json.loads((checkpoint / "rng.json").read_text())
             _set_rng_state(saved["rng"])
             for env, state in zip(_base_envs(train_env), saved["env_rng"]):
                 env.unwrapped.np_random.bit_generator.state = state
@@ -369,21 +390,26 @@ def train(config: TrainConfig, run_dir: Path, *, resume: bool = False, progress:
     except KeyboardInterrupt:
         status = STATUS_INTERRUPTED
     except Exception:
-        _update_run_json(run_dir, status=STATUS_FAILED, steps=model.num_timesteps)
+        try:
+            _update_run_json(run_dir, status=STATUS_FAILED, steps=_saved_steps(run_dir))
+        except OSError:  # the disk that failed the run may refuse the record too
+            pass
         raise
     elapsed = time.perf_counter() - started
     fps = (model.num_timesteps - start_steps) / elapsed if elapsed > 0 else None
     if status == STATUS_DONE:
         model.save(run_dir / "final_model.zip")
         if config.normalize:
-            train_env.save(str(run_dir / "vecnormalize.pkl"))
+            model_files.save_vecnormalize(train_env, run_dir / "vecnormalize.npz")
         save_checkpoint(run_dir, model, train_env)
-        for name in ("best_model.zip", "best_vecnormalize.pkl"):
+        for name in ("best_model.zip", "best_vecnormalize.npz"):
             if (run_dir / "best" / name).exists():
                 shutil.copyfile(run_dir / "best" / name, run_dir / name)
     # A resume with nothing left to train measures no speed: keep the one recorded.
     speed = {"train_steps_per_s": fps} if model.num_timesteps > start_steps else {}
-    _update_run_json(run_dir, status=status, steps=model.num_timesteps, **speed)
+    # What is on disk is what a resume starts from: after Ctrl-C, the last checkpoint's steps.
+    steps = model.num_timesteps if status == STATUS_DONE else _saved_steps(run_dir)
+    _update_run_json(run_dir, status=status, steps=steps, **speed)
     train_env.close()
     eval_env.close()
     return json.loads((run_dir / "run.json").read_text())
