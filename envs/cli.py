@@ -114,7 +114,8 @@ class OutputFolder:
     """An ``--out`` claimed by one command until ``release()`` (or the end of a ``with``):
     checked (``checked_out_path``), created, and locked, so that a second command on the same
     folder is refused in one line while the first runs; then the folder must be empty or
-    hold a ``run.json`` of the same command and ``identity`` (see ``out_holds_another_run``).
+    hold a ``run.json`` of the same command and ``identity`` (see ``out_holds_another_run``), or
+    the command's own ``record`` (a sweep's ``sweep.yml``).
 
     Use ``OutputFolder.claim(...)``: None after a one-line error."""
 
@@ -122,7 +123,7 @@ class OutputFolder:
         self.path, self._lock = path, lock
 
     @classmethod
-    def claim(cls, path: Path, command: str, identity: dict | None = None, defaults: dict | None = None) -> "OutputFolder | None":
+    def claim(cls, path: Path, command: str, identity: dict | None = None, defaults: dict | None = None, record: str = "run.json") -> "OutputFolder | None":
         from filelock import FileLock, Timeout
 
         problem = checked_out_path(path)
@@ -131,7 +132,7 @@ class OutputFolder:
             return None
         # Checked before anything is written (a refused folder is left as it was), and again
         # under the lock, where no other command can be changing it.
-        if path.is_dir() and (out_holds_another_run(path, command, identity or {}, defaults) or cls(path, None)._holds_foreign_files()):
+        if path.is_dir() and (out_holds_another_run(path, command, identity or {}, defaults) or cls(path, None)._holds_foreign_files(record)):
             return None
         if not make_out_dir(path):
             return None
@@ -145,17 +146,17 @@ class OutputFolder:
             error(f"cannot write to --out {path}: {exc.strerror or exc}")
             return None
         folder = cls(path, lock)
-        if out_holds_another_run(path, command, identity or {}, defaults) or folder._holds_foreign_files():
+        if out_holds_another_run(path, command, identity or {}, defaults) or folder._holds_foreign_files(record):
             folder.release()
             return None
         return folder
 
-    def _holds_foreign_files(self) -> bool:
-        if (self.path / "run.json").is_file():
+    def _holds_foreign_files(self, record: str) -> bool:
+        if (self.path / record).is_file():
             return False
         others = sorted(p.name for p in self.path.iterdir() if p.name != LOCK_NAME)
         if others:
-            error(f"--out {self.path} holds files another command made ({', '.join(others[:3])}{', ...' if len(others) > 3 else ''}) and no run.json; pass another --out")
+            error(f"--out {self.path} holds files another command made ({', '.join(others[:3])}{', ...' if len(others) > 3 else ''}) and no {record}; pass another --out")
             return True
         return False
 

@@ -27,6 +27,13 @@ The cup and the pads
   ``fsr_tilt_deg``, so it reads ``H cos(beta) + f sin(beta)`` of the squeeze ``H`` and the
   wall friction ``f`` (:mod:`envs.interface`).
 
+The table
+---------
+A table under the hand stops a dropped cup: a MuJoCo box whose top is ``TABLE_GAP_M``
+(50 mm) below the cup's bottom at the start, the model's one contact pair (cup against
+table; every other geom is visual).  A trial ends "dropped" at 20 mm, long before the cup
+reaches it, so a trial in which the cup is not dropped is the same as without the table.
+
 Every parameter's value and where it comes from is in the dataclasses below; how the
 calibrated ones were chosen against the papers, and what they reproduce, is in
 ``docs/model.md`` ("Calibration against the papers").
@@ -70,6 +77,14 @@ SETTLE_S = 0.10  # ... and the grasp settles for this long before t = 0
 
 SLIP_ONSET_DISTANCE_M = 20e-6  # sliding past the pads beyond this is a slip (ground truth)
 DROP_DISTANCE_M = 0.02  # the cup has fallen this far through the grasp: dropped
+# The table under the hand: its top this far below the cup's bottom at the start.  50 mm puts
+# it 10 mm below the hand's lowest part (the middle finger's tip, 40 mm below the cup's
+# bottom), so the hand holds the cup above it, and well beyond DROP_DISTANCE_M, so a trial
+# ends "dropped" before the cup lands: a cup that is not dropped never touches the table, and
+# the only MuJoCo contact (cup against table, assets/prosthetic_hand.xml) changes nothing
+# of its trial.  A dropped cup comes to rest on it, at most about this far below its start,
+# instead of falling on (1.4 m in 1 s without it).
+TABLE_GAP_M = 0.050
 
 @dataclass(frozen=True)
 class MotorParameters:
@@ -169,6 +184,8 @@ class HandSimulator:
         m.opt.timestep = PHYSICS_TIMESTEP_S
         self.frame_skip = FRAME_SKIP
         self._cup_geom = m.geom("cup").id
+        table = m.geom("table").id
+        m.geom_pos[table, 2] = -(CUP_HEIGHT_M / 2 + TABLE_GAP_M) - m.geom_size[table, 2]  # its top TABLE_GAP_M below the cup's bottom
         self._striker_mocap = m.body_mocapid[m.body("striker").id]
         cup_joint, thumb_joint = m.joint("cup_free"), m.joint("thumb_flexion")
         self.index = np.zeros(L.N_IDX, dtype=np.int64)

@@ -183,7 +183,9 @@ class ProstheticGraspEnv(gym.Env):
       episode's worth (``drop_penalty``, ``crush_penalty`` default to None) in place of a fixed
       50; grip up to ``safety_band`` times the holding force is free and ``excess_force_weight``
       is 0.25 (was 0.5); a new ``smooth`` term charges for changing the added force; the disturbance kwargs default to
-      the scenario set's (``stress`` knocks and pours harder).
+      the scenario set's (``stress`` knocks and pours harder).  From prosgrasp 0.3 it is
+      registered as ``prosgrasp/ProstheticGrasp-v1`` (the bare id fails in one line naming
+      it); the dynamics and rewards are unchanged.
     * v0: initial release (knocks 0.5-12 N, pours 0.1-0.5 kg/s with probability 0.5);
       ``texture_phase`` added later, its default the placement every episode had before.
     """

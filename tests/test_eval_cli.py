@@ -216,3 +216,28 @@ def test_ctrl_c_is_one_message_and_the_finished_policies_are_kept(tmp_path):
     assert proc.returncode == 130 and "interrupted" in stderr and "Traceback" not in stderr
     again = run("eval", "--no-progress", "--episodes", 150, "--policy", "zero", "--no-figures", "--out", out)
     assert again.returncode == 0 and "reusing its 150 episodes" in again.stdout
+
+
+def test_a_plain_sb3_zip_is_benchmarked_with_the_features_its_shape_or_the_user_gives(tiny_run, tmp_path):
+    plain = tmp_path / "plain"  # the model and its statistics, without the run's config.yml
+    plain.mkdir()
+    shutil.copy(tiny_run / "final_model.zip", plain / "model.zip")
+    shutil.copy(tiny_run / "vecnormalize.npz", plain / "vecnormalize.npz")
+    args = ("--episodes", 2, "--seed", 3, "--no-figures", "--no-progress")
+    ambiguous = run("eval", "--policy", plain / "model.zip", "--out", tmp_path / "a", *args)
+    assert ambiguous.returncode == 1 and "pass --features (groups that fit: fsr_window,weight_fft; fsr_window,slip_dwt)" in ambiguous.stderr
+    wrong = run("eval", "--policy", plain / "model.zip", "--features", "fsr_window,weight_fft", "--out", tmp_path / "w", *args)
+    assert wrong.returncode == 1 and "was trained on features fsr_window,slip_dwt" in wrong.stderr
+    given = run("eval", "--policy", plain / "model.zip", "--features", "slip_dwt,fsr_window", "--out", tmp_path / "g", *args)
+    assert given.returncode == 0, given.stderr
+    same = run("eval", "--policy", tiny_run / "final_model.zip", "--out", tmp_path / "r", *args)
+    returns = [[row["episode_return"] for row in csv.DictReader((tmp_path / name / "episodes.csv").open())] for name in ("g", "r")]
+    assert returns[0] == returns[1]  # the same model and statistics: the same episodes
+
+
+def test_env_kwargs_set_the_evaluations_conditions_and_bad_ones_are_one_line(tmp_path):
+    short = run("eval", "--policy", "zero", "--episodes", 1, "--env-kwargs", "episode_duration_s=0.5", "--out", tmp_path / "s", "--no-figures", "--no-progress")
+    assert short.returncode == 0, short.stderr
+    assert [row["episode_steps"] for row in csv.DictReader((tmp_path / "s" / "episodes.csv").open())] == ["50"]
+    bad = run("eval", "--policy", "zero", "--env-kwargs", "episode_duration_s=-1", "--out", tmp_path / "b")
+    assert bad.returncode == 2 and bad.stderr.startswith("error: --env-kwargs: episode_duration_s") and not (tmp_path / "b").exists()

@@ -94,3 +94,20 @@ def test_the_lock_is_held_until_release_and_a_failed_write_leaves_no_temporary_f
     with pytest.raises(OSError, match=f"cannot write {target}"):
         write_json_atomic(target, {"a": 1})
     assert not [p for p in (tmp_path / "a").rglob("*") if p.name.endswith(".tmp")]
+
+
+@pytest.mark.skipif(sys.platform != "linux", reason="RLIMIT_FSIZE stands for a full disk")
+def test_training_onto_a_full_disk_stops_in_one_line_and_leaves_no_temporary_files(tmp_path):
+    import resource
+    import signal
+
+    def small_disk():  # writes past 30 kB fail (EFBIG), as they would on a full disk (ENOSPC)
+        resource.setrlimit(resource.RLIMIT_FSIZE, (30_000, 30_000))
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+
+    out = tmp_path / "run"
+    cmd = [sys.executable, "-m", "train", "--no-progress", "--timesteps", "128", "--eval-freq", "0", "--checkpoint-freq", "64", "--out", str(out), "--hyperparams", "n_steps=64", "batch_size=32"]
+    result = subprocess.run(cmd, preexec_fn=small_disk, capture_output=True, text=True, timeout=600)
+    assert result.returncode == 1 and "cannot write checkpoint" in one_line(result)
+    assert json.loads((out / "run.json").read_text())["status"] == "failed"
+    assert not [p for p in out.rglob("*") if p.name.endswith(".tmp")] and not (out / "checkpoints" / "LATEST").exists()

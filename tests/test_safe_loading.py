@@ -151,3 +151,21 @@ def _interrupted(run_dir):
     # Make the finished run look cut short, so that --resume loads its checkpoint.
     config = run_dir / "config.yml"
     config.write_text(config.read_text().replace("timesteps: 128", "timesteps: 256"))
+
+
+def test_schedules_are_rebuilt_from_their_plain_text():
+    from train.model_files import UnsafeFileError, _schedule
+
+    float_linear = {":type:": "<class 'stable_baselines3.common.utils.FloatSchedule'>", "value_schedule": "LinearSchedule(start=0.001, end=0.0, end_fraction=0.5)"}
+    assert _schedule(float_linear)(0.75) == pytest.approx(0.0005)  # a quarter of the way, half of it done
+    constant = {":type:": "<class 'stable_baselines3.common.utils.ConstantSchedule'>", "val": 0.0003}
+    assert _schedule(constant)(0.1) == pytest.approx(0.0003)
+    zoo = {":type:": "<class 'rl_zoo3.utils.SimpleLinearSchedule'>", "initial_value": 0.002}
+    assert _schedule(zoo)(0.25) == pytest.approx(0.0005)  # rl_zoo3's: progress_remaining x initial
+    assert _schedule({":type:": "<class 'my.Schedule'>", "val": 1.0}) is None
+    with pytest.raises(UnsafeFileError, match="pickled schedule other than"):
+        from stable_baselines3 import PPO
+
+        from train.model_files import custom_objects
+
+        custom_objects(PPO, {"clip_range": {":type:": "<class 'my.Schedule'>", ":serialized:": "AA=="}})

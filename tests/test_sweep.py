@@ -100,6 +100,10 @@ def test_bad_sweep_configs_are_one_line_errors(tmp_path):
         assert len(refused.stderr.strip().splitlines()) == 1 and not (tmp_path / "r").exists()
     missing = run(tmp_path / "nope.yml", "--out", tmp_path / "o")
     assert missing.returncode == 2 and "nope.yml" in missing.stderr
+    binary = tmp_path / "binary.yml"
+    binary.write_bytes(bytes(range(256)))
+    not_text = run(binary, "--out", tmp_path / "o")
+    assert not_text.returncode == 2 and "binary.yml is not a text file" in not_text.stderr and len(not_text.stderr.strip().splitlines()) == 1
     # A folder holding another sweep is not overwritten.
     out = tmp_path / "held"
     out.mkdir()
@@ -157,3 +161,165 @@ def test_a_damaged_result_file_reads_as_a_trial_to_run_again(tmp_path):
         assert _read_result(path) == {} and not _is_done(tmp_path, trial)
     path.write_text('{"status": "done", "id": "t"}')
     assert _read_result(path) == {"status": "done", "id": "t"} and _is_done(tmp_path, trial)
+
+
+# -- damaged evaluations, sweep names, Ray's address --------------------------------------
+
+
+@pytest.fixture(scope="module")
+def named_sweep(tmp_path_factory):
+    """A one-trial --quick sweep named ``../../../x``, run without --out from a folder three
+    levels down: (where it ran, its config, the sweep folder it wrote)."""
+    root = tmp_path_factory.mktemp("named")
+    cwd = root / "a" / "b" / "c"
+    cwd.mkdir(parents=True)
+    config = small_config(root, name="../../../x", feature_sets={"fsr_window": ["fsr_window"]})
+    data = yaml.safe_load(config.read_text())
+    data["quick"]["seeds"] = [0]
+    config.write_text(yaml.safe_dump(data))
+    result = subprocess.run([sys.executable, "-m", "train.sweep", str(config), "--quick", "--no-progress", "--workers", "1"], capture_output=True, text=True, timeout=900, cwd=cwd)
+    assert result.returncode == 0, result.stderr[-2000:]
+    return root, cwd, config, cwd / "runs" / "sweeps" / "_.._.._x"
+
+
+def test_a_sweep_name_is_cleaned_like_a_trial_id_and_stays_in_runs(named_sweep):
+    from train.sweep import clean_id
+
+    root, cwd, _, folder = named_sweep
+    assert clean_id("../../../x") == folder.name and (folder / "sweep.yml").is_file() and (folder / "report.md").is_file()
+    assert sorted(p.name for p in root.iterdir()) == ["a", "small.yml"]  # nothing written above runs/
+    assert sorted(p.name for p in (cwd / "runs" / "sweeps").iterdir()) == [folder.name]
+    assert "# Ablation sweep `../../../x`" in (folder / "report.md").read_text()  # the name itself is kept for the report
+    for name in ("..", "", "a/../../b", ".hidden"):
+        assert "/" not in clean_id(name) and not clean_id(name).startswith(".") and clean_id(name)
+
+
+def test_a_truncated_evaluation_is_refused_then_evaluated_again(named_sweep):
+    _, cwd, config, folder = named_sweep
+    trial = "fsr_window-ppo-train-s0"
+    episodes = folder / "trials" / trial / "eval" / "episodes.csv"
+    whole = episodes.read_text()
+    lines = whole.splitlines(keepends=True)
+    assert len(lines) == 3  # the header and 2 episodes
+    episodes.write_text("".join(lines[:2]))  # truncated to 1 of its 2 episodes
+
+    def again():
+        return subprocess.run([sys.executable, "-m", "train.sweep", str(config), "--quick", "--no-progress", "--workers", "1"], capture_output=True, text=True, timeout=900, cwd=cwd)
+
+    refused = again()
+    assert refused.returncode == 1, refused.stderr[-2000:]
+    failed = [line for line in refused.stderr.splitlines() if line.startswith("failed:")]
+    assert failed == [f"failed: {trial}: damaged evaluation: {episodes.relative_to(cwd)} holds 1 of its 2 episodes; the next run of the sweep evaluates it again"], refused.stderr
+    assert "Traceback" not in refused.stderr
+    assert read_trials(folder)[trial]["status"] == "failed" and "Failed trials" in (folder / "report.md").read_text()
+    with (folder / "ablation.csv").open() as fh:
+        assert not list(csv.DictReader(fh))  # nothing reported from the damaged file
+
+    # The next run evaluates it again (its training is kept) and the report is whole.
+    mtime = (folder / "trials" / trial / "run" / "final_model.zip").stat().st_mtime_ns
+    fixed = again()
+    assert fixed.returncode == 0, fixed.stderr[-2000:]
+    assert episodes.read_text() == whole and read_trials(folder)[trial]["status"] == "done"
+    assert (folder / "trials" / trial / "run" / "final_model.zip").stat().st_mtime_ns == mtime
+
+    # A value cut mid-row, or made non-finite, is refused the same way.
+    from train.sweep import SweepConfig
+    from train.sweep_report import evaluation_problem
+
+    quick = SweepConfig.load(config, quick=True)
+    episodes.write_text(whole[: len(whole) - 40])
+    assert "has no finite" in evaluation_problem(episodes, quick)
+    header, first, second = lines
+    column = header.strip().split(",").index("episode_return")
+    cells = second.rstrip("\n").split(",")
+    cells[column] = "nan"
+    episodes.write_text(header + first + ",".join(cells) + "\n")
+    assert evaluation_problem(episodes, quick).endswith("has no finite episode_return")
+    episodes.write_text(header + first + first)
+    assert "does not hold the scenario seeds" in evaluation_problem(episodes, quick)
+    episodes.write_text(whole)
+    assert evaluation_problem(episodes, quick) is None
+
+
+LISTENING = r'''
+import json, os, socket
+from pathlib import Path
+
+
+def descendants(pid):
+    children = {}
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        children.setdefault(int(fields[1]), []).append(int(stat.parent.name))
+    out, todo = [], [pid]
+    while todo:
+        for child in children.get(todo.pop(), []):
+            out.append(child)
+            todo.append(child)
+    return out
+
+
+def listening(pids):
+    """(address, port) of every TCP socket these processes listen on."""
+    inodes = set()
+    for pid in pids:
+        for fd in Path(f"/proc/{pid}/fd").glob("*"):
+            try:
+                target = os.readlink(fd)
+            except OSError:
+                continue
+            if target.startswith("socket:["):
+                inodes.add(target[8:-1])
+    found = []
+    for table, family in (("/proc/net/tcp", socket.AF_INET), ("/proc/net/tcp6", socket.AF_INET6)):
+        for line in Path(table).read_text().splitlines()[1:]:
+            parts = line.split()
+            if parts[3] == "0A" and parts[9] in inodes:
+                address, port = parts[1].split(":")
+                raw = bytes.fromhex(address)
+                raw = b"".join(raw[i:i + 4][::-1] for i in range(0, len(raw), 4))
+                found.append((socket.inet_ntop(family, raw), int(port, 16)))
+    return sorted(found)
+
+
+from train.sweep import init_ray
+
+nodes = init_ray(1, None)
+import ray
+
+gcs = ray.get_runtime_context().gcs_address
+sockets = listening([os.getpid(), *descendants(os.getpid())])
+ray.shutdown()
+print(json.dumps({"nodes": nodes, "gcs": gcs, "listening": sockets}))
+'''
+
+
+def test_the_local_ray_instance_listens_on_loopback_only(tmp_path):
+    pytest.importorskip("ray.tune", reason="Ray is an optional extra: pip install 'prosgrasp[ray]'")
+    if not Path("/proc/net/tcp").exists():
+        pytest.skip("reads the listening sockets from Linux's /proc")
+    script = tmp_path / "listening.py"
+    script.write_text(LISTENING)
+    env = {k: v for k, v in __import__("os").environ.items() if k not in ("RAY_ADDRESS", "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER")}
+    result = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=300, env=env)
+    assert result.returncode == 0, result.stderr[-2000:]
+    seen = json.loads(result.stdout.strip().splitlines()[-1])
+    assert seen["nodes"] == ["127.0.0.1"] and seen["gcs"].startswith("127.0.0.1:")
+    assert seen["listening"], seen  # Ray's servers were found ...
+    assert {address for address, _ in seen["listening"]} <= {"127.0.0.1", "::ffff:127.0.0.1"}, seen  # ... on loopback only
+
+
+def test_the_ray_backend_of_a_sweep_reports_its_loopback_node(tmp_path):
+    pytest.importorskip("ray.tune", reason="Ray is an optional extra: pip install 'prosgrasp[ray]'")
+    config = small_config(tmp_path, feature_sets={"fsr_window": ["fsr_window"]})
+    data = yaml.safe_load(config.read_text())
+    data["quick"]["seeds"] = [0]
+    config.write_text(yaml.safe_dump(data))
+    out = tmp_path / "ray_one"
+    result = run(config, "--quick", "--backend", "ray", "--workers", 1, "--out", out, "--no-progress")
+    assert result.returncode == 0, result.stderr[-2000:]
+    assert "ray: local instance, nodes 127.0.0.1\n" in result.stdout, result.stdout[-2000:]
+    assert read_trials(out)["fsr_window-ppo-train-s0"]["status"] == "done"

@@ -139,7 +139,9 @@ def test_ctrl_c_keeps_the_last_checkpoint(tmp_path):
     latest = run / "checkpoints" / (run / "checkpoints" / "LATEST").read_text()
     with zipfile.ZipFile(latest / "model.zip") as archive:
         assert archive.testzip() is None
-    assert json.loads((run / "run.json").read_text())["status"] == "interrupted"
+    record = json.loads((run / "run.json").read_text())
+    # The steps on disk, where a resume starts, not those trained since the checkpoint.
+    assert record["status"] == "interrupted" and record["steps"] == int(latest.name.split("_")[1])
 
 
 def test_same_seed_trains_the_same_model(tmp_path):

@@ -2,8 +2,24 @@
 
 Hyperparameters live in ``train/hyperparams/<algo>.yml``, keyed by environment id as in
 rl-baselines3-zoo, with plain values only (numbers, strings, lists, mappings; nothing is
-``eval``-ed).  ``policy_kwargs.net_arch`` may be a list or a ``{pi: [...], vf: [...]}``
-mapping; ``policy_kwargs.activation_fn`` names a ``torch.nn`` class (``ReLU``, ``Tanh``).
+``eval``-ed), and each file loads in rl_zoo3 unchanged
+(``python -m rl_zoo3.train --algo ppo --env prosgrasp/ProstheticGrasp-v1 --gym-packages envs
+-conf train/hyperparams/ppo.yml``).  So the files keep to the keys and values the zoo takes:
+
+* ``n_timesteps`` is rl_zoo3's training budget, which the zoo requires in every file.
+  ``python -m train`` ignores it (it is one of ``RUN_KEYS``, checked to be an integer >= 1):
+  its budget is ``--timesteps`` (a sweep's ``timesteps``), whose default, 100 000 steps, is
+  what the shipped files give.
+* Action noise is the zoo's ``noise_type: normal`` with ``noise_std``; ``TrainConfig.validate``
+  resolves it into the ``action_noise: {type: normal, sigma}`` that ``config.yml`` records.
+* ``policy_kwargs.net_arch`` may be a list or a ``{pi: [...], vf: [...]}`` mapping.
+  ``policy_kwargs.activation_fn`` may name a ``torch.nn`` class (``ReLU``) in ``--hyperparams``
+  or a ``--config`` file, but rl_zoo3 would call that string, so the shipped files leave it at
+  SB3's default (``Tanh`` for PPO's and RecurrentPPO's policies).
+
+Hyperparameters that SB3 accepts at construction but would only fail on (or silently
+misuse) mid-run, such as ``gamma: 2.0``, are checked against ``HYPERPARAM_RANGES`` by
+``TrainConfig.validate``, before the first step and before a run folder exists.
 """
 
 from __future__ import annotations
@@ -23,7 +39,8 @@ from features.observations import DEFAULT_FEATURE_GROUPS, FEATURE_GROUPS, valida
 from train.algos import ALGOS
 
 HYPERPARAMS_DIR = Path(__file__).with_name("hyperparams")
-# Keys of a hyperparameter file that configure the run rather than the SB3 algorithm.
+# Keys of a hyperparameter file that configure the run rather than the SB3 algorithm
+# (n_timesteps: rl_zoo3's budget, ignored here; see the module docstring).
 RUN_KEYS = ("n_envs", "normalize", "n_timesteps")
 MAX_SEED = 2**31 - 1  # the evaluation environments' seeds are seed + 10000 and must stay below 2**32
 
@@ -93,6 +110,10 @@ class TrainConfig:
         if self.seed > MAX_SEED:
             # numpy and SB3 take 32-bit seeds, and the environments' seeds run above this one.
             raise ConfigError(f"--seed must be an integer in [0, {MAX_SEED}], got {self.seed}")
+        if not isinstance(self.hyperparams, dict):
+            raise ConfigError(f"hyperparams must be a mapping of SB3 arguments, got {self.hyperparams!r}")
+        self.hyperparams = resolve_action_noise(self.hyperparams)
+        check_hyperparams(self.algo, self.hyperparams, self.n_envs)
         return self
 
     def to_dict(self) -> dict:
@@ -119,6 +140,8 @@ def read_yaml(path: Path, what: str = ""):
         return yaml.safe_load(path.read_text())
     except OSError as exc:
         raise ConfigError(f"cannot read {what}{path}: {exc.strerror}") from None
+    except UnicodeDecodeError:
+        raise ConfigError(f"{what}{path} is not a text file, so not YAML") from None
     except yaml.YAMLError as exc:
         raise ConfigError(f"{path} is not valid YAML: {str(exc).splitlines()[0]}") from None
 
@@ -129,7 +152,12 @@ def load_hyperparams(algo: str, path: Path | None = None) -> dict:
     data = read_yaml(path)
     if not isinstance(data, dict) or ENV_ID not in data or not isinstance(data[ENV_ID], dict):
         raise ConfigError(f"{path} has no mapping for {ENV_ID}")
-    return dict(data[ENV_ID])
+    hyper = dict(data[ENV_ID])
+    budget = hyper.get("n_timesteps")
+    if budget is not None and (isinstance(budget, bool) or not isinstance(budget, int) or budget < 1):
+        # rl_zoo3 reads it with int(); python -m train ignores it (--timesteps is its budget).
+        raise ConfigError(f"{path}: n_timesteps (rl_zoo3's budget) must be an integer >= 1, got {budget!r}")
+    return hyper
 
 
 def build_policy_kwargs(policy_kwargs: dict | None) -> dict:
@@ -150,3 +178,164 @@ def check_finite_numbers(values: dict, where: str) -> None:
     for key, value in values.items():
         if isinstance(value, float) and not math.isfinite(value):
             raise ConfigError(f"{where}: {key} must be finite, got {value}")
+
+
+# -- the hyperparameters' ranges ---------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Range:
+    """What one SB3 hyperparameter may be: an ``int`` or any real ``number`` (finite) in
+    ``low``..``high`` (``None``: unbounded; ``open_low``/``open_high``: the bound excluded),
+    or one of ``also`` (``None``, ``-1``, ...).  ``schedule``: SB3 itself refuses a value that
+    is not a number while building the model (a schedule, e.g. rl_zoo3's ``lin_0.001``), so
+    only numbers are checked here."""
+
+    kind: str  # "int", "number" or "bool"
+    low: float | None = None
+    high: float | None = None
+    open_low: bool = False
+    open_high: bool = False
+    also: tuple = ()
+    schedule: bool = False
+
+    def allows(self, value) -> bool:
+        if any(value == a and type(value) is type(a) for a in self.also):
+            return True
+        if self.kind == "bool":
+            return isinstance(value, bool)
+        numeric = (int,) if self.kind == "int" else (int, float)
+        if isinstance(value, bool) or not isinstance(value, numeric) or not math.isfinite(value):
+            return False
+        if self.low is not None and (value <= self.low if self.open_low else value < self.low):
+            return False
+        if self.high is not None and (value >= self.high if self.open_high else value > self.high):
+            return False
+        return True
+
+    def describe(self) -> str:
+        if self.kind == "bool":
+            text = "true or false"
+        else:
+            noun = "an integer" if self.kind == "int" else "a number"
+            if self.low is not None and self.high is not None:
+                text = f"{noun} in {'(' if self.open_low else '['}{_num(self.low)}, {_num(self.high)}{')' if self.open_high else ']'}"
+            elif self.low is not None:
+                text = f"{noun} {'>' if self.open_low else '>='} {_num(self.low)}"
+            elif self.high is not None:
+                text = f"{noun} {'<' if self.open_high else '<='} {_num(self.high)}"
+            else:
+                text = noun
+        for a in self.also:
+            text += f" or {'null' if a is None else a}"
+        return text
+
+
+def _num(x: float) -> str:
+    return str(int(x)) if float(x).is_integer() else str(x)
+
+
+ON_POLICY = ("ppo", "recurrent_ppo")
+ENTROPY_TUNED = ("sac", "tqc", "crossq")  # ent_coef may also be "auto" or "auto_<initial value>"
+# What each hyperparameter may be, read off SB3 2.x's and sb3-contrib's sources: a value
+# outside these either fails only after training has started (gamma 2 overflows the
+# returns; policy_delay 0 divides by zero at the first update; a batch of one makes the
+# normalised advantages, or CrossQ's batch renormalisation, NaN) or silently trains nothing
+# (n_epochs 0, gradient_steps 0).  A key an algorithm does not take is refused by SB3 itself
+# when check_buildable builds the model.
+HYPERPARAM_RANGES: dict[str, Range] = {
+    "gamma": Range("number", 0, 1),
+    "gae_lambda": Range("number", 0, 1),
+    "learning_rate": Range("number", 0, open_low=True, schedule=True),
+    "clip_range": Range("number", 0, open_low=True, schedule=True),
+    "clip_range_vf": Range("number", 0, open_low=True, also=(None,), schedule=True),
+    "n_steps": Range("int", 1),  # PPO's rollout length; the off-policy algorithms' n-step returns
+    "batch_size": Range("int", 1),  # at least 2 where a batch is normalised (batch_size_min)
+    "n_epochs": Range("int", 1),
+    "ent_coef": Range("number", 0),
+    "vf_coef": Range("number", 0),
+    "max_grad_norm": Range("number", 0, open_low=True),
+    "target_kl": Range("number", 0, open_low=True, also=(None,)),
+    "normalize_advantage": Range("bool"),
+    "use_sde": Range("bool"),
+    "use_sde_at_warmup": Range("bool"),
+    "sde_sample_freq": Range("int", -1),  # -1 (or 0): only at the start of a rollout
+    "stats_window_size": Range("int", 1),
+    "tau": Range("number", 0, 1, open_low=True),
+    "buffer_size": Range("int", 1),
+    "learning_starts": Range("int", 0),
+    "train_freq": Range("int", 1),
+    "gradient_steps": Range("int", 1, also=(-1,)),
+    "optimize_memory_usage": Range("bool"),
+    "policy_delay": Range("int", 1),
+    "target_policy_noise": Range("number", 0),
+    "target_noise_clip": Range("number", 0),
+    "target_update_interval": Range("int", 1),
+    "top_quantiles_to_drop_per_net": Range("int", 0),
+}
+
+
+def batch_size_min(algo: str, hyperparams: dict) -> int:
+    """The least batch SB3 trains on without NaN: 2 where advantages are normalised (PPO's
+    default) or the critic renormalises its batch (CrossQ), else 1."""
+    if algo in ON_POLICY and hyperparams.get("normalize_advantage", True):
+        return 2
+    return 2 if algo == "crossq" else 1
+
+
+def check_hyperparams(algo: str, hyperparams: dict, n_envs: int) -> None:
+    """Refuse, in one line naming the key and what is allowed, a hyperparameter outside
+    ``HYPERPARAM_RANGES`` (and the limits that depend on other keys)."""
+    for key, rule in HYPERPARAM_RANGES.items():
+        if key not in hyperparams:
+            continue
+        value = hyperparams[key]
+        if key == "ent_coef" and algo in ENTROPY_TUNED and isinstance(value, str):
+            if not _auto_ent_coef(value):
+                raise ConfigError(f"hyperparams ent_coef must be a number >= 0, auto or auto_<initial value > 0>, got {value!r}")
+            continue
+        if key == "batch_size":
+            rule = dataclasses.replace(rule, low=batch_size_min(algo, hyperparams))
+        if rule.schedule and (isinstance(value, bool) or not isinstance(value, (int, float))):
+            continue  # SB3 refuses it while building the model
+        if not rule.allows(value):
+            why = ""
+            if key == "batch_size" and rule.low == 2:
+                why = " (CrossQ renormalises each batch)" if algo == "crossq" else " (the advantages are normalised over each batch)"
+            raise ConfigError(f"hyperparams {key} must be {rule.describe()}{why}, got {value!r}")
+    if algo in ON_POLICY and hyperparams.get("normalize_advantage", True):
+        n_steps = hyperparams.get("n_steps", 2048 if algo == "ppo" else 128)
+        if n_steps * n_envs < 2:
+            raise ConfigError(f"hyperparams n_steps x n_envs must be > 1 (the advantages are normalised over the rollout), got n_steps={n_steps}, n_envs={n_envs}")
+    if algo == "tqc" and "top_quantiles_to_drop_per_net" in hyperparams:
+        policy_kwargs = hyperparams.get("policy_kwargs") or {}
+        n_quantiles = policy_kwargs.get("n_quantiles", 25) if isinstance(policy_kwargs, dict) else 25
+        if isinstance(n_quantiles, int) and hyperparams["top_quantiles_to_drop_per_net"] >= n_quantiles:
+            raise ConfigError(f"hyperparams top_quantiles_to_drop_per_net must be an integer in [0, {n_quantiles - 1}] (below policy_kwargs.n_quantiles, {n_quantiles}), got {hyperparams['top_quantiles_to_drop_per_net']}")
+
+
+def _auto_ent_coef(text: str) -> bool:
+    if text == "auto":
+        return True
+    head, sep, initial = text.partition("_")
+    try:
+        return head == "auto" and bool(sep) and math.isfinite(float(initial)) and float(initial) > 0
+    except ValueError:
+        return False
+
+
+def resolve_action_noise(hyperparams: dict) -> dict:
+    """``hyperparams`` with rl_zoo3's ``noise_type: normal`` and ``noise_std`` resolved into
+    the ``action_noise: {type: normal, sigma}`` that ``train.run`` builds SB3's noise from."""
+    if "noise_type" not in hyperparams and "noise_std" not in hyperparams:
+        return hyperparams
+    hyper = dict(hyperparams)
+    kind, std = hyper.pop("noise_type", None), hyper.pop("noise_std", None)
+    if "action_noise" in hyper:
+        raise ConfigError("hyperparams give action noise twice: noise_type/noise_std (as in the hyperparameter files) or action_noise, not both")
+    if kind != "normal":
+        raise ConfigError(f"hyperparams noise_type must be normal (with noise_std), got {kind!r}")
+    if isinstance(std, bool) or not isinstance(std, (int, float)) or not math.isfinite(std) or std < 0:
+        raise ConfigError(f"hyperparams noise_std must be a number >= 0 (with noise_type: normal), got {std!r}")
+    hyper["action_noise"] = {"type": "normal", "sigma": float(std)}
+    return hyper

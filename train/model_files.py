@@ -64,15 +64,28 @@ def saved_shape(data: dict, key: str) -> tuple[int, ...] | None:
     return tuple(int(n) for n in shape) if isinstance(shape, list) else None
 
 
-def _schedule(text: str):
+def _schedule(entry: dict):
+    """A pickled schedule from the plain text SB3 writes beside it: ``FloatSchedule`` (its
+    ``value_schedule`` as text), ``ConstantSchedule`` (``val``), ``LinearSchedule`` (``start``,
+    ``end``, ``end_fraction``) or rl_zoo3's ``SimpleLinearSchedule`` (``initial_value``, the
+    same as a LinearSchedule to 0 over the run); None for any other."""
     from stable_baselines3.common.utils import ConstantSchedule, FloatSchedule, LinearSchedule
 
-    constant = re.fullmatch(rf"ConstantSchedule\(val=({_NUMBER})\)", text)
-    if constant:
-        return FloatSchedule(ConstantSchedule(float(constant[1])))
-    linear = re.fullmatch(rf"LinearSchedule\(start=({_NUMBER}), end=({_NUMBER}), end_fraction=({_NUMBER})\)", text)
-    if linear:
-        return FloatSchedule(LinearSchedule(float(linear[1]), float(linear[2]), float(linear[3])))
+    kind = str(entry.get(":type:", ""))
+    if kind.endswith(".FloatSchedule'>"):
+        text = str(entry.get("value_schedule", ""))
+        constant = re.fullmatch(rf"ConstantSchedule\(val=({_NUMBER})\)", text)
+        if constant:
+            return FloatSchedule(ConstantSchedule(float(constant[1])))
+        linear = re.fullmatch(rf"LinearSchedule\(start=({_NUMBER}), end=({_NUMBER}), end_fraction=({_NUMBER})\)", text)
+        return FloatSchedule(LinearSchedule(*(float(linear[i]) for i in (1, 2, 3)))) if linear else None
+    numbers = {name: value for name, value in entry.items() if isinstance(value, (int, float)) and not isinstance(value, bool)}
+    if kind.endswith(".ConstantSchedule'>") and "val" in numbers:
+        return ConstantSchedule(float(numbers["val"]))
+    if kind.endswith(".LinearSchedule'>") and {"start", "end", "end_fraction"} <= set(numbers):
+        return LinearSchedule(float(numbers["start"]), float(numbers["end"]), float(numbers["end_fraction"]))
+    if kind == "<class 'rl_zoo3.utils.SimpleLinearSchedule'>" and "initial_value" in numbers:
+        return LinearSchedule(float(numbers["initial_value"]), 0.0, 1.0)
     return None
 
 
@@ -118,9 +131,9 @@ def custom_objects(algo_cls, data: dict, *, observation_space=None, action_space
         elif key == "policy_class":
             objects[key] = _policy_class(algo_cls, data, where)
         elif key in SCHEDULE_KEYS:
-            schedule = _schedule(str(entry.get("value_schedule", "")))
+            schedule = _schedule(entry)
             if schedule is None:
-                raise UnsafeFileError(f"{where}: its {key} is a pickled schedule other than ConstantSchedule or LinearSchedule")
+                raise UnsafeFileError(f"{where}: its {key} is a pickled schedule other than SB3's FloatSchedule, ConstantSchedule and LinearSchedule")
             objects[key] = schedule
         elif key == "policy_kwargs":
             kwargs = _policy_kwargs(entry)

@@ -14,8 +14,14 @@ scenario.
 Resumable: re-running the same command skips finished trials and restarts failed or
 killed ones from their last checkpoint.  A trial that crashes is recorded as failed with
 its error (``trials/<id>/error.log`` holds the traceback) and the others go on; the
-report lists it.  ``--backend ray`` runs one Ray Tune trial per grid point (the sweep
-folder must be on a filesystem every node sees, and prosgrasp installed on each).
+report lists it.  So does a finished trial whose evaluation is damaged (a truncated
+``episodes.csv``: ``train.sweep_report.evaluation_problem``): it is refused, not reported,
+and the next run evaluates it again.  ``--backend ray`` runs one Ray Tune trial per grid
+point (the sweep folder must be on a filesystem every node sees, and prosgrasp installed on
+each); without ``--address`` it starts a Ray instance that listens on 127.0.0.1 only.
+
+The sweep's folder is ``--out``, else ``runs/sweeps/<name>`` with the name cleaned as the
+trial ids are (``clean_id``: ``name: ../../x`` is the folder ``runs/sweeps/_.._x``).
 """
 
 from __future__ import annotations
@@ -33,7 +39,7 @@ from pathlib import Path
 
 import yaml
 
-from envs.cli import USAGE_ERROR, ArgumentParser, error, json_safe, make_out_dir, write_json_atomic
+from envs.cli import USAGE_ERROR, ArgumentParser, OutputError, OutputFolder, error, json_safe, write_atomic, write_json_atomic
 from envs.scenarios import SCENARIO_SETS
 from features.observations import validate_feature_groups
 from train.config import ALGOS, RUN_KEYS, ConfigError, TrainConfig, load_hyperparams, read_yaml
@@ -42,12 +48,19 @@ SWEEPS_DIR = Path(__file__).with_name("sweeps")
 STATUS_DONE, STATUS_FAILED = "done", "failed"
 
 
+def clean_id(text: str) -> str:
+    """``text`` as one safe folder name: runs of anything but letters, digits, ``_``, ``.`` and
+    ``-`` become ``_`` (so no ``/``), and leading dots go (no ``..``, no hidden folder).  Makes
+    the trial ids, and the sweep's folder from its name."""
+    return re.sub(r"[^A-Za-z0-9_.-]+", "_", text).lstrip(".") or "_"
+
+
 @dataclass
 class SweepConfig:
     """A sweep: the grid, the budgets and the evaluation (the YAML file's keys)."""
 
     name: str = "sweep"
-    """the sweep's name, used in the report."""
+    """the sweep's name, used in the report; its folder is runs/sweeps/<name> cleaned as trial ids are (clean_id)."""
     feature_sets: dict = field(default_factory=lambda: {"fsr_window": ["fsr_window"]})
     """name -> list of feature groups (features.FEATURE_GROUPS)."""
     baseline_feature_set: str = "fsr_window"
@@ -140,7 +153,7 @@ class SweepConfig:
         """The grid, one dict per trial, in a fixed order."""
         out = []
         for (fs, groups), algo, scenarios, seed in itertools.product(self.feature_sets.items(), self.algos, self.scenario_sets, self.seeds):
-            trial_id = re.sub(r"[^A-Za-z0-9_.-]+", "_", f"{fs.replace('+', 'plus_')}-{algo}-{scenarios}-s{seed}")
+            trial_id = clean_id(f"{fs.replace('+', 'plus_')}-{algo}-{scenarios}-s{seed}")
             out.append({"id": trial_id, "feature_set": fs, "features": groups, "algo": algo, "scenarios": scenarios, "seed": seed})
         return out
 
@@ -182,7 +195,16 @@ def run_trial(trial: dict, sweep_dir: str, config: SweepConfig) -> dict:
     result_path = folder / "result.json"
     previous = _read_result(result_path)
     if previous.get("status") == STATUS_DONE:
-        return previous
+        from train.sweep_report import evaluation_problem
+
+        problem = evaluation_problem(folder / "eval" / "episodes.csv", config)
+        if problem is None:
+            return previous
+        # Refused, not reported: recorded as failed, so the next run evaluates it again (its
+        # training is done and is kept).
+        result = {**trial, "status": STATUS_FAILED, "error": f"damaged evaluation: {problem}; the next run of the sweep evaluates it again", "seconds": previous.get("seconds")}
+        write_json_atomic(result_path, json_safe(result))
+        return result
     started = time.perf_counter()
     run_dir = folder / "run"
     try:
@@ -263,25 +285,53 @@ def _ray_trainable(tune_config, sweep_dir=None, config=None):
     tune.report({"done": result["status"] == STATUS_DONE, "episode_return": summary.get("episode_return"), "drop_rate": summary.get("dropped")})
 
 
-def run_ray(trials: list[dict], sweep_dir: Path, config: SweepConfig, workers: int, address: str | None) -> list[dict]:
-    """One Ray Tune trial per grid point, one CPU each, results read back from the trial folders."""
+LOOPBACK = "127.0.0.1"
+
+
+def init_ray(workers: int, address: str | None) -> list[str]:
+    """Connect to the Ray cluster at ``address``, or start a local instance that listens on
+    127.0.0.1 only; returns the nodes' addresses.
+
+    A local Ray binds its servers to the node's address, and on Linux that is the machine's
+    network address (every interface), where anyone who reaches it can run code in the
+    sweep's workers.  ``_node_ip_address="127.0.0.1"`` (``ray.init``'s documented option) is
+    not enough in Ray 2.6x: ray.init turns a loopback address back into the network one
+    unless Ray runs in its single-machine mode, which RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER=0 selects
+    (the default on Windows and macOS; read when ray is imported).  The nodes' addresses are
+    checked after the start, and a local instance elsewhere than 127.0.0.1 is refused."""
+    if not address:
+        os.environ["RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"] = "0"
     try:
         import ray
-        from ray import tune
     except ImportError:
         raise ConfigError("--backend ray needs Ray: pip install 'prosgrasp[ray]'") from None
     os.environ.setdefault("RAY_DISABLE_USAGE_STATS", "1")
     if address:
         ray.init(address=address, log_to_driver=False, ignore_reinit_error=True)
     else:
-        ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False, ignore_reinit_error=True)
+        # address="local": a new instance, never one that RAY_ADDRESS names.
+        ray.init(address="local", num_cpus=workers, include_dashboard=False, _node_ip_address=LOOPBACK, log_to_driver=False, ignore_reinit_error=True)
+    nodes = sorted({str(n.get("NodeManagerAddress")) for n in ray.nodes() if n.get("Alive", True)})
+    if not address and nodes != [LOOPBACK]:
+        ray.shutdown()
+        raise ConfigError(f"the local Ray instance listens on {', '.join(nodes)}, not only {LOOPBACK} (was ray imported before the sweep set RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER=0?); pass --address of a cluster you started")
+    return nodes
+
+
+def run_ray(trials: list[dict], sweep_dir: Path, config: SweepConfig, workers: int, address: str | None) -> list[dict]:
+    """One Ray Tune trial per grid point, one CPU each, results read back from the trial folders."""
+    nodes = init_ray(workers, address)
+    import ray
+    from ray import tune
+
+    print(f"ray: {'cluster at ' + address if address else 'local instance'}, nodes {', '.join(nodes)}")
     try:
         trainable = tune.with_resources(tune.with_parameters(_ray_trainable, sweep_dir=str(sweep_dir.resolve()), config=config), {"cpu": 1})
         tuner = tune.Tuner(
             trainable,
             param_space={"trial": tune.grid_search(trials)},
             tune_config=tune.TuneConfig(max_concurrent_trials=workers),
-            run_config=tune.RunConfig(storage_path=str((sweep_dir / "ray_results").resolve()), name=re.sub(r"\W+", "_", config.name), verbose=0),
+            run_config=tune.RunConfig(storage_path=str((sweep_dir / "ray_results").resolve()), name=clean_id(config.name), verbose=0),
         )
         grid = tuner.fit()
         errors = {r.config["trial"]["id"]: r.error for r in grid if r.error is not None}
@@ -332,17 +382,27 @@ def main(argv: list[str] | None = None) -> int:
                 built.add(kind)
     except ConfigError as exc:
         return error(str(exc) if str(args.config) in str(exc) else f"{args.config}: {exc}")
-    sweep_dir = args.out or Path("runs") / "sweeps" / config.name
-    if not make_out_dir(sweep_dir):
+    sweep_dir = args.out or Path("runs") / "sweeps" / clean_id(config.name)  # a name is no path: ../x stays in runs/sweeps
+    folder = OutputFolder.claim(sweep_dir, "python -m train.sweep", record="sweep.yml")  # locked until the sweep ends
+    if folder is None:
         return USAGE_ERROR
+    with folder:
+        try:
+            return _run_sweep(args, argv, config, trials, sweep_dir)
+        except OutputError as exc:
+            error(str(exc))
+            return 1
+
+
+def _run_sweep(args, argv, config, trials, sweep_dir) -> int:
     recorded = sweep_dir / "sweep.yml"
     resolved = yaml.safe_dump(dataclasses.asdict(config), sort_keys=False)
     if recorded.exists() and recorded.read_text() != resolved:
         return error(f"{sweep_dir} holds a different sweep (its sweep.yml differs from {args.config}{' with --quick' if args.quick else ''}); choose another --out")
-    recorded.write_text(resolved)
+    write_atomic(recorded, lambda fh: fh.write(resolved))
     done = sum(1 for t in trials if _is_done(sweep_dir, t))
     print(f"{config.name}: {len(trials)} trials ({done} already done), {args.backend} backend, {args.workers} workers, into {sweep_dir}")
-    from train.sweep_report import evaluate_baseline, write_report
+    from train.sweep_report import DamagedEvaluation, evaluate_baseline, write_report
 
     evaluate_baseline(sweep_dir, config)
     try:
@@ -357,7 +417,12 @@ def main(argv: list[str] | None = None) -> int:
         return 130
     order = {t["id"]: i for i, t in enumerate(trials)}
     results.sort(key=lambda r: order[r["id"]])
-    write_report(sweep_dir, config, results, command="python -m train.sweep " + " ".join(argv))
+    try:
+        # It refuses a done trial whose evaluation is damaged: that result becomes failed.
+        write_report(sweep_dir, config, results, command="python -m train.sweep " + " ".join(argv))
+    except DamagedEvaluation as exc:
+        error(str(exc))
+        return 1
     failed = [r for r in results if r["status"] != STATUS_DONE]
     for r in failed:
         print(f"failed: {r['id']}: {r.get('error')}", file=sys.stderr)

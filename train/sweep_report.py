@@ -10,6 +10,12 @@ the external reference.
 
 Writes ``report.md``, ``ablation.csv``, ``ablation_paired.csv``, ``trials.csv`` and
 ``ablation.png`` into the sweep folder.
+
+Only whole evaluations are reported: a trial's ``eval/episodes.csv`` must hold every one of
+the sweep's ``eval_episodes`` scenario seeds once, with every metric that each episode has
+(``ALWAYS_DEFINED``) finite.  A damaged one (a truncated file, a missing or non-finite value)
+is refused in one line and its trial counted failed, so the sweep exits 1; the sweep's next
+run evaluates it again (``evaluation_problem``).
 """
 
 from __future__ import annotations
@@ -25,6 +31,9 @@ from eval.episodes import METRICS
 from eval.report import RATE_LABELS
 from eval.stats import finite, iqm_ci, mean_ci, probability_of_improvement
 
+# The metrics every episode has; the slip detector's and the reflex's are NaN in an episode
+# without a slip onset.
+ALWAYS_DEFINED = tuple(m for m in METRICS if m not in ("detection_latency_ms", "detected_fraction", "reaction_time_ms", "reacted_fraction"))
 REPORT_METRICS = ("episode_return", "lost", "dropped", "mean_grip_force_n", "safety_margin", "grip_change_n", "slip_distance_mm", "reaction_time_ms")
 BASELINE_POLICY = "rule-based"
 
@@ -37,15 +46,46 @@ def evaluate_baseline(sweep_dir: Path, config) -> None:
 
 
 def _read_rows(path: Path) -> list[dict]:
+    """The episodes of an ``episodes.csv``, metrics as floats (NaN where a value is empty or
+    unreadable: ``evaluation_problem`` tells a damaged file from a metric that does not apply)."""
     if not path.exists():
         return []
-    with path.open() as fh:
+    with path.open(newline="") as fh:
         rows = list(csv.DictReader(fh))
     for r in rows:
         for key in (*METRICS, "scenario_seed"):
-            value = r.get(key, "")
-            r[key] = float(value == "True") if value in ("True", "False") else (float(value) if value not in ("", None) else math.nan)
+            r[key] = _number(r.get(key))
     return rows
+
+
+def _number(value) -> float:
+    if value in ("True", "False"):
+        return float(value == "True")
+    try:
+        return float(value)
+    except (TypeError, ValueError):  # empty, missing (a short row) or cut mid-value
+        return math.nan
+
+
+def evaluation_problem(path: Path, config) -> str | None:
+    """Why the evaluation in ``path`` (an ``episodes.csv``) cannot be reported, in one line;
+    None where it holds each of the sweep's ``eval_episodes`` scenario seeds once, with every
+    ``ALWAYS_DEFINED`` metric finite."""
+    try:
+        rows = _read_rows(path)
+    except (OSError, csv.Error, UnicodeDecodeError) as exc:
+        return f"{path} is unreadable ({type(exc).__name__})"
+    expected = [config.eval_seed + i for i in range(config.eval_episodes)]
+    seeds = sorted(r["scenario_seed"] for r in rows)
+    if len(rows) != len(expected):
+        return f"{path} holds {len(rows)} of its {len(expected)} episodes"
+    if seeds != expected:
+        return f"{path} does not hold the scenario seeds {expected[0]}-{expected[-1]} once each"
+    for r in rows:
+        bad = [m for m in ALWAYS_DEFINED if not math.isfinite(r[m])]
+        if bad:
+            return f"{path}: the episode of scenario seed {int(r['scenario_seed'])} has no finite {', '.join(bad)}"
+    return None
 
 
 def _per_seed(rows_by_seed: dict[int, list[dict]], metric: str) -> dict[int, float]:
@@ -80,16 +120,28 @@ def _by_scenario(rows) -> dict[int, dict]:
     return {int(r["scenario_seed"]): r for r in rows}
 
 
+class DamagedEvaluation(ValueError):
+    """The baseline's evaluation cannot be reported, said in one line."""
+
+
 def write_report(sweep_dir: Path, config, results: list[dict], *, command: str) -> dict:
-    """Aggregate the trials' evaluation rows (see the module docstring)."""
+    """Aggregate the trials' evaluation rows (see the module docstring).  A done trial whose
+    evaluation is damaged is refused: its entry of ``results`` becomes failed, with the reason
+    as its error; a damaged baseline raises ``DamagedEvaluation``."""
     # rows[(algo, training scenario set)][feature_set][training seed] = evaluation rows
     rows: dict[tuple[str, str], dict[str, dict[int, list[dict]]]] = {}
+    baseline_problem = evaluation_problem(sweep_dir / "baseline" / "episodes.csv", config)
+    if baseline_problem is not None:
+        raise DamagedEvaluation(f"the rule-based baseline's evaluation is damaged: {baseline_problem}; run the sweep again")
     for r in results:
         if r["status"] != "done":
             continue
-        trial_rows = _read_rows(sweep_dir / "trials" / r["id"] / "eval" / "episodes.csv")
-        if trial_rows:
-            rows.setdefault((r["algo"], r["scenarios"]), {}).setdefault(r["feature_set"], {})[int(r["seed"])] = trial_rows
+        path = sweep_dir / "trials" / r["id"] / "eval" / "episodes.csv"
+        problem = evaluation_problem(path, config)
+        if problem is not None:
+            r.update(status="failed", error=f"damaged evaluation: {problem}; the next run of the sweep evaluates it again")
+            continue
+        rows.setdefault((r["algo"], r["scenarios"]), {}).setdefault(r["feature_set"], {})[int(r["seed"])] = _read_rows(path)
     baseline_rows = _read_rows(sweep_dir / "baseline" / "episodes.csv")
     baseline = {m: _interval([row[m] for row in baseline_rows], seed=0)[0] for m in REPORT_METRICS}
 

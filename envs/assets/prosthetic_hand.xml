@@ -7,8 +7,12 @@
 
   The pad-cup interface (silicone compliance, Stribeck friction, the FSR under the thumb
   pad) is NOT a MuJoCo contact: envs/interface.py computes it every physics step and
-  applies it through xfrc_applied / qfrc_applied (see that module for why).  Collisions
-  are therefore disabled; geoms here are visual.  Masses, inertia, taper and stiffness
+  applies it through xfrc_applied / qfrc_applied (see that module for why).  The geoms
+  here are visual (the default class gives them contype = conaffinity = 0), except one
+  MuJoCo contact pair: the cup (contype 2) and the table under it (conaffinity 2), which
+  stops a dropped cup.  The table's top is 50 mm below the cup's bottom at the start
+  (envs/hand_model.py, TABLE_GAP_M, says why), so a cup that is not dropped never comes near
+  it and its trial is the same as without one.  Masses, inertia, taper and stiffness
   are set per trial from Python (envs/hand_model.py); the numbers below are the nominal
   plastic cup, group d of the weight paper's Table I.
 
@@ -18,9 +22,12 @@
 -->
 <mujoco model="prosthetic_hand">
   <compiler angle="radian" autolimits="true"/>
-  <option timestep="0.0002" integrator="Euler" gravity="0 0 -9.81">
-    <flag contact="disable"/>
-  </option>
+  <option timestep="0.0002" integrator="Euler" gravity="0 0 -9.81"/>
+
+  <default>
+    <!-- Visual only: no geom collides, except the cup's and the table's, which say so. -->
+    <geom contype="0" conaffinity="0"/>
+  </default>
 
   <visual>
     <global offwidth="640" offheight="480"/>
@@ -33,11 +40,18 @@
     <material name="steel" rgba="0.6 0.6 0.65 1"/>
     <texture name="grid" type="2d" builtin="checker" rgb1="0.9 0.9 0.9" rgb2="0.8 0.8 0.8" width="256" height="256"/>
     <material name="floor" texture="grid" texrepeat="8 8"/>
+    <material name="table" rgba="0.55 0.42 0.30 1"/>
   </asset>
 
   <worldbody>
     <light pos="0.2 -0.3 0.6" dir="-0.3 0.5 -1"/>
     <geom name="floor" type="plane" size="0.5 0.5 0.01" pos="0 0 -0.25" material="floor"/>
+    <!-- The table: its top at z = -0.100, 50 mm below the cup's bottom (-0.050) and 10 mm
+         below the hand's lowest part (the middle finger's tip, -0.090).  It touches only the
+         cup (conaffinity 2 against the cup's contype 2); a stiff contact (solref 5 ms) lets a
+         resting cup sink a fraction of a millimetre.  envs/hand_model.py places it from
+         TABLE_GAP_M. -->
+    <geom name="table" type="box" size="0.15 0.15 0.01" pos="0 0 -0.110" material="table" contype="0" conaffinity="2" solref="0.005 1"/>
     <camera name="side" pos="0.0 -0.45 0.05" xyaxes="1 0 0 0 0.2 1"/>
 
     <body name="palm" pos="0 0 -0.07">
@@ -66,7 +80,7 @@
     <body name="cup" pos="0 0 0">
       <freejoint name="cup_free"/>
       <inertial pos="0 0 0" mass="0.235" diaginertia="0.000345 0.000345 0.000288"/>
-      <geom name="cup" type="mesh" mesh="cup_mesh" rgba="0.25 0.55 0.85 0.85" mass="0"/>
+      <geom name="cup" type="mesh" mesh="cup_mesh" rgba="0.25 0.55 0.85 0.85" mass="0" contype="2" conaffinity="0"/>
       <site name="cup_rim" pos="0 0 0.05" size="0.004" rgba="1 1 0 1"/>
     </body>
 

@@ -1,5 +1,6 @@
 # PPO for prosgrasp/ProstheticGrasp-v1 (rl-baselines3-zoo layout; plain values only).
 prosgrasp/ProstheticGrasp-v1:
+  n_timesteps: 100000  # rl_zoo3's budget; python -m train takes --timesteps (default 100000)
   n_envs: 2
   normalize: true
   policy: MlpPolicy
@@ -13,4 +14,3 @@ prosgrasp/ProstheticGrasp-v1:
   ent_coef: 0.0
   policy_kwargs:
     net_arch: [64, 64]
-    activation_fn: Tanh

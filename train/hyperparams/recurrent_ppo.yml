@@ -1,6 +1,7 @@
 # RecurrentPPO (sb3-contrib) for prosgrasp/ProstheticGrasp-v1 (rl-baselines3-zoo layout; plain values only).
 # PPO's settings with an LSTM of 64 units in front of the same heads.
 prosgrasp/ProstheticGrasp-v1:
+  n_timesteps: 100000  # rl_zoo3's budget; python -m train takes --timesteps (default 100000)
   n_envs: 2
   normalize: true
   policy: MlpLstmPolicy
@@ -15,4 +16,3 @@ prosgrasp/ProstheticGrasp-v1:
   policy_kwargs:
     net_arch: [64]
     lstm_hidden_size: 64
-    activation_fn: Tanh

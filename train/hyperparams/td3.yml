@@ -1,5 +1,6 @@
 # TD3 for prosgrasp/ProstheticGrasp-v1 (rl-baselines3-zoo layout; plain values only).
 prosgrasp/ProstheticGrasp-v1:
+  n_timesteps: 100000  # rl_zoo3's budget; python -m train takes --timesteps (default 100000)
   n_envs: 1
   normalize: true
   policy: MlpPolicy
@@ -11,8 +12,7 @@ prosgrasp/ProstheticGrasp-v1:
   train_freq: 1
   gradient_steps: 1
   learning_rate: 0.001
-  action_noise:
-    type: normal
-    sigma: 0.1
+  noise_type: normal
+  noise_std: 0.1
   policy_kwargs:
     net_arch: [128, 128]

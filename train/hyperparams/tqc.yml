@@ -1,5 +1,6 @@
 # TQC (sb3-contrib) for prosgrasp/ProstheticGrasp-v1 (rl-baselines3-zoo layout; plain values only).
 prosgrasp/ProstheticGrasp-v1:
+  n_timesteps: 100000  # rl_zoo3's budget; python -m train takes --timesteps (default 100000)
   n_envs: 1
   normalize: true
   policy: MlpPolicy
