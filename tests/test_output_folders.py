@@ -65,6 +65,12 @@ def test_an_out_that_would_misplace_files_is_refused(tmp_path, out, message):
     assert sorted(p.name for p in tmp_path.iterdir()) == before and not (REPO / "envs" / "new").exists()
 
 
+def test_training_into_the_repository_is_refused():
+    result = run("train", "--timesteps", 64, "--out", REPO, "--no-progress")
+    assert result.returncode == 2 and "is the repository's root" in one_line(result)
+    assert not (REPO / "checkpoints").exists() and not (REPO / "config.yml").exists()
+
+
 def test_a_folder_of_another_commands_files_is_left_as_it_was(tmp_path):
     made = tmp_path / "made"
     made.mkdir()

@@ -118,6 +118,7 @@ def test_ray_backend_runs_a_two_trial_sweep(tmp_path):
     out = tmp_path / "ray_sweep"
     result = run(config, "--quick", "--backend", "ray", "--workers", 2, "--out", out, "--no-progress")
     assert result.returncode == 0, result.stderr[-2000:]
+    assert "ray: local instance, nodes 127.0.0.1\n" in result.stdout, result.stdout[-2000:]  # it listens on loopback only
     trials = read_trials(out)
     assert len(trials) == 2 and all(t["status"] == "done" for t in trials.values())
     assert (out / "ray_results").exists() and (out / "report.md").exists()
@@ -310,16 +311,3 @@ def test_the_local_ray_instance_listens_on_loopback_only(tmp_path):
     assert seen["nodes"] == ["127.0.0.1"] and seen["gcs"].startswith("127.0.0.1:")
     assert seen["listening"], seen  # Ray's servers were found ...
     assert {address for address, _ in seen["listening"]} <= {"127.0.0.1", "::ffff:127.0.0.1"}, seen  # ... on loopback only
-
-
-def test_the_ray_backend_of_a_sweep_reports_its_loopback_node(tmp_path):
-    pytest.importorskip("ray.tune", reason="Ray is an optional extra: pip install 'prosgrasp[ray]'")
-    config = small_config(tmp_path, feature_sets={"fsr_window": ["fsr_window"]})
-    data = yaml.safe_load(config.read_text())
-    data["quick"]["seeds"] = [0]
-    config.write_text(yaml.safe_dump(data))
-    out = tmp_path / "ray_one"
-    result = run(config, "--quick", "--backend", "ray", "--workers", 1, "--out", out, "--no-progress")
-    assert result.returncode == 0, result.stderr[-2000:]
-    assert "ray: local instance, nodes 127.0.0.1\n" in result.stdout, result.stdout[-2000:]
-    assert read_trials(out)["fsr_window-ppo-train-s0"]["status"] == "done"
