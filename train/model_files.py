@@ -158,13 +158,16 @@ def _policy_class(algo_cls, data: dict, where: str):
 
 
 def load_model(algo_cls, path: Path, *, env=None, observation_space=None, action_space=None, hyperparams: dict | None = None, trust_pickle: bool = False, **kwargs):
-    """``algo_cls.load(path, ...)`` with every pickled entry replaced (``trust_pickle``: let SB3
-    decode them, for a model from a trusted source)."""
+    """``algo_cls.load(path, ...)`` with every pickled entry replaced (``trust_pickle``: where an
+    entry cannot be rebuilt, let SB3 decode the file's pickles, for a model from a trusted source)."""
     if env is not None:
         observation_space, action_space = env.observation_space, env.action_space
-    objects = None
-    if not trust_pickle:
+    try:
         objects = custom_objects(algo_cls, model_data(path), observation_space=observation_space, action_space=action_space, hyperparams=hyperparams, where=str(path))
+    except UnsafeFileError:
+        if not trust_pickle:
+            raise
+        objects = None
     return algo_cls.load(path, env=env, device="cpu", custom_objects=objects, **kwargs)
 
 
