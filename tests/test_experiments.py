@@ -134,3 +134,15 @@ def test_runner_reads_configurations_one_a_line(tmp_path, capsys):
     configs.write_text('{"tilt": 5.0}\n{"hit": "middle"}\n')  # a bad one stops the command before any runs
     assert main([str(configs), str(tmp_path / "out.jsonl")]) == 2
     assert "bad configuration" in capsys.readouterr().err and not (tmp_path / "out.jsonl").exists()
+
+
+def test_margin_oracle_drops_every_cup_below_the_holding_force(tmp_path):
+    from eval.experiments import margin_oracle
+
+    out = tmp_path / "oracle"
+    assert margin_oracle.main(["--scenarios", "heldout", "--episodes", "2", "--margins", "0.5,1.5", "--out", str(out)]) == 0
+    below, above = json.loads((out / "margin_oracle.json").read_text())["margins"]
+    # Half the force that holds the cup's weight cannot hold it: it slides out of the grasp.
+    assert below["margin"] == 0.5 and below["dropped"] == 1.0 and below["lost_wilson"][1] == 1.0
+    assert above["mean_grip_force_n"] > below["mean_grip_force_n"]
+    assert json.loads((out / "run.json").read_text())["status"] == "done"
