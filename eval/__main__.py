@@ -96,7 +96,7 @@ def parse_env_kwargs(items: list[str]) -> dict:
 
 
 def load_options(features: str | None, trust_pickle: bool):
-    from eval.episodes import LoadOptions
+    from eval.policies import LoadOptions
     from features.observations import validate_feature_groups
 
     return LoadOptions(validate_feature_groups(features) if features is not None else None, trust_pickle)

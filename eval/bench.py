@@ -327,7 +327,8 @@ def _feature_wrapper_step_s(steps: int) -> float:
 def evaluation(episodes: int, workers: int) -> dict:
     """The rule-based controller's held-out episodes per second, serially and through the
     evaluator's batch path (``run_episodes_parallel``: seeds split over processes)."""
-    from eval.episodes import load_policy, run_episodes, run_episodes_parallel
+    from eval.episodes import run_episodes, run_episodes_parallel
+    from eval.policies import load_policy
 
     seeds = list(range(1_000_000, 1_000_000 + episodes))
     start = time.perf_counter()

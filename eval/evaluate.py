@@ -26,7 +26,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from envs.cli import error, git_commit, json_safe, package_versions, write_atomic, write_csv_atomic, write_json_atomic
-from eval.episodes import EPISODE_COLUMNS, PRETRAINED, LoadOptions, PolicyError, load_policy, pretrained_dir, run_episodes, run_episodes_parallel
+from eval.episodes import EPISODE_COLUMNS, run_episodes, run_episodes_parallel
+from eval.policies import PRETRAINED, LoadOptions, PolicyError, load_policy, pretrained_dir
 from eval.summary import grouped, paired_comparisons, policy_summary, win_probabilities
 
 DEFAULT_BASELINE = "rule-based"

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from eval.episodes import LoadedPolicy
+from eval.policies import LoadedPolicy
 
 PLAYBACK_SLOWDOWN = 2  # half speed: a 10 ms policy step becomes one frame at 50 fps
 TRACE_WIDTH_PX = 480

@@ -12,7 +12,8 @@ import pytest
 from matplotlib.container import ErrorbarContainer
 
 from eval import report
-from eval.episodes import METRICS, load_policy, run_episodes
+from eval.episodes import METRICS, run_episodes
+from eval.policies import load_policy
 from eval.evaluate import evaluate
 from eval.summary import policy_summary
 

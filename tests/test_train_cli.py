@@ -37,7 +37,8 @@ def test_each_algorithm_trains_a_few_hundred_steps(tmp_path, algo, extra):
     if algo == "recurrent_ppo":
         # The evaluator carries the LSTM's state through an episode and clears it at the next:
         # the same scenario twice gives the same episode.
-        from eval.episodes import load_policy, run_episodes
+        from eval.episodes import run_episodes
+        from eval.policies import load_policy
 
         rows, _ = run_episodes(load_policy(str(out)), "heldout", [7, 7], env_kwargs={"episode_duration_s": 0.3})
         assert rows[0] == rows[1]

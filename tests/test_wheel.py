@@ -92,7 +92,7 @@ def test_the_installed_wheel_runs_outside_the_repository(installed):
     site = Path(python).parent.parent
     out = run([python, "-c", (
         "import gymnasium as gym, envs, agents, eval\n"
-        "from eval.episodes import pretrained_dir\n"
+        "from eval.policies import pretrained_dir\n"
         "for m in (envs, agents, eval): print(m.__file__)\n"
         "print(pretrained_dir() / 'best_model.zip')\n"
         "env = gym.make('envs:prosgrasp/ProstheticGrasp-v1'); env.reset(seed=0); print(env.spec.id)\n"

@@ -67,7 +67,7 @@ def main(argv: list[str] | None = None) -> int:
         return error("--timesteps and --episodes must be >= 1 and --seed >= 0")
     policy = args.policy
     if policy is not None:
-        from eval.episodes import PolicyError, load_policy
+        from eval.policies import PolicyError, load_policy
 
         if args.timesteps != DEFAULT_TIMESTEPS:
             return error("--timesteps is the training budget, and --policy skips training: drop one of them")
