@@ -132,7 +132,7 @@ class OutputFolder:
             return None
         # Checked before anything is written (a refused folder is left as it was), and again
         # under the lock, where no other command can be changing it.
-        if path.is_dir() and (out_holds_another_run(path, command, identity or {}, defaults) or cls(path, None)._holds_foreign_files(record)):
+        if path.is_dir() and (out_holds_another_run(path, command, identity or {}, defaults) or _holds_foreign_files(path, record)):
             return None
         if not make_out_dir(path):
             return None
@@ -146,19 +146,10 @@ class OutputFolder:
             error(f"cannot write to --out {path}: {exc.strerror or exc}")
             return None
         folder = cls(path, lock)
-        if out_holds_another_run(path, command, identity or {}, defaults) or folder._holds_foreign_files(record):
+        if out_holds_another_run(path, command, identity or {}, defaults) or _holds_foreign_files(path, record):
             folder.release()
             return None
         return folder
-
-    def _holds_foreign_files(self, record: str) -> bool:
-        if (self.path / record).is_file():
-            return False
-        others = sorted(p.name for p in self.path.iterdir() if p.name != LOCK_NAME)
-        if others:
-            error(f"--out {self.path} holds files another command made ({', '.join(others[:3])}{', ...' if len(others) > 3 else ''}) and no {record}; pass another --out")
-            return True
-        return False
 
     def release(self) -> None:
         self._lock.release()
@@ -168,6 +159,17 @@ class OutputFolder:
 
     def __exit__(self, *exc) -> None:
         self.release()
+
+
+def _holds_foreign_files(path: Path, record: str) -> bool:
+    """True, after a one-line error, where ``path`` holds files but not the command's ``record``."""
+    if (path / record).is_file():
+        return False
+    others = sorted(p.name for p in path.iterdir() if p.name != LOCK_NAME)
+    if others:
+        error(f"--out {path} holds files another command made ({', '.join(others[:3])}{', ...' if len(others) > 3 else ''}) and no {record}; pass another --out")
+        return True
+    return False
 
 
 def make_out_dir(path: Path) -> bool:
@@ -252,12 +254,12 @@ def temporary_name(path: Path) -> Path:
     return path.with_name(f".{path.name}.{os.getpid()}.{os.urandom(4).hex()}.tmp")
 
 
-def write_atomic(path: Path, write) -> None:
-    """``write(file)`` into a temporary file, then rename it to ``path``; on failure no
-    temporary file is left and an ``OutputError`` names ``path``."""
+def write_atomic(path: Path, write, binary: bool = False) -> None:
+    """``write(file)`` into a temporary file (text, or ``binary``), then rename it to ``path``;
+    on failure no temporary file is left and an ``OutputError`` names ``path``."""
     tmp = temporary_name(path)
     try:
-        with tmp.open("w", newline="") as fh:
+        with (tmp.open("wb") if binary else tmp.open("w", newline="")) as fh:
             write(fh)
         os.replace(tmp, path)
     except OSError as exc:

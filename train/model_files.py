@@ -22,7 +22,6 @@ its VecNormalize statistics and replay buffers as pickles. prosgrasp never unpic
 from __future__ import annotations
 
 import json
-import os
 import re
 import zipfile
 from pathlib import Path
@@ -117,9 +116,7 @@ def custom_objects(algo_cls, data: dict, *, observation_space=None, action_space
     objects: dict = {}
     for key in pickled_keys(data):
         entry = data[key]
-        if key in TRAINING_STATE_KEYS:
-            objects[key] = None
-        elif key in BUFFER_CLASS_KEYS:
+        if key in TRAINING_STATE_KEYS or key in BUFFER_CLASS_KEYS:
             objects[key] = None
         elif key in ("observation_space", "action_space"):
             space = observation_space if key == "observation_space" else action_space
@@ -242,17 +239,9 @@ def load_replay_buffer(buffer, path: Path) -> None:
 
 
 def _save_npz(path: Path, arrays: dict) -> None:
-    from envs.cli import OutputError, temporary_name
+    from envs.cli import write_atomic
 
-    tmp = temporary_name(path)
-    try:
-        with tmp.open("wb") as fh:
-            np.savez(fh, **arrays)
-        os.replace(tmp, path)
-    except OSError as exc:
-        raise OutputError(f"cannot write {path}: {exc.strerror or exc}") from None
-    finally:
-        tmp.unlink(missing_ok=True)
+    write_atomic(path, lambda fh: np.savez(fh, **arrays), binary=True)
 
 
 def rng_state_to_json(python_state, numpy_state, torch_state) -> dict:
