@@ -15,6 +15,7 @@ Layout, in this order (groups not chosen are left out; the motor block is always
 | ``weight_fft`` | has-estimate flag, mass estimate, its natural frequency, its quality; held between impulses | 1, kg, Hz, 1 |
 | ``slip_dwt`` | latest d1^2, largest d1^2 of the current or last slip event, slip declared this step, in a slip event | N^2, N^2, 1, 1 |
 | ``grip_decline`` | grip-force decline predicted by eq. 7 from that event's largest d1^2 (0 before any slip) | N |
+| ``events`` | knock trace, time since the last knock, slip trace, time since the last declared slip (``features.events``: each knock or slip adds 1 to its trace, which decays with tau = 1 s; times capped at 1 s) | 1, s, 1, s |
 | ``true_mass`` | the cup's true mass (oracle, for upper-bound ablations) | kg |
 
 With ``["fsr_window"]`` alone the observation equals the unwrapped environment's.  The
@@ -33,15 +34,16 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from features.events import EventMemory
 from features.slip import SLIP_THRESHOLD_D1SQ, SlipDetector, predict_grip_decline
 from features.stiffness import stiffness_from_settled_grasp
 from features.streaming import StreamingMassEstimator
 from features.weight import MASS_METHODS
 
-FEATURE_GROUPS = ("fsr_window", "weight_fft", "slip_dwt", "grip_decline", "true_mass")
+FEATURE_GROUPS = ("fsr_window", "weight_fft", "slip_dwt", "grip_decline", "events", "true_mass")
 # What the default policy observes: the raw window with the papers' features (no oracle).
 DEFAULT_FEATURE_GROUPS = ("fsr_window", "weight_fft", "slip_dwt", "grip_decline")
-GROUP_SIZES = {"weight_fft": 4, "slip_dwt": 4, "grip_decline": 1, "true_mass": 1}
+GROUP_SIZES = {"weight_fft": 4, "slip_dwt": 4, "grip_decline": 1, "events": 4, "true_mass": 1}
 N_MOTOR = 5
 DEFAULT_STIFFNESS_N_PER_M = 38343.0  # plastic cup, weight paper Table I
 
@@ -84,6 +86,7 @@ class FeatureObservation(gym.ObservationWrapper):
         self.stiffness_n_per_m = stiffness_n_per_m
         self._mass_method = mass_method
         self.mass = StreamingMassEstimator(fs_hz, stiffness_n_per_m or DEFAULT_STIFFNESS_N_PER_M, method=mass_method)
+        self.knocks, self.slips = EventMemory(fs_hz), EventMemory(fs_hz)
         size = N_MOTOR + sum(GROUP_SIZES.get(g, self.history) for g in self.feature_groups)
         self.observation_space = spaces.Box(-np.inf, np.inf, (size,), np.float32)
         self._obs = np.zeros(size, dtype=np.float32)
@@ -92,12 +95,15 @@ class FeatureObservation(gym.ObservationWrapper):
         self._with_window = "fsr_window" in groups
         self._with_weight, self._with_slip = "weight_fft" in groups, "slip_dwt" in groups
         self._with_decline, self._with_true_mass = "grip_decline" in groups, "true_mass" in groups
+        self._with_events = "events" in groups
         self._extra_start = (self.history if self._with_window else 0) + N_MOTOR
         self._decline_for_d1sq, self._decline_n = 0.0, 0.0
         self._slip_this_step = False
 
     def reset(self, **kwargs):
         self.slip.reset()
+        self.knocks.reset()
+        self.slips.reset()
         obs, info = self.env.reset(**kwargs)
         self.mass = StreamingMassEstimator(1000.0, self._calibrated_stiffness(obs), method=self._mass_method)
         # The settled grasp the environment has been logging: warm the estimators up on it.
@@ -121,6 +127,9 @@ class FeatureObservation(gym.ObservationWrapper):
         values = samples.tolist()  # Python floats: the streaming updates are scalar code
         self._slip_this_step = self.slip.update_block(values) > 0
         self.mass.update_block(values)
+        if self._with_events:
+            self.knocks.update_block(len(values), self.mass.onsets_in_block)
+            self.slips.update_block(len(values), self.slip.declared_positions)
 
     def observation(self, obs: np.ndarray) -> np.ndarray:
         out = self._obs
@@ -151,6 +160,8 @@ class FeatureObservation(gym.ObservationWrapper):
                 self._decline_for_d1sq = d1max
                 self._decline_n = max(0.0, predict_grip_decline(d1max)) if d1max > 0 else 0.0
             extra.append(self._decline_n)
+        if self._with_events:
+            extra += (self.knocks.trace, self.knocks.since_s, self.slips.trace, self.slips.since_s)
         if self._with_true_mass:
             extra.append(self.env.unwrapped.sim.cup_mass_kg)
         return extra

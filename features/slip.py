@@ -107,6 +107,7 @@ class SlipDetector:
         self.in_event = False
         self.event_d1sq_max = 0.0
         self.slip_count = 0
+        self.declared_positions: list[int] = []  # positions in the last block where slips were declared
         self.onset_time_s: float | None = None  # time stamp of the latest declaration
         self._first_of_pair: float | None = None
         self._quiet_samples = 0
@@ -125,7 +126,8 @@ class SlipDetector:
         threshold, release = self.threshold, self.release_samples
         index, first, d1sq, new_pair = self.sample_index, self._first_of_pair, self.d1sq, self.new_pair
         in_event, event_max, quiet = self.in_event, self.event_d1sq_max, self._quiet_samples
-        declared, declared_at = 0, None
+        declared, declared_at, positions = 0, None, []
+        start = index
         for sample_n in samples:
             index += 1
             if first is None:
@@ -142,6 +144,7 @@ class SlipDetector:
                     in_event, event_max = True, d1sq
                     declared += 1
                     declared_at = index
+                    positions.append(index - start - 1)
                 elif d1sq > event_max:
                     event_max = d1sq
             elif in_event:
@@ -150,6 +153,7 @@ class SlipDetector:
                     in_event = False
         self.sample_index, self._first_of_pair, self.d1sq, self.new_pair = index, first, d1sq, new_pair
         self.in_event, self.event_d1sq_max, self._quiet_samples = in_event, event_max, quiet
+        self.declared_positions = positions  # where in this block slips were declared
         if declared:
             self.slip_count += declared
             self.onset_time_s = self.start_time_s + declared_at / self.fs_hz

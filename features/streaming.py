@@ -131,6 +131,7 @@ class StreamingMassEstimator:
         self.latest: MassEstimate | None = None
         self.latest_onset_index: int | None = None
         self.n_estimates = 0
+        self.onsets_in_block: list[int] = []
         self._filled: int | None = None  # samples collected since the onset; None when idle
         self._tail = [0.0] * JUMP_LAG_SAMPLES  # the last samples fed, oldest first: a window's start
 
@@ -147,6 +148,7 @@ class StreamingMassEstimator:
         latest estimate.  Samples are collected in slices between the impulse onsets."""
         values = list(samples)  # the onset detector converts to floats; the window buffer is float64
         flagged = self.onset.update_block(values)
+        self.onsets_in_block = flagged  # positions in this block where impulses started
         # The JUMP_LAG_SAMPLES samples before this block, oldest first, then the block: a
         # window that starts at an onset begins JUMP_LAG_SAMPLES before the flagged sample.
         extended = self._tail + values

@@ -181,3 +181,27 @@ def test_a_trial_that_keeps_its_cup_is_the_same_with_and_without_the_table(mater
     with_it = run_trial_on(HandSimulator(), material, mass, grasp, knock)
     assert with_it[:, 2].max() > 0 and with_it[:, 3].max() < DROP_DISTANCE_M  # it slid, and was not dropped
     np.testing.assert_array_equal(with_it, run_trial_on(without_table(), material, mass, grasp, knock))
+
+
+@pytest.mark.parametrize(
+    "value,message",
+    [
+        ("maybe", "hyperparams normalize must be true, false or a mapping of norm_obs, norm_reward, clip_obs, clip_reward, got 'maybe'"),
+        ({"norm_rewards": True}, "hyperparams normalize must be true, false or a mapping of"),
+        ({"norm_reward": "yes"}, "hyperparams normalize.norm_reward must be true or false, got 'yes'"),
+        ({"clip_reward": 0}, "hyperparams normalize.clip_reward must be a number > 0, got 0"),
+        ({"clip_obs": True}, "hyperparams normalize.clip_obs must be a number > 0, got True"),
+    ],
+)
+def test_a_bad_normalize_setting_is_refused_in_one_line(value, message):
+    with pytest.raises(ConfigError, match="^" + message.replace("(", r"\(").replace(")", r"\)")):
+        TrainConfig(normalize=value).validate()
+
+
+def test_normalize_true_normalises_observations_and_a_mapping_also_rewards_with_the_algorithms_gamma():
+    from train.config import vecnormalize_kwargs
+
+    assert vecnormalize_kwargs(True, 0.98) == {"norm_obs": True, "norm_reward": False}
+    mapping = {"norm_obs": True, "norm_reward": True, "clip_reward": 1000}
+    TrainConfig(normalize=mapping).validate()
+    assert vecnormalize_kwargs(mapping, 0.98) == {"norm_obs": True, "norm_reward": True, "clip_reward": 1000.0, "gamma": 0.98}

@@ -21,7 +21,7 @@ COMBINATIONS = [list(c) for r in range(1, len(FEATURE_GROUPS) + 1) for c in iter
 
 
 def test_every_feature_combination_passes_check_env():
-    assert len(COMBINATIONS) == 31
+    assert len(COMBINATIONS) == 2 ** len(FEATURE_GROUPS) - 1 == 63
     for groups in COMBINATIONS:
         env = gym.make(envs.ENV_ID, feature_groups=groups, episode_duration_s=0.2)
         with warnings.catch_warnings():

@@ -49,6 +49,37 @@ class ConfigError(ValueError):
     """A bad option or file, said in one line."""
 
 
+# ``normalize`` as a mapping: VecNormalize's own arguments (rl_zoo3 takes the same mapping).
+# ``true`` alone normalises observations only; rewards are normalised only when asked, and then
+# by the algorithm's gamma, as rl_zoo3 does.
+NORMALIZE_KEYS = {"norm_obs": bool, "norm_reward": bool, "clip_obs": float, "clip_reward": float}
+
+
+def check_normalize(value) -> None:
+    """``normalize`` is true, false or a mapping of ``NORMALIZE_KEYS`` (clips > 0)."""
+    if isinstance(value, bool):  # bool("maybe") would be True
+        return
+    if not isinstance(value, dict) or set(value) - set(NORMALIZE_KEYS):
+        raise ConfigError(f"hyperparams normalize must be true, false or a mapping of {', '.join(NORMALIZE_KEYS)}, got {value!r}")
+    for key, kind in NORMALIZE_KEYS.items():
+        v = value.get(key)
+        if v is None:
+            continue
+        if kind is bool and not isinstance(v, bool):
+            raise ConfigError(f"hyperparams normalize.{key} must be true or false, got {v!r}")
+        if kind is float and (isinstance(v, bool) or not isinstance(v, (int, float)) or not v > 0):
+            raise ConfigError(f"hyperparams normalize.{key} must be a number > 0, got {v!r}")
+
+
+def vecnormalize_kwargs(normalize, gamma: float) -> dict:
+    """VecNormalize's arguments for a ``normalize`` setting (observations only for ``true``)."""
+    kwargs = {"norm_obs": True, "norm_reward": False}
+    if isinstance(normalize, dict):
+        kwargs.update({k: (float(v) if NORMALIZE_KEYS[k] is float else v) for k, v in normalize.items()})
+        kwargs["gamma"] = float(gamma)
+    return kwargs
+
+
 def setting(default, help: str, *, unit: str = "", option: bool = True, from_hyperparams: bool = False):
     """A ``TrainConfig`` field declared once: its default and its line of ``--help``.
 
@@ -79,7 +110,7 @@ class TrainConfig:
     timesteps: int = setting(100_000, "environment steps to train for (policy steps, not physics steps; PPO trains whole rollouts of n_steps x n_envs, so it may run past this)", unit="steps")
     seed: int = setting(0, "one seed for python, numpy, torch and the environments")
     n_envs: int = setting(1, "parallel environments (DummyVecEnv)", from_hyperparams=True)
-    normalize: bool = setting(True, "normalise observations with VecNormalize (statistics saved with every checkpoint)", option=False, from_hyperparams=True)
+    normalize: bool | dict = setting(True, "VecNormalize: true normalises observations; a mapping of NORMALIZE_KEYS (rl_zoo3's form) also rewards (statistics saved with every checkpoint)", option=False, from_hyperparams=True)
     eval_freq: int = setting(10_000, "evaluate every this many environment steps (0: never)", unit="steps")
     eval_episodes: int = setting(10, "episodes per evaluation", unit="episodes")
     checkpoint_freq: int = setting(10_000, "checkpoint every this many environment steps", unit="steps")
@@ -103,8 +134,7 @@ class TrainConfig:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < low:
                 raise ConfigError(f"--{name.replace('_', '-')} must be an integer >= {low}, got {value!r}")
-        if not isinstance(self.normalize, bool):  # bool("maybe") would be True
-            raise ConfigError(f"hyperparams normalize must be true or false, got {self.normalize!r}")
+        check_normalize(self.normalize)
         if len(sets) > self.n_envs:
             raise ConfigError(f"--scenarios {self.scenarios} deals {len(sets)} sets to the training environments: --n-envs must be at least {len(sets)}, got {self.n_envs}")
         if self.seed > MAX_SEED:

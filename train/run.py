@@ -34,7 +34,7 @@ import yaml
 from envs.cli import OutputError, git_commit, package_versions, write_atomic, write_json_atomic
 from train.algos import algo_class, default_policy
 from train import model_files
-from train.config import ENV_ID, RUN_KEYS, ConfigError, TrainConfig, build_policy_kwargs, check_finite_numbers
+from train.config import ENV_ID, RUN_KEYS, ConfigError, TrainConfig, build_policy_kwargs, check_finite_numbers, vecnormalize_kwargs
 
 KEEP_CHECKPOINTS = 2  # the newest checkpoints kept on disk
 STATUS_RUNNING, STATUS_DONE, STATUS_INTERRUPTED, STATUS_FAILED = "running", "done", "interrupted", "failed"
@@ -356,7 +356,8 @@ def train(config: TrainConfig, run_dir: Path, *, resume: bool = False, progress:
             except model_files.UnsafeFileError as exc:
                 raise _unloadable(checkpoint, exc) from None
         else:
-            train_env = VecNormalize(train_env, norm_obs=True, norm_reward=False)
+            gamma = config.hyperparams.get("gamma", 0.99)  # SB3's default for every algorithm
+            train_env = VecNormalize(train_env, **vecnormalize_kwargs(config.normalize, gamma))
         eval_env = VecNormalize(eval_env, norm_obs=True, norm_reward=False, training=False)
     start_steps = 0
     if checkpoint is not None:
