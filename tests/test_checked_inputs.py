@@ -205,3 +205,30 @@ def test_normalize_true_normalises_observations_and_a_mapping_also_rewards_with_
     mapping = {"norm_obs": True, "norm_reward": True, "clip_reward": 1000}
     TrainConfig(normalize=mapping).validate()
     assert vecnormalize_kwargs(mapping, 0.98) == {"norm_obs": True, "norm_reward": True, "clip_reward": 1000.0, "gamma": 0.98}
+
+
+@pytest.mark.parametrize(
+    "words,message",
+    [
+        (["excess_force_weight=oops"], "error: env_kwargs: excess_force_weight must be a number in [0.0, 1000000.0] , got 'oops'\n"),
+        (["scenario=stress"], "error: --env-kwargs sets the environment's options; the features are --features and the scenarios --scenarios\n"),
+        (["excess_force_weight"], "error: --env-kwargs takes KEY=VALUE, got 'excess_force_weight'"),
+    ],
+)
+def test_bad_env_kwargs_are_refused_in_one_line_before_a_run_folder_exists(tmp_path, words, message):
+    out = tmp_path / "X"
+    result = train("--env-kwargs", *words, "--out", out)
+    assert result.returncode == 2 and result.stderr.startswith(message) and len(result.stderr.splitlines()) == 1, result.stderr
+    assert not out.exists()
+
+
+def test_env_kwargs_reach_the_training_environments_and_config_yml(tmp_path):
+    out = tmp_path / "run"
+    result = train("--timesteps", 64, "--eval-freq", 0, "--hyperparams", "n_steps=32", "batch_size=16", "--env-kwargs", "excess_force_weight=0.5", "--out", out)
+    assert result.returncode == 0, result.stderr
+    saved = yaml.safe_load((out / "config.yml").read_text())
+    assert saved["env_kwargs"] == {"excess_force_weight": 0.5}
+    from train.run import load_run_config, make_vec_env
+
+    vec = make_vec_env(load_run_config(out), "train", 1, 0)
+    assert vec.envs[0].unwrapped.excess_force_weight == 0.5

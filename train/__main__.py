@@ -84,6 +84,7 @@ def build_parser() -> ArgumentParser:
     p.add_argument("--resume", type=Path, default=None, help="continue the run in this folder from its last checkpoint")
     p.add_argument("--config", type=Path, default=None, help="YAML hyperparameter file (rl-baselines3-zoo layout) instead of the algorithm's default")
     p.add_argument("--hyperparams", nargs="*", default=[], metavar="KEY=VALUE", help="override single hyperparameters (YAML values)")
+    p.add_argument("--env-kwargs", nargs="*", default=[], metavar="KEY=VALUE", help="keyword arguments of the environment (YAML values), e.g. excess_force_weight=0.5; recorded in config.yml's env_kwargs")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     return p
 
@@ -95,6 +96,12 @@ def config_from_args(args) -> TrainConfig:
     except ValueError as exc:
         raise ConfigError(str(exc)) from None
     values = {"hyperparams": {k: v for k, v in hyper.items() if k not in RUN_KEYS}}
+    try:
+        values["env_kwargs"] = parse_key_values(args.env_kwargs, "--env-kwargs")
+    except ValueError as exc:
+        raise ConfigError(str(exc)) from None
+    if {"feature_groups", "scenario"} & set(values["env_kwargs"]):
+        raise ConfigError("--env-kwargs sets the environment's options; the features are --features and the scenarios --scenarios")
     for f in dataclasses.fields(TrainConfig):
         if f.metadata["option"] and getattr(args, f.name) is not None:
             values[f.name] = getattr(args, f.name)
