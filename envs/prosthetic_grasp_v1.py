@@ -29,6 +29,11 @@ from envs.layout import SAMPLE_PERIOD_S
 from envs.scenarios import Scenario, get_scenario_set
 
 MIN_COMMAND_N = 0.05  # the motor is never asked to open the hand: it would drop the cup
+ACTION_UNITS = ("N", "desired")
+# With action_unit="desired": the action's range in multiples of the desired force, from -1
+# (the least command) to 4 (five times the user's force: room for a pour that quadruples a
+# light cup's mass, with a 2x margin over it).
+DESIRED_ACTION_RANGE = (-1.0, 4.0)
 N_MOTOR_OBS = 5  # observation entries after the FSR history
 
 
@@ -54,7 +59,10 @@ class ProstheticGraspEnv(gym.Env):
 
     ``Box(-max_added_force_n, max_added_force_n, (1,), float32)``: the added grasp force
     (N).  The motor is asked for $\max(F_d + a, 0.05)$ N, held for the whole policy
-    period.  Actions outside the box are clipped to it.  An action is a real number or a
+    period.  With ``action_unit="desired"`` the action is the added force in multiples of
+    $F_d$, ``Box(-1, 4, (1,), float32)``: the added force is $a F_d$ (then limited to
+    ``max_added_force_n``), so a policy's grip scales with the user's, which scales with the
+    cup's weight.  Actions outside the box are clipped to it.  An action is a real number or a
     1-element real array; NaN, infinity, strings, bools, complex numbers and other shapes
     raise ``ValueError``.
 
@@ -160,6 +168,7 @@ class ProstheticGraspEnv(gym.Env):
     | ``crush_penalty`` | None | | fixed cost of a crush, likewise |
     | ``render_mode`` | None | | ``"rgb_array"`` renders headless (``MUJOCO_GL=egl``) |
     | ``width``, ``height`` | 480, 360 | px | render size |
+    | ``action_unit`` | ``"N"`` | | ``"N"``: the action is the added force in N; ``"desired"``: in multiples of the desired force $F_d$ (see Action Space) |
     | ``striker_hit`` | ``"rim_fingers"`` | | where the striker comes down on the cup's top: ``"axis"``, ``"rim_thumb"`` or ``"rim_fingers"``; off the axis a hit turns the cup in the grasp |
     | ``feature_groups`` | None | | ``gym.make`` only: ``features.FEATURE_GROUPS`` to observe instead of the raw observation (a list or a comma-separated string), through ``features.FeatureObservation`` |
     | ``feature_options`` | None | | ``gym.make`` only, with ``feature_groups``: keyword arguments of ``features.FeatureObservation`` (``stiffness_n_per_m``, ``mass_method``, ``slip_threshold``) |
@@ -185,7 +194,8 @@ class ProstheticGraspEnv(gym.Env):
       is 0.25 (was 0.5); a new ``smooth`` term charges for changing the added force; the disturbance kwargs default to
       the scenario set's (``stress`` knocks and pours harder).  From prosgrasp 0.3 it is
       registered as ``prosgrasp/ProstheticGrasp-v1`` (the bare id fails in one line naming
-      it); the dynamics and rewards are unchanged.
+      it); the dynamics and rewards are unchanged.  prosgrasp 0.4 adds ``action_unit``
+      (default ``"N"``, the action as before).
     * v0: initial release (knocks 0.5-12 N, pours 0.1-0.5 kg/s with probability 0.5);
       ``texture_phase`` added later, its default the placement every episode had before.
     """
@@ -220,6 +230,7 @@ class ProstheticGraspEnv(gym.Env):
         width: int = 480,
         height: int = 360,
         striker_hit: str = DEFAULT_STRIKER_HIT,
+        action_unit: str = "N",
     ) -> None:
         self.scenario_set = get_scenario_set(scenario)
         # The disturbances not given are the scenario set's (see envs.scenarios).
@@ -238,6 +249,8 @@ class ProstheticGraspEnv(gym.Env):
         _check_interval("impulse_force_range_n", impulse_force_range_n, 0.0, STRIKER_MAX_FORCE_N, "N")
         # None: each episode's cup brings its own contact time, which CupParameters checks.
         validate_impulse(impulse_force_range_n[1], DEFAULT_IMPULSE_DURATION_S if impulse_duration_s is None else impulse_duration_s, "impulse_force_range_n")
+        if action_unit not in ACTION_UNITS:
+            raise ValueError(f"action_unit must be one of {list(ACTION_UNITS)}, got {action_unit!r}")
         if striker_hit not in STRIKER_HIT_SIDES:
             raise ValueError(f"striker_hit must be one of {sorted(STRIKER_HIT_SIDES)}, got {striker_hit!r}")
         _check_number("impulse_rate_hz", impulse_rate_hz, 0.0, 50.0, "1/s")
@@ -294,7 +307,11 @@ class ProstheticGraspEnv(gym.Env):
         self.frame_skip = self.sim.frame_skip * self.policy_period_ms  # physics steps per env step
         self.fsr = FSR402(noise=self.sensor_noise)
         self._onsets = SlipOnsetTracker(SLIP_ONSET_DISTANCE_M)
-        self.action_space = spaces.Box(-self.max_added_force_n, self.max_added_force_n, (1,), np.float32)
+        self.action_unit = action_unit
+        if action_unit == "N":
+            self.action_space = spaces.Box(-self.max_added_force_n, self.max_added_force_n, (1,), np.float32)
+        else:
+            self.action_space = spaces.Box(*DESIRED_ACTION_RANGE, (1,), np.float32)
         n_obs = self.fsr_history_ms + N_MOTOR_OBS
         self.observation_space = spaces.Box(-np.inf, np.inf, (n_obs,), np.float32)
         # FSR history as a doubled ring buffer: each sample is written twice so the window
@@ -457,6 +474,9 @@ class ProstheticGraspEnv(gym.Env):
             value = _real_scalar(action)
         if not math.isfinite(value):
             raise ValueError(f"action must be a finite added grasp force in N, got {value!r}")
+        if self.action_unit == "desired":  # a multiple of the user's force, then the motor's limit
+            low, high = DESIRED_ACTION_RANGE
+            value = min(high, max(low, value)) * self.scenario.desired_force_n
         return min(self.max_added_force_n, max(-self.max_added_force_n, value))
 
     def _schedule_disturbances(self, rng: np.random.Generator) -> None:

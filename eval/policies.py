@@ -26,7 +26,7 @@ import numpy as np
 
 # The run's environment options that define what the policy observes and does; every
 # other option (disturbances, rewards, duration) is the evaluator's, the same for all.
-POLICY_ENV_KEYS = ("policy_period_ms", "fsr_history_ms", "max_added_force_n", "sensor_noise")
+POLICY_ENV_KEYS = ("policy_period_ms", "fsr_history_ms", "max_added_force_n", "sensor_noise", "action_unit")
 
 
 class PolicyError(ValueError):

@@ -150,6 +150,24 @@ def test_out_of_range_actions_are_clipped(env):
     assert obs_big[-1] == pytest.approx(10.0)
 
 
+def test_an_action_in_multiples_of_the_desired_force_is_that_force_in_newtons():
+    relative, absolute = gym.make(ENV_ID, action_unit="desired"), gym.make(ENV_ID)
+    assert (relative.action_space.low[0], relative.action_space.high[0]) == (-1.0, 4.0)
+    _, info = relative.reset(seed=4)
+    absolute.reset(seed=4)
+    desired = info["desired_force_n"]
+    for a in (0.5, -0.25, 1.5):
+        obs_r, reward_r, *_, info_r = relative.step(np.array([a], dtype=np.float32))
+        obs_a, reward_a, *_, info_a = absolute.step(np.array([a * desired], dtype=np.float32))
+        assert info_r["added_force_n"] == pytest.approx(a * desired, rel=1e-6)
+        np.testing.assert_allclose(obs_r, obs_a, rtol=1e-5, atol=1e-6)  # the same grasp
+        assert reward_r == pytest.approx(reward_a, rel=1e-5, abs=1e-6)
+    _, *_, info_r = relative.step(np.array([100.0], dtype=np.float32))  # 4 x F_d, then the motor's 10 N
+    assert info_r["added_force_n"] == pytest.approx(min(4.0 * desired, 10.0), rel=1e-6)
+    with pytest.raises(ValueError, match=r"action_unit must be one of \['N', 'desired'\], got 'kg'"):
+        gym.make(ENV_ID, action_unit="kg")
+
+
 @pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
 def test_non_finite_action_is_a_clear_error(env, bad):
     env.reset(seed=0)
