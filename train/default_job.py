@@ -22,6 +22,9 @@ DEFAULT_TIMESTEPS = 400_000
 # Half the training environments draw from train, half from stress: a policy that has met
 # hard knocks and fast pours keeps more of the held-out cups (docs/training.md).
 TRAIN_SCENARIOS = "train,stress"
+# The final model is the policy (--eval-freq 0, no periodic evaluation): the best of ten `val`
+# episodes every 10k steps picked a model from before PPO had learnt the stress cups
+# (docs/training.md, "Which model").
 BENCHMARK_SEED = 1_000_000  # held-out scenario seeds start here: none is a training seed
 
 
@@ -90,7 +93,7 @@ def main(argv: list[str] | None = None) -> int:
         if (run / "run.json").exists() and json.loads((run / "run.json").read_text()).get("status") == "done":
             print(f"{run} is already trained; benchmarking it")
         else:
-            train_args = ["--resume", str(run)] if (run / "config.yml").exists() else ["--algo", "ppo", "--scenarios", TRAIN_SCENARIOS, "--timesteps", str(args.timesteps), "--out", str(run)]
+            train_args = ["--resume", str(run)] if (run / "config.yml").exists() else ["--algo", "ppo", "--scenarios", TRAIN_SCENARIOS, "--timesteps", str(args.timesteps), "--eval-freq", "0", "--out", str(run)]
             status = train_main(train_args)
             if status != 0:
                 return status

@@ -2,7 +2,9 @@
 prosgrasp/ProstheticGrasp-v1:
   n_timesteps: 100000  # rl_zoo3's budget; python -m train takes --timesteps (default 100000)
   n_envs: 2
-  normalize: true
+  # Observations and rewards (by gamma): a lost cup's cost is hundreds of steps' rewards, and
+  # unscaled returns let the value loss swamp PPO's clipped gradient (docs/training.md).
+  normalize: {norm_obs: true, norm_reward: true, clip_reward: 1000.0}
   policy: MlpPolicy
   n_steps: 512
   batch_size: 128
