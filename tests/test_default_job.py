@@ -67,7 +67,7 @@ def test_the_shipped_policy_loads_and_runs(tmp_path):
     from pathlib import Path
 
     shipped = Path(__file__).resolve().parents[1] / "agents" / "pretrained" / "ppo_default"
-    for name in ("best_model.zip", "best_vecnormalize.npz", "config.yml", "run.json", "COMMAND.md"):
+    for name in ("final_model.zip", "vecnormalize.npz", "config.yml", "run.json", "COMMAND.md"):
         assert (shipped / name).exists(), name
     result = run("train.default_job", "--policy", shipped, "--episodes", 2, "--out", tmp_path)
     assert result.returncode == 0, result.stderr

@@ -59,7 +59,7 @@ def test_each_algorithm_trains_a_few_hundred_steps(tmp_path, algo, extra):
         (["--hyperparams", "learning_rate=abc"], "hyperparams of ppo: The learning rate schedule must be a float or a callable"),
         (["--hyperparams", "policy_kwargs={activation_fn: Foo}"], "policy_kwargs.activation_fn must name a torch.nn module"),
         (["--seed", str(2**31)], "--seed must be an integer in [0, 2147483647]"),
-        (["--hyperparams", "normalize=maybe"], "hyperparams normalize must be true or false, got 'maybe'"),
+        (["--hyperparams", "normalize=maybe"], "hyperparams normalize must be true, false or a mapping of norm_obs, norm_reward, clip_obs, clip_reward, got 'maybe'"),
         (["--hyperparams", "policy_kwargs={net_arch: [-1]}"], "hyperparams of ppo: Trying to create tensor with negative dimension"),
         (["--timestepz", "5"], "error: unrecognized arguments: --timestepz 5 (see python -m train --help)"),
         (["--hyperparams", "n_envs=2.5"], "--n-envs must be an integer >= 1, got 2.5"),  # was truncated to 2
@@ -82,7 +82,7 @@ def test_help_lists_every_config_field_with_its_default():
     text = " ".join(result.stdout.split())  # as one line, whatever the wrapping
     for f in dataclasses.fields(TrainConfig):
         assert (f"--{f.name.replace('_', '-')} " if f.metadata["option"] else f" {f.name}: ") in text, f.name
-    for shown in ("--timesteps TIMESTEPS environment steps", "(default: 100000 steps)", "(default: fsr_window,weight_fft,slip_dwt,grip_decline)", "(default: the hyperparameters' n_envs, else 1)", "normalize: normalise"):
+    for shown in ("--timesteps TIMESTEPS environment steps", "(default: 100000 steps)", "(default: fsr_window,weight_fft,slip_dwt,grip_decline)", "(default: the hyperparameters' n_envs, else 1)", "normalize: VecNormalize: true normalises observations; a mapping of norm_obs, norm_reward"):
         assert shown in text
 
 

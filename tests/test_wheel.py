@@ -79,7 +79,7 @@ def installed(tmp_path_factory):
 def test_the_wheel_holds_the_packages_and_their_data(installed):
     wheel, _, _, _ = installed
     names = set(zipfile.ZipFile(wheel).namelist())
-    assert "agents/pretrained/ppo_default/best_model.zip" in names
+    assert "agents/pretrained/ppo_default/final_model.zip" in names
     for folder in DATA_FOLDERS:
         files = [p.relative_to(REPO).as_posix() for p in sorted((REPO / folder).iterdir()) if p.is_file()]
         assert files, folder
@@ -94,7 +94,7 @@ def test_the_installed_wheel_runs_outside_the_repository(installed):
         "import gymnasium as gym, envs, agents, eval\n"
         "from eval.policies import pretrained_dir\n"
         "for m in (envs, agents, eval): print(m.__file__)\n"
-        "print(pretrained_dir() / 'best_model.zip')\n"
+        "print(pretrained_dir() / 'final_model.zip')\n"
         "env = gym.make('envs:prosgrasp/ProstheticGrasp-v1'); env.reset(seed=0); print(env.spec.id)\n"
     )], cwd=work, env=env)  # fmt: skip
     *files, policy, env_id = out.split()

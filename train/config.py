@@ -110,7 +110,7 @@ class TrainConfig:
     timesteps: int = setting(100_000, "environment steps to train for (policy steps, not physics steps; PPO trains whole rollouts of n_steps x n_envs, so it may run past this)", unit="steps")
     seed: int = setting(0, "one seed for python, numpy, torch and the environments")
     n_envs: int = setting(1, "parallel environments (DummyVecEnv)", from_hyperparams=True)
-    normalize: bool | dict = setting(True, "VecNormalize: true normalises observations; a mapping of NORMALIZE_KEYS (rl_zoo3's form) also rewards (statistics saved with every checkpoint)", option=False, from_hyperparams=True)
+    normalize: bool | dict = setting(True, "VecNormalize: true normalises observations; a mapping of norm_obs, norm_reward, clip_obs, clip_reward (rl_zoo3's form) may also normalise rewards, by gamma (statistics saved with every checkpoint)", option=False, from_hyperparams=True)
     eval_freq: int = setting(10_000, "evaluate every this many environment steps (0: never)", unit="steps")
     eval_episodes: int = setting(10, "episodes per evaluation", unit="episodes")
     checkpoint_freq: int = setting(10_000, "checkpoint every this many environment steps", unit="steps")

@@ -1,5 +1,5 @@
 # The default feature ablation: which engineered features help a grip-force policy?
-# python -m train.sweep train/sweeps/ablation.yml --out results/ablation --workers 1
+# python -m train.sweep train/sweeps/ablation.yml --out runs/ablation_v04 --workers 1
 # Every key is a SweepConfig field (train/sweep.py); --quick applies the `quick` block.
 name: ablation
 feature_sets:
@@ -8,14 +8,15 @@ feature_sets:
   +slip_dwt: [fsr_window, slip_dwt]           # + the Haar d1^2 slip energy (slip paper)
   +grip_decline: [fsr_window, grip_decline]   # + eq. 7's predicted grip decline
   papers: [fsr_window, weight_fft, slip_dwt, grip_decline]  # all of them: the default observation
+  +events: [fsr_window, events]               # + the knock and slip memory (features/events.py)
 baseline_feature_set: fsr_window
 algos: [ppo]
 seeds: [0, 1, 2, 3, 4]
 scenario_sets: ["train,stress"]               # what the default policy trains on
-# A quarter of the default budget (400k), so that 25 trials fit in about an hour on one core
-# beside other work: PPO at about 700 steps/s with its periodic evaluation off.
+# The default budget (train.default_job): 30 trials of about 7 minutes each at about 1000
+# steps/s, with the periodic evaluation off (the final model, as the default job ships).
 timesteps:
-  ppo: 100000
+  ppo: 400000
 checkpoint_freq: 20000
 eval_scenarios: heldout
 eval_episodes: 100

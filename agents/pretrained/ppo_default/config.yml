@@ -9,8 +9,11 @@ eval_scenarios: val
 timesteps: 400000
 seed: 0
 n_envs: 2
-normalize: true
-eval_freq: 10000
+normalize:
+  norm_obs: true
+  norm_reward: true
+  clip_reward: 1000.0
+eval_freq: 0
 eval_episodes: 10
 checkpoint_freq: 10000
 torch_threads: 1
@@ -29,4 +32,3 @@ hyperparams:
     net_arch:
     - 64
     - 64
-    activation_fn: Tanh
