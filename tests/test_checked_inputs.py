@@ -191,6 +191,7 @@ def test_a_trial_that_keeps_its_cup_is_the_same_with_and_without_the_table(mater
         ({"norm_reward": "yes"}, "hyperparams normalize.norm_reward must be true or false, got 'yes'"),
         ({"clip_reward": 0}, "hyperparams normalize.clip_reward must be a number > 0, got 0"),
         ({"clip_obs": True}, "hyperparams normalize.clip_obs must be a number > 0, got True"),
+        ({"norm_obs": False, "norm_reward": True}, "hyperparams normalize.norm_obs must be true in a mapping (normalize: false turns VecNormalize off)"),
     ],
 )
 def test_a_bad_normalize_setting_is_refused_in_one_line(value, message):

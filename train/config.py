@@ -67,6 +67,9 @@ def check_normalize(value) -> None:
             continue
         if kind is bool and not isinstance(v, bool):
             raise ConfigError(f"hyperparams normalize.{key} must be true or false, got {v!r}")
+        if key == "norm_obs" and v is False:
+            # The evaluator and the periodic evaluation normalise observations with the saved statistics.
+            raise ConfigError("hyperparams normalize.norm_obs must be true in a mapping (normalize: false turns VecNormalize off)")
         if kind is float and (isinstance(v, bool) or not isinstance(v, (int, float)) or not v > 0):
             raise ConfigError(f"hyperparams normalize.{key} must be a number > 0, got {v!r}")
 
