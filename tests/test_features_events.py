@@ -81,3 +81,21 @@ def test_the_events_group_counts_the_knocks_the_environment_scheduled():
     # every knock was flagged: the trace is what the knocks' times give, within a knock's worth
     assert 0.3 < knock_trace < knocks
     assert 0.0 <= since_knock <= 1.0 and 0.0 <= since_slip <= 1.0 and slip_trace >= 0.0
+
+
+def test_the_slip_detector_reports_where_in_a_block_it_declared_each_slip():
+    from features.slip import SlipDetector
+
+    rng = np.random.default_rng(1)
+    signal = 2.0 + 0.002 * rng.standard_normal(1200)
+    for start in (101, 437, 901):  # three sharp drops inside a Haar pair (odd index), each a slip event
+        signal[start:] -= 0.4
+    one_by_one = SlipDetector()
+    declared = [i for i, x in enumerate(signal) if one_by_one.update(float(x))]
+    assert len(declared) == 3
+    blocks, found, start = SlipDetector(), [], 0
+    for size in (7, 300, 1, 64, 828):
+        blocks.update_block(signal[start : start + size].tolist())
+        found += [start + p for p in blocks.declared_positions]
+        start += size
+    assert found == declared
