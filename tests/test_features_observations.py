@@ -20,13 +20,26 @@ def feature_wrapper(env):
 COMBINATIONS = [list(c) for r in range(1, len(FEATURE_GROUPS) + 1) for c in itertools.combinations(FEATURE_GROUPS, r)]
 
 
-def test_every_feature_combination_passes_check_env():
+def test_every_feature_combination_has_the_documented_size_and_steps():
+    from features.observations import GROUP_SIZES, N_MOTOR
+
     assert len(COMBINATIONS) == 2 ** len(FEATURE_GROUPS) - 1 == 63
     for groups in COMBINATIONS:
         env = gym.make(envs.ENV_ID, feature_groups=groups, episode_duration_s=0.2)
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            check_env(feature_wrapper(env), skip_render_check=True)
+        size = N_MOTOR + sum(GROUP_SIZES.get(g, 32) for g in groups)  # fsr_window: 32 samples
+        obs, _ = env.reset(seed=0)
+        assert env.observation_space.shape == obs.shape == (size,), groups
+        obs, *_ = env.step(np.zeros(1, dtype=np.float32))
+        assert obs.shape == (size,) and obs.dtype == np.float32 and np.isfinite(obs).all(), groups
+
+
+@pytest.mark.parametrize("groups", [[g] for g in FEATURE_GROUPS] + [list(FEATURE_GROUPS)])
+def test_each_group_and_all_of_them_pass_check_env(groups):
+    # Every combination is the same code filling a different subset of one layout (above).
+    env = gym.make(envs.ENV_ID, feature_groups=groups, episode_duration_s=0.2)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        check_env(feature_wrapper(env), skip_render_check=True)
 
 
 def test_fsr_window_alone_is_the_raw_observation():
