@@ -20,7 +20,7 @@ $(STAMP): pyproject.toml
 
 setup: $(STAMP)
 
-# The main job: train the default PPO policy, then benchmark it (about 7 minutes here)
+# The main job: train the default PPO policy, then benchmark it (about 6 minutes here; 9 with the set-up)
 # against the papers' rule-based controller on 200 held-out scenarios.
 demo: $(STAMP)
 	MUJOCO_GL=egl $(PY) -m train.default_job --out runs/default

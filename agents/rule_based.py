@@ -132,6 +132,8 @@ class RuleBasedController:
     def for_env(cls, env, **kwargs) -> "RuleBasedController":
         """A controller matched to ``env``'s observation layout, period and action bound."""
         base = env.unwrapped
+        if getattr(base, "action_unit", "N") != "N":
+            raise ValueError(f"the rule-based controller commands newtons: make its environment with action_unit='N', got {base.action_unit!r}")
         return cls(fsr_history_ms=base.fsr_history_ms, policy_period_ms=base.policy_period_ms, max_added_force_n=base.max_added_force_n, **kwargs)
 
     def reset(self) -> None:

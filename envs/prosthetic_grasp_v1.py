@@ -77,7 +77,7 @@ class ProstheticGraspEnv(gym.Env):
     | H+1 | motor force on the thumb | N |
     | H+2 | thumb position (the hand's angle sensor, as travel at the pad) | mm |
     | H+3 | thumb velocity | mm/s |
-    | H+4 | the previous action (after clipping) | N |
+    | H+4 | the previous added force (the action after clipping, in N whatever ``action_unit``) | N |
 
     Every sample of a policy period is in the history (``fsr_history_ms`` must be at least
     ``policy_period_ms``).  Nothing here is ground truth; that is in ``info``.
@@ -134,7 +134,7 @@ class ProstheticGraspEnv(gym.Env):
     the grasp axis: what the sensor reads before its own errors), ``grip_force_n`` (the
     thumb's squeeze along the grasp axis, which the reward and the evaluator call the
     grip), ``normal_force_n``
-    (thumb pad normal force), ``motor_force_n``, ``added_force_n`` (the clipped action),
+    (thumb pad normal force), ``motor_force_n``, ``added_force_n`` (the added force of the clipped action, N),
     ``samples`` (sensor samples simulated this step), ``slip_velocity_m_s``, ``slip_distance_m`` (total),
     ``slip_onset_s`` (first, or None), ``slip_onsets_s``, ``disturbance_events`` (started
     this step), ``dropped``, ``crushed``, ``time_s``, and the ``reward_<term>`` values.

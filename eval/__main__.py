@@ -83,6 +83,8 @@ def parse_env_kwargs(items: list[str]) -> dict:
     kwargs = parse_key_values(items, "--env-kwargs")
     if "feature_groups" in kwargs or "scenario" in kwargs:
         raise ValueError("--env-kwargs sets the environment's options; the features are each policy's own (--features) and the scenarios --scenarios")
+    if "action_unit" in kwargs:
+        raise ValueError("--env-kwargs: action_unit is each policy's own (its run's config.yml), not the evaluation's")
     if kwargs:
         import gymnasium as gym
 

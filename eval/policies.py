@@ -4,11 +4,13 @@ A policy is ``"rule-based"`` (``agents.RuleBasedController``), ``"zero"`` (adds 
 ``"pretrained"`` (the shipped default, ``agents/pretrained/ppo_default``) or a trained SB3
 model:
 
-- a run folder of ``python -m train``, or a model ``.zip`` inside one: run with its own
+- a run folder of ``python -m train`` (its ``final_model.zip``, or while it trains the
+  periodic evaluation's ``best_model.zip``), or a model ``.zip`` inside one: run with its own
   feature groups and environment options (the run's ``config.yml``) and its own VecNormalize
   statistics (``best_vecnormalize.npz`` beside ``best_model.zip``, ``vecnormalize.npz``
   beside ``final_model.zip``);
-- an rl_zoo3 run folder (``<env>/args.yml`` inside it), or its model ``.zip``: the algorithm
+- an rl_zoo3 run folder (``<env>/args.yml`` inside it; its final model, as rl_zoo3's enjoy
+  loads it, else ``best_model.zip``), or its model ``.zip``: the algorithm
   and ``env_kwargs`` (``feature_groups`` among them) from ``args.yml``; its pickled
   ``vecnormalize.pkl`` is read only with ``LoadOptions(trust_pickle=True)``;
 - any other SB3 ``.zip``: the algorithm told from the file, the feature groups from its
@@ -40,7 +42,9 @@ class LoadedPolicy:
     reset: object  # () -> None, at each episode start
     feature_groups: list[str] | None
     normalize: object | None  # (observation) -> normalised observation
-    env_kwargs: dict = field(default_factory=dict)  # the run's own environment options
+    # The run's own environment options; what a policy acts in is always its own (newtons unless
+    # its run trained in multiples of the desired force), whatever the evaluation's options say.
+    env_kwargs: dict = field(default_factory=lambda: {"action_unit": "N"})
 
 
 @dataclass(frozen=True)
@@ -104,7 +108,8 @@ def _source(path: Path) -> _Source:
         settings = _zoo_run(path)
         if settings is not None:
             return _zoo_source(path, settings, None)
-        model_path = path / "best_model.zip" if (path / "best_model.zip").exists() else path / "final_model.zip"
+        # The final model, as the default job ships; the periodic evaluation's best one by path.
+        model_path = path / "final_model.zip" if (path / "final_model.zip").exists() else path / "best_model.zip"
     else:
         model_path = path
     if not model_path.is_file():
@@ -149,7 +154,8 @@ def _zoo_source(folder: Path, settings: Path, model_path: Path | None) -> _Sourc
     args = _read_zoo_yaml(settings / "args.yml")
     hyperparams = _read_zoo_yaml(settings / "config.yml") if (settings / "config.yml").exists() else {}
     if model_path is None:
-        model_path = folder / "best_model.zip" if (folder / "best_model.zip").exists() else folder / f"{settings.name}.zip"
+        # rl_zoo3's own enjoy.py loads the final model unless told --load-best.
+        model_path = folder / f"{settings.name}.zip" if (folder / f"{settings.name}.zip").exists() else folder / "best_model.zip"
     if not model_path.is_file():
         raise PolicyError(f"{model_path}: the rl_zoo3 run folder {folder} has no model file")
     algo = str(args.get("algo", ""))
@@ -270,7 +276,7 @@ def _load_trained(path: Path, options: LoadOptions, name: str | None = None) -> 
     def reset():
         memory["state"], memory["start"] = None, np.ones(1, dtype=bool)
 
-    return LoadedPolicy(name or str(path), act, reset, features, normalize, source.env_kwargs)
+    return LoadedPolicy(name or str(path), act, reset, features, normalize, {"action_unit": "N", **source.env_kwargs})
 
 
 def _normalizer(stats: Path, expected: tuple[int, ...], options: LoadOptions):

@@ -188,6 +188,7 @@ def test_a_trial_that_keeps_its_cup_is_the_same_with_and_without_the_table(mater
     [
         ("maybe", "hyperparams normalize must be true, false or a mapping of norm_obs, norm_reward, clip_obs, clip_reward, got 'maybe'"),
         ({"norm_rewards": True}, "hyperparams normalize must be true, false or a mapping of"),
+        ({}, "hyperparams normalize must be true, false or a mapping of"),
         ({"norm_reward": "yes"}, "hyperparams normalize.norm_reward must be true or false, got 'yes'"),
         ({"clip_reward": 0}, "hyperparams normalize.clip_reward must be a number > 0, got 0"),
         ({"clip_obs": True}, "hyperparams normalize.clip_obs must be a number > 0, got True"),
@@ -206,6 +207,8 @@ def test_normalize_true_normalises_observations_and_a_mapping_also_rewards_with_
     mapping = {"norm_obs": True, "norm_reward": True, "clip_reward": 1000}
     TrainConfig(normalize=mapping).validate()
     assert vecnormalize_kwargs(mapping, 0.98) == {"norm_obs": True, "norm_reward": True, "clip_reward": 1000.0, "gamma": 0.98}
+    # Keys left out take VecNormalize's defaults, as in rl_zoo3: rewards normalised too.
+    assert vecnormalize_kwargs({"clip_obs": 5}, 0.9) == {"norm_obs": True, "norm_reward": True, "clip_obs": 5.0, "gamma": 0.9}
 
 
 @pytest.mark.parametrize(
@@ -229,6 +232,11 @@ def test_env_kwargs_reach_the_training_environments_and_config_yml(tmp_path):
     assert result.returncode == 0, result.stderr
     saved = yaml.safe_load((out / "config.yml").read_text())
     assert saved["env_kwargs"] == {"excess_force_weight": 0.5}
+    import numpy as np
+
+    stats = np.load(out / "vecnormalize.npz", allow_pickle=False)  # ppo.yml normalises rewards by PPO's gamma
+    assert bool(stats["norm_reward"]) and float(stats["gamma"]) == 0.98 and float(stats["clip_reward"]) == 1000.0
+    assert float(stats["ret_rms_count"]) > 1  # the return statistics were updated
     from train.run import load_run_config, make_vec_env
 
     vec = make_vec_env(load_run_config(out), "train", 1, 0)

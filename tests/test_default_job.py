@@ -6,6 +6,7 @@ import subprocess
 import sys
 
 import pytest
+import yaml
 
 
 def run(*args, timeout=600):
@@ -53,6 +54,17 @@ def test_broken_policies_are_one_line_errors(tiny_run, tmp_path, breakage, messa
     result = run("train.default_job", "--policy", broken, "--episodes", 1, "--out", tmp_path / "out")
     assert result.returncode == 2 and message in result.stderr and "Traceback" not in result.stderr
     assert len(result.stderr.strip().splitlines()) == 1 and not (tmp_path / "out").exists()  # refused before the benchmark
+
+
+def test_the_default_job_trains_without_the_periodic_evaluation_and_benchmarks_the_final_model(tmp_path):
+    out = tmp_path / "default"
+    result = run("train.default_job", "--timesteps", 64, "--episodes", 1, "--out", out)
+    assert result.returncode == 0, result.stderr
+    config = yaml.safe_load((out / "config.yml").read_text())
+    assert config["eval_freq"] == 0 and config["scenarios"] == "train,stress"
+    assert (out / "final_model.zip").exists() and not (out / "best_model.zip").exists()
+    summary = json.loads((out / "benchmark_heldout" / "summary.json").read_text())
+    assert summary["meta"]["policies"][0] == str(out)
 
 
 def test_a_budget_that_disagrees_with_the_run_is_refused(tiny_run, tmp_path):

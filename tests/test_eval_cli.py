@@ -225,7 +225,7 @@ def test_a_plain_sb3_zip_is_benchmarked_with_the_features_its_shape_or_the_user_
     shutil.copy(tiny_run / "vecnormalize.npz", plain / "vecnormalize.npz")
     args = ("--episodes", 2, "--seed", 3, "--no-figures", "--no-progress")
     ambiguous = run("eval", "--policy", plain / "model.zip", "--out", tmp_path / "a", *args)
-    assert ambiguous.returncode == 1 and "pass --features (groups that fit: fsr_window,weight_fft; fsr_window,slip_dwt)" in ambiguous.stderr
+    assert ambiguous.returncode == 1 and "pass --features (groups that fit: fsr_window,weight_fft; fsr_window,slip_dwt; fsr_window,events)" in ambiguous.stderr
     wrong = run("eval", "--policy", plain / "model.zip", "--features", "fsr_window,weight_fft", "--out", tmp_path / "w", *args)
     assert wrong.returncode == 1 and "was trained on features fsr_window,slip_dwt" in wrong.stderr
     given = run("eval", "--policy", plain / "model.zip", "--features", "slip_dwt,fsr_window", "--out", tmp_path / "g", *args)
@@ -241,3 +241,29 @@ def test_env_kwargs_set_the_evaluations_conditions_and_bad_ones_are_one_line(tmp
     assert [row["episode_steps"] for row in csv.DictReader((tmp_path / "s" / "episodes.csv").open())] == ["50"]
     bad = run("eval", "--policy", "zero", "--env-kwargs", "episode_duration_s=-1", "--out", tmp_path / "b")
     assert bad.returncode == 2 and bad.stderr.startswith("error: --env-kwargs: episode_duration_s") and not (tmp_path / "b").exists()
+
+
+def test_each_policy_acts_in_its_own_action_unit(tmp_path):
+    import gymnasium as gym
+    import numpy as np
+
+    import envs
+    from agents import RuleBasedController
+    from eval.episodes import run_episodes
+    from eval.policies import LoadedPolicy, load_policy
+
+    refused = run("eval", "--policy", "zero", "--env-kwargs", "action_unit=desired", "--out", tmp_path / "r")
+    assert refused.returncode == 2 and "action_unit is each policy's own" in refused.stderr and not (tmp_path / "r").exists()
+    # Options that say "desired" do not reach the controller, which commands newtons ...
+    controller = load_policy("rule-based")
+    newton_rows, _ = run_episodes(controller, "heldout", [3], env_kwargs={"episode_duration_s": 0.3})
+    pinned_rows, _ = run_episodes(controller, "heldout", [3], env_kwargs={"episode_duration_s": 0.3, "action_unit": "desired"})
+    assert pinned_rows == newton_rows
+    # ... while a policy trained in multiples of F_d acts in them: 0.5 is half the user's force.
+    half = LoadedPolicy("half", lambda obs: np.full(1, 0.5, dtype=np.float32), lambda: None, None, None, {"action_unit": "desired"})
+    newtons = LoadedPolicy("half-newton", lambda obs: np.full(1, 0.5, dtype=np.float32), lambda: None, None, None)
+    (relative,), _ = run_episodes(half, "heldout", [3], env_kwargs={"episode_duration_s": 0.3})
+    (absolute,), _ = run_episodes(newtons, "heldout", [3], env_kwargs={"episode_duration_s": 0.3})
+    assert relative["mean_grip_force_n"] != absolute["mean_grip_force_n"]
+    with pytest.raises(ValueError, match="the rule-based controller commands newtons"):
+        RuleBasedController.for_env(gym.make(envs.ENV_ID, action_unit="desired"))

@@ -65,22 +65,27 @@ def test_an_event_outside_its_block_is_refused():
         EventMemory().update_block(10, [10])
 
 
-def test_the_events_group_counts_the_knocks_the_environment_scheduled():
-    env = gym.make(envs.ENV_ID, scenario="stress", feature_groups="events", pour_probability=0.0)
-    obs, info = env.reset(seed=5)
-    assert obs.shape == (5 + 4,)
-    assert list(obs[5:]) == [0.0, 1.0, 0.0, 1.0]  # nothing yet: no trace, "long ago"
-    knocks = 0
+def test_the_events_group_is_the_batch_memory_of_the_detectors_on_the_whole_stream():
+    from features import ImpulseOnsetDetector, SlipDetector
+
+    env = gym.make(envs.ENV_ID, scenario="stress", feature_groups="fsr_window,events", pour_probability=0.0)
+    obs, _ = env.reset(seed=5)
+    assert obs.shape == (32 + 5 + 4,)
+    assert list(obs[-4:]) == [0.0, 1.0, 0.0, 1.0]  # nothing yet: no trace, "long ago"
+    stream = list(obs[:32])  # the settled grasp the wrapper warms its detectors up on
+    scheduled = 0
     for _ in range(200):
         obs, _, terminated, truncated, info = env.step(np.array([2.0], dtype=np.float32))
-        knocks += sum(1 for e in info["disturbance_events"] if e.get("kind") == "impulse")
+        stream += list(obs[32 - info["samples"] : 32])
+        scheduled += sum(1 for e in info["disturbance_events"] if e.get("kind") == "impulse")
         if terminated or truncated:
             break
-    knock_trace, since_knock, slip_trace, since_slip = obs[5:]
-    assert knocks >= 3
-    # every knock was flagged: the trace is what the knocks' times give, within a knock's worth
-    assert 0.3 < knock_trace < knocks
-    assert 0.0 <= since_knock <= 1.0 and 0.0 <= since_slip <= 1.0 and slip_trace >= 0.0
+    onset, slip = ImpulseOnsetDetector(), SlipDetector()
+    knocks = [i for i, x in enumerate(stream) if onset.update(float(x))]
+    slips = [i for i, x in enumerate(stream) if slip.update(float(x))]
+    assert scheduled >= 3 and len(knocks) >= 3 and slips
+    for (trace, since), value in zip((event_memory(knocks, len(stream)), event_memory(slips, len(stream))), (obs[-4:-2], obs[-2:])):
+        assert value[0] == pytest.approx(trace[-1], rel=1e-5) and value[1] == pytest.approx(since[-1], abs=1e-6)
 
 
 def test_the_slip_detector_reports_where_in_a_block_it_declared_each_slip():

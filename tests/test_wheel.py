@@ -79,7 +79,7 @@ def installed(tmp_path_factory):
 def test_the_wheel_holds_the_packages_and_their_data(installed):
     wheel, _, _, _ = installed
     names = set(zipfile.ZipFile(wheel).namelist())
-    assert "agents/pretrained/ppo_default/final_model.zip" in names
+    assert {"agents/pretrained/ppo_default/final_model.zip", "agents/pretrained/ppo_default/vecnormalize.npz"} <= names
     for folder in DATA_FOLDERS:
         files = [p.relative_to(REPO).as_posix() for p in sorted((REPO / folder).iterdir()) if p.is_file()]
         assert files, folder

@@ -49,9 +49,10 @@ class ConfigError(ValueError):
     """A bad option or file, said in one line."""
 
 
-# ``normalize`` as a mapping: VecNormalize's own arguments (rl_zoo3 takes the same mapping).
-# ``true`` alone normalises observations only; rewards are normalised only when asked, and then
-# by the algorithm's gamma, as rl_zoo3 does.
+# ``normalize`` as a mapping: VecNormalize's own arguments, its defaults for the keys left out
+# (observations and rewards normalised), rewards by the algorithm's gamma: what rl_zoo3 does with
+# the same mapping. ``true`` alone normalises observations only (prosgrasp's meaning before 0.4;
+# rl_zoo3 reads ``normalize: true`` as both).
 NORMALIZE_KEYS = {"norm_obs": bool, "norm_reward": bool, "clip_obs": float, "clip_reward": float}
 
 
@@ -59,7 +60,7 @@ def check_normalize(value) -> None:
     """``normalize`` is true, false or a mapping of ``NORMALIZE_KEYS`` (clips > 0)."""
     if isinstance(value, bool):  # bool("maybe") would be True
         return
-    if not isinstance(value, dict) or set(value) - set(NORMALIZE_KEYS):
+    if not isinstance(value, dict) or not value or set(value) - set(NORMALIZE_KEYS):
         raise ConfigError(f"hyperparams normalize must be true, false or a mapping of {', '.join(NORMALIZE_KEYS)}, got {value!r}")
     for key, kind in NORMALIZE_KEYS.items():
         v = value.get(key)
@@ -76,10 +77,11 @@ def check_normalize(value) -> None:
 
 def vecnormalize_kwargs(normalize, gamma: float) -> dict:
     """VecNormalize's arguments for a ``normalize`` setting (observations only for ``true``)."""
-    kwargs = {"norm_obs": True, "norm_reward": False}
-    if isinstance(normalize, dict):
-        kwargs.update({k: (float(v) if NORMALIZE_KEYS[k] is float else v) for k, v in normalize.items()})
-        kwargs["gamma"] = float(gamma)
+    if not isinstance(normalize, dict):
+        return {"norm_obs": True, "norm_reward": False}
+    kwargs = {"norm_obs": True, "norm_reward": True}  # VecNormalize's defaults, as rl_zoo3 passes them
+    kwargs.update({k: (float(v) if NORMALIZE_KEYS[k] is float else v) for k, v in normalize.items()})
+    kwargs["gamma"] = float(gamma)
     return kwargs
 
 

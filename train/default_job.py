@@ -24,7 +24,7 @@ DEFAULT_TIMESTEPS = 400_000
 TRAIN_SCENARIOS = "train,stress"
 # The final model is the policy (--eval-freq 0, no periodic evaluation): the best of ten `val`
 # episodes every 10k steps picked a model from before PPO had learnt the stress cups
-# (docs/training.md, "Which model").
+# (docs/training.md, "Why PPO stayed light").
 BENCHMARK_SEED = 1_000_000  # held-out scenario seeds start here: none is a training seed
 
 
