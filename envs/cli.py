@@ -7,10 +7,12 @@ run without MuJoCo (``python -m features`` on recordings) share these helpers to
 from __future__ import annotations
 
 import argparse
+import contextlib
 import csv
 import json
 import math
 import os
+import re
 import sys
 from pathlib import Path
 
@@ -45,6 +47,14 @@ class ArgumentParser(argparse.ArgumentParser):
         self.exit(USAGE_ERROR, f"error: {message} (see {self.prog} --help)\n")
 
 
+def safe_name(text: str, default: str = "_") -> str:
+    """``text`` as one safe file or folder name: runs of anything but letters, digits, ``_``,
+    ``.`` and ``-`` become ``_`` (so no ``/``), and leading dots and underscores go (no ``..``,
+    no hidden file); ``default`` where nothing is left.  Names the sweep's folder and trials,
+    and the evaluator's per-policy files."""
+    return re.sub(r"[^A-Za-z0-9_.-]+", "_", text).lstrip("._").rstrip("_") or default
+
+
 def parse_key_values(items: list[str], option: str) -> dict:
     """``KEY=VALUE`` words as a dict of YAML values (read with ``safe_load``); a ValueError
     in one line naming ``option`` for a word that is not one."""
@@ -60,6 +70,49 @@ def parse_key_values(items: list[str], option: str) -> dict:
         except yaml.YAMLError:
             raise ValueError(f"{option} {key}: {value!r} is not a YAML value") from None
     return values
+
+
+def env_kwargs_from_words(items: list[str], owners: dict[str, str]) -> dict:
+    """``--env-kwargs KEY=VALUE ...`` as a dict of YAML values; a ValueError in one line for a
+    key that another option sets (``owners`` maps each such key to the option that does)."""
+    kwargs = parse_key_values(items, "--env-kwargs")
+    for key, owner in owners.items():
+        if key in kwargs:
+            raise ValueError(f"--env-kwargs sets the environment's options; {key} is {owner}")
+    return kwargs
+
+
+@contextlib.contextmanager
+def worker_pool(workers: int):
+    """A ``ProcessPoolExecutor`` of ``workers`` spawned processes (each its own MuJoCo, numba
+    and torch) that ends with its command.
+
+    A SIGTERM to the command is raised as ``KeyboardInterrupt``, and leaving the block by any
+    exception terminates the workers still running: killed sweeps used to leave their trials
+    training, two of them in one trial's folder once the sweep was restarted."""
+    import multiprocessing
+    import signal
+    import threading
+    from concurrent.futures import ProcessPoolExecutor
+
+    def interrupt(signum, frame):
+        raise KeyboardInterrupt
+
+    in_main = threading.current_thread() is threading.main_thread()  # only it may set handlers
+    previous = signal.signal(signal.SIGTERM, interrupt) if in_main else None
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"))
+    try:
+        yield pool
+    except BaseException:
+        for process in list((pool._processes or {}).values()):  # the executor has no public kill
+            process.terminate()
+        pool.shutdown(wait=True, cancel_futures=True)
+        raise
+    else:
+        pool.shutdown(wait=True)
+    finally:
+        if in_main:
+            signal.signal(signal.SIGTERM, previous)
 
 
 def progress_printer(unit: str = "", stream=None):

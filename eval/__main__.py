@@ -18,7 +18,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from envs.cli import USAGE_ERROR, ArgumentParser, OutputError, OutputFolder, error, parse_key_values, progress_printer
+from envs.cli import USAGE_ERROR, ArgumentParser, OutputError, OutputFolder, error, env_kwargs_from_words, progress_printer
 from envs.scenarios import SCENARIO_SETS
 
 MAX_SEED = 2**62  # scenario seeds are stored as 64-bit integers (episodes.parquet)
@@ -80,11 +80,8 @@ def main(argv: list[str] | None = None) -> int:
 def parse_env_kwargs(items: list[str]) -> dict:
     """``--env-kwargs KEY=VALUE ...`` as a dict of YAML values, checked by making the
     environment once (a ValueError in one line otherwise)."""
-    kwargs = parse_key_values(items, "--env-kwargs")
-    if "feature_groups" in kwargs or "scenario" in kwargs:
-        raise ValueError("--env-kwargs sets the environment's options; the features are each policy's own (--features) and the scenarios --scenarios")
-    if "action_unit" in kwargs:
-        raise ValueError("--env-kwargs: action_unit is each policy's own (its run's config.yml), not the evaluation's")
+    # Each policy observes and acts as it was trained: its run's config.yml, or --features.
+    kwargs = env_kwargs_from_words(items, {"feature_groups": "--features or each policy's own", "scenario": "--scenarios", "action_unit": "each policy's own (its run's config.yml)"})
     if kwargs:
         import gymnasium as gym
 

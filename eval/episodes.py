@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from envs.cli import worker_pool
 from features import SLIP_THRESHOLD_D1SQ, haar_d1_energy_per_sample, slip_declarations
 from features.streaming import StreamingMassEstimator
 from eval.policies import LoadedPolicy, LoadOptions, load_policy
@@ -218,13 +219,10 @@ def run_episodes_parallel(spec: str, scenarios: str, seeds, workers: int, *, env
     processes.  An episode depends only on its seed, so the rows equal the serial ones;
     this is the evaluator's batch path, worth it where Python per step dominates (the
     rule-based controller streams its estimators sample by sample)."""
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor
-
     seeds = [int(s) for s in seeds]
     chunks = [chunk.tolist() for chunk in np.array_split(np.array(seeds), min(workers, len(seeds))) if chunk.size]
     rows: list[dict] = []
-    with ProcessPoolExecutor(max_workers=len(chunks), mp_context=multiprocessing.get_context("spawn")) as pool:
+    with worker_pool(len(chunks)) as pool:
         for chunk_rows in pool.map(_episodes_in_worker, [(spec, scenarios, chunk, env_kwargs, options) for chunk in chunks]):
             rows += chunk_rows
             if progress:

@@ -21,11 +21,10 @@ from __future__ import annotations
 import hashlib
 import json
 import platform
-import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from envs.cli import error, git_commit, json_safe, package_versions, write_atomic, write_csv_atomic, write_json_atomic
+from envs.cli import error, git_commit, json_safe, package_versions, safe_name, write_atomic, write_csv_atomic, write_json_atomic
 from eval.episodes import EPISODE_COLUMNS, run_episodes, run_episodes_parallel
 from eval.policies import PRETRAINED, LoadOptions, PolicyError, load_policy, pretrained_dir
 from eval.summary import grouped, paired_comparisons, policy_summary, win_probabilities
@@ -40,10 +39,6 @@ class Evaluation:
     pairs: list[dict] = field(default_factory=list)
     failures: dict[str, str] = field(default_factory=dict)
     output_errors: dict[str, str] = field(default_factory=dict)  # figures or videos that could not be written
-
-
-def _slug(name: str) -> str:
-    return re.sub(r"[^A-Za-z0-9_.-]+", "_", name).strip("_") or "policy"
 
 
 def _fingerprint(spec: str) -> str:
@@ -147,7 +142,7 @@ def _run_policies(policy_specs, result, scenarios, seeds, out, workers, env_kwar
             error(str(exc))
             continue
         loaded[spec] = policy
-        cache = out / "policies" / f"{_slug(spec)}.json"
+        cache = out / "policies" / f"{safe_name(spec, 'policy')}.json"
         # Reused rows must come from the same policy files, options and code.
         key = {"spec": spec, "fingerprint": _fingerprint(spec), "scenarios": scenarios, "seeds": [seeds[0], len(seeds)], "env_kwargs": env_kwargs,
                "features": list(load_options.features or []), "code": code_version}
@@ -212,7 +207,7 @@ def _write_videos(result, loaded, scenarios, video_seeds, env_kwargs, out, outpu
     written = []
     for name in result.rows:
         for s in video_seeds:
-            target = out / "videos" / f"{_slug(name)}_seed{s}.mp4"
+            target = out / "videos" / f"{safe_name(name, 'policy')}_seed{s}.mp4"
             try:
                 record_episode(loaded[name], scenarios, s, target, env_kwargs=env_kwargs)
                 written.append(str(target.relative_to(out)))

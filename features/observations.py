@@ -86,7 +86,9 @@ class FeatureObservation(gym.ObservationWrapper):
         self.stiffness_n_per_m = stiffness_n_per_m
         self._mass_method = mass_method
         self.mass = StreamingMassEstimator(fs_hz, stiffness_n_per_m or DEFAULT_STIFFNESS_N_PER_M, method=mass_method)
-        self.knocks, self.slips = EventMemory(fs_hz), EventMemory(fs_hz)
+        # The knock and slip memories exist only with their group: nothing else reads them.
+        with_events = "events" in self.feature_groups
+        self.knocks, self.slips = (EventMemory(fs_hz), EventMemory(fs_hz)) if with_events else (None, None)
         size = N_MOTOR + sum(GROUP_SIZES.get(g, self.history) for g in self.feature_groups)
         self.observation_space = spaces.Box(-np.inf, np.inf, (size,), np.float32)
         self._obs = np.zeros(size, dtype=np.float32)
@@ -95,15 +97,16 @@ class FeatureObservation(gym.ObservationWrapper):
         self._with_window = "fsr_window" in groups
         self._with_weight, self._with_slip = "weight_fft" in groups, "slip_dwt" in groups
         self._with_decline, self._with_true_mass = "grip_decline" in groups, "true_mass" in groups
-        self._with_events = "events" in groups
+        self._with_events = with_events
         self._extra_start = (self.history if self._with_window else 0) + N_MOTOR
         self._decline_for_d1sq, self._decline_n = 0.0, 0.0
         self._slip_this_step = False
 
     def reset(self, **kwargs):
         self.slip.reset()
-        self.knocks.reset()
-        self.slips.reset()
+        if self._with_events:
+            self.knocks.reset()
+            self.slips.reset()
         obs, info = self.env.reset(**kwargs)
         self.mass = StreamingMassEstimator(1000.0, self._calibrated_stiffness(obs), method=self._mass_method)
         # The settled grasp the environment has been logging: warm the estimators up on it.

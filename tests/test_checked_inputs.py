@@ -215,7 +215,7 @@ def test_normalize_true_normalises_observations_and_a_mapping_also_rewards_with_
     "words,message",
     [
         (["excess_force_weight=oops"], "error: env_kwargs: excess_force_weight must be a number in [0.0, 1000000.0] , got 'oops'\n"),
-        (["scenario=stress"], "error: --env-kwargs sets the environment's options; the features are --features and the scenarios --scenarios\n"),
+        (["scenario=stress"], "error: --env-kwargs sets the environment's options; scenario is --scenarios\n"),
         (["excess_force_weight"], "error: --env-kwargs takes KEY=VALUE, got 'excess_force_weight'"),
     ],
 )

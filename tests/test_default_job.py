@@ -65,13 +65,16 @@ def test_the_default_job_trains_without_the_periodic_evaluation_and_benchmarks_t
     assert (out / "final_model.zip").exists() and not (out / "best_model.zip").exists()
     summary = json.loads((out / "benchmark_heldout" / "summary.json").read_text())
     assert summary["meta"]["policies"][0] == str(out)
+    longer = run("train.default_job", "--timesteps", 999, "--episodes", 1, "--out", out)
+    assert longer.returncode == 2 and longer.stderr == f"error: --out {out} holds a run of 64 steps; pass --timesteps 64 to continue or benchmark it, or another --out\n"
 
 
-def test_a_budget_that_disagrees_with_the_run_is_refused(tiny_run, tmp_path):
+def test_a_budget_or_run_that_disagrees_with_the_default_job_is_refused(tiny_run, tmp_path):
     both = run("train.default_job", "--policy", tiny_run, "--timesteps", 5000, "--out", tmp_path / "a")
     assert both.returncode == 2 and "--policy skips training: drop one of them" in both.stderr
-    other = run("train.default_job", "--timesteps", 999, "--episodes", 1, "--out", tiny_run)
-    assert other.returncode == 2 and f"--out {tiny_run} holds a run of 128 steps; pass --timesteps 128" in other.stderr
+    # tiny_run trained on `train` with its own rollout size: not the default job's run, kept.
+    other = run("train.default_job", "--timesteps", 128, "--episodes", 1, "--out", tiny_run)
+    assert other.returncode == 2 and f"--out {tiny_run} holds a run that is not the default job's (its config.yml differs in scenarios, hyperparams)" in other.stderr
     assert "Traceback" not in both.stderr + other.stderr and not (tiny_run / "benchmark_heldout").exists()
 
 

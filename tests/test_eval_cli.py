@@ -253,7 +253,7 @@ def test_each_policy_acts_in_its_own_action_unit(tmp_path):
     from eval.policies import LoadedPolicy, load_policy
 
     refused = run("eval", "--policy", "zero", "--env-kwargs", "action_unit=desired", "--out", tmp_path / "r")
-    assert refused.returncode == 2 and "action_unit is each policy's own" in refused.stderr and not (tmp_path / "r").exists()
+    assert refused.returncode == 2 and "action_unit is each policy's own (its run's config.yml)" in refused.stderr and not (tmp_path / "r").exists()
     # Options that say "desired" do not reach the controller, which commands newtons ...
     controller = load_policy("rule-based")
     newton_rows, _ = run_episodes(controller, "heldout", [3], env_kwargs={"episode_duration_s": 0.3})

@@ -50,6 +50,48 @@ def test_the_shipped_ablation_runs_quick_and_reports(tmp_path):
     assert {p["feature_set"] for p in paired} == {"+weight_fft", "+slip_dwt", "+grip_decline", "papers", "+events"}  # each against fsr_window
 
 
+def _running_children(pid: int) -> list[int]:
+    """The live processes whose parent is ``pid`` (read from Linux's /proc)."""
+    found = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            state, parent = stat.read_text().rsplit(")", 1)[1].split()[:2]
+        except (OSError, ValueError):
+            continue  # it ended while we looked
+        if int(parent) == pid and state != "Z":
+            found.append(int(stat.parent.name))
+    return found
+
+
+def _alive(pid: int) -> bool:
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+def test_a_terminated_sweep_ends_the_trials_it_was_running(tmp_path):
+    import signal
+    import time
+
+    config = small_config(tmp_path, feature_sets={"fsr_window": ["fsr_window"]}, seeds=[0], timesteps={"ppo": 200_000}, eval_episodes=1)
+    out = tmp_path / "sweep"
+    proc = subprocess.Popen([sys.executable, "-m", "train.sweep", str(config), "--out", str(out), "--no-progress"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    started = out / "trials" / "fsr_window-ppo-train-s0" / "run" / "config.yml"
+    deadline = time.monotonic() + 300
+    while not started.exists() and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert proc.poll() is None, proc.communicate()[1]  # training its trial
+    workers = _running_children(proc.pid)
+    proc.send_signal(signal.SIGTERM)  # what pkill and a batch scheduler send
+    _, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == 130 and "interrupted: the same command resumes" in stderr and "Traceback" not in stderr
+    deadline = time.monotonic() + 30
+    while any(map(_alive, workers)) and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert workers and not [w for w in workers if _alive(w)]  # no trial left training on its own
+
+
 def test_resume_skips_done_trials_and_a_failing_trial_does_not_stop_the_others(tmp_path):
     config = small_config(tmp_path)
     out = tmp_path / "sweep"
@@ -180,19 +222,19 @@ def named_sweep(tmp_path_factory):
     config.write_text(yaml.safe_dump(data))
     result = subprocess.run([sys.executable, "-m", "train.sweep", str(config), "--quick", "--no-progress", "--workers", "1"], capture_output=True, text=True, timeout=900, cwd=cwd)
     assert result.returncode == 0, result.stderr[-2000:]
-    return root, cwd, config, cwd / "runs" / "sweeps" / "_.._.._x"
+    return root, cwd, config, cwd / "runs" / "sweeps" / "x"
 
 
 def test_a_sweep_name_is_cleaned_like_a_trial_id_and_stays_in_runs(named_sweep):
-    from train.sweep import clean_id
+    from envs.cli import safe_name
 
     root, cwd, _, folder = named_sweep
-    assert clean_id("../../../x") == folder.name and (folder / "sweep.yml").is_file() and (folder / "report.md").is_file()
+    assert safe_name("../../../x") == folder.name and (folder / "sweep.yml").is_file() and (folder / "report.md").is_file()
     assert sorted(p.name for p in root.iterdir()) == ["a", "small.yml"]  # nothing written above runs/
     assert sorted(p.name for p in (cwd / "runs" / "sweeps").iterdir()) == [folder.name]
     assert "# Ablation sweep `../../../x`" in (folder / "report.md").read_text()  # the name itself is kept for the report
     for name in ("..", "", "a/../../b", ".hidden"):
-        assert "/" not in clean_id(name) and not clean_id(name).startswith(".") and clean_id(name)
+        assert "/" not in safe_name(name) and not safe_name(name).startswith(".") and safe_name(name)
 
 
 def test_a_truncated_evaluation_is_refused_then_evaluated_again(named_sweep):

@@ -15,7 +15,7 @@ import sys
 import textwrap
 from pathlib import Path
 
-from envs.cli import USAGE_ERROR, ArgumentParser, OutputError, OutputFolder, error, parse_key_values
+from envs.cli import USAGE_ERROR, ArgumentParser, OutputError, OutputFolder, error, env_kwargs_from_words, parse_key_values
 from envs.cli import HelpFormatter as BaseHelpFormatter
 from train.config import ALGOS, RUN_KEYS, ConfigError, TrainConfig, load_hyperparams
 
@@ -97,11 +97,9 @@ def config_from_args(args) -> TrainConfig:
         raise ConfigError(str(exc)) from None
     values = {"hyperparams": {k: v for k, v in hyper.items() if k not in RUN_KEYS}}
     try:
-        values["env_kwargs"] = parse_key_values(args.env_kwargs, "--env-kwargs")
+        values["env_kwargs"] = env_kwargs_from_words(args.env_kwargs, {"feature_groups": "--features", "scenario": "--scenarios"})
     except ValueError as exc:
         raise ConfigError(str(exc)) from None
-    if {"feature_groups", "scenario"} & set(values["env_kwargs"]):
-        raise ConfigError("--env-kwargs sets the environment's options; the features are --features and the scenarios --scenarios")
     for f in dataclasses.fields(TrainConfig):
         if f.metadata["option"] and getattr(args, f.name) is not None:
             values[f.name] = getattr(args, f.name)

@@ -79,21 +79,32 @@ def main(argv: list[str] | None = None) -> int:
         except PolicyError as exc:
             return error(f"--policy {exc}")
     if policy is None:
+        import dataclasses
+
+        from train.__main__ import build_parser as train_parser
+        from train.__main__ import config_from_args
         from train.__main__ import main as train_main
-        from train.config import ConfigError
+        from train.config import ConfigError, TrainConfig
         from train.run import load_run_config
 
         run = args.out
+        fresh_args = ["--algo", "ppo", "--scenarios", TRAIN_SCENARIOS, "--timesteps", str(args.timesteps), "--eval-freq", "0", "--out", str(run)]
         try:
-            trained_for = load_run_config(run).timesteps
+            found = load_run_config(run)
         except ConfigError:  # no run there yet, or one that train's --resume will refuse in one line
-            trained_for = None
-        if trained_for is not None and trained_for != args.timesteps:
-            return error(f"--out {run} holds a run of {trained_for} steps; pass --timesteps {trained_for} to continue or benchmark it, or another --out")
+            found = None
+        if found is not None:
+            # A run left by another version or command is not the default policy: say so, keep it.
+            wanted = config_from_args(train_parser().parse_args(fresh_args))
+            differs = [f.name for f in dataclasses.fields(TrainConfig) if getattr(found, f.name) != getattr(wanted, f.name)]
+            if differs == ["timesteps"]:
+                return error(f"--out {run} holds a run of {found.timesteps} steps; pass --timesteps {found.timesteps} to continue or benchmark it, or another --out")
+            if differs:
+                return error(f"--out {run} holds a run that is not the default job's (its config.yml differs in {', '.join(differs)}); pass another --out")
         if (run / "run.json").exists() and json.loads((run / "run.json").read_text()).get("status") == "done":
             print(f"{run} is already trained; benchmarking it")
         else:
-            train_args = ["--resume", str(run)] if (run / "config.yml").exists() else ["--algo", "ppo", "--scenarios", TRAIN_SCENARIOS, "--timesteps", str(args.timesteps), "--eval-freq", "0", "--out", str(run)]
+            train_args = ["--resume", str(run)] if (run / "config.yml").exists() else fresh_args
             status = train_main(train_args)
             if status != 0:
                 return status

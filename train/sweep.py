@@ -30,7 +30,6 @@ import dataclasses
 import itertools
 import json
 import os
-import re
 import sys
 import time
 import traceback
@@ -39,20 +38,13 @@ from pathlib import Path
 
 import yaml
 
-from envs.cli import USAGE_ERROR, ArgumentParser, OutputError, OutputFolder, error, json_safe, write_atomic, write_json_atomic
+from envs.cli import USAGE_ERROR, ArgumentParser, OutputError, OutputFolder, error, json_safe, safe_name, worker_pool, write_atomic, write_json_atomic
 from envs.scenarios import SCENARIO_SETS
 from features.observations import validate_feature_groups
 from train.config import ALGOS, RUN_KEYS, ConfigError, TrainConfig, load_hyperparams, read_yaml
 
 SWEEPS_DIR = Path(__file__).with_name("sweeps")
 STATUS_DONE, STATUS_FAILED = "done", "failed"
-
-
-def clean_id(text: str) -> str:
-    """``text`` as one safe folder name: runs of anything but letters, digits, ``_``, ``.`` and
-    ``-`` become ``_`` (so no ``/``), and leading dots go (no ``..``, no hidden folder).  Makes
-    the trial ids, and the sweep's folder from its name."""
-    return re.sub(r"[^A-Za-z0-9_.-]+", "_", text).lstrip(".") or "_"
 
 
 @dataclass
@@ -153,7 +145,7 @@ class SweepConfig:
         """The grid, one dict per trial, in a fixed order."""
         out = []
         for (fs, groups), algo, scenarios, seed in itertools.product(self.feature_sets.items(), self.algos, self.scenario_sets, self.seeds):
-            trial_id = clean_id(f"{fs.replace('+', 'plus_')}-{algo}-{scenarios}-s{seed}")
+            trial_id = safe_name(f"{fs.replace('+', 'plus_')}-{algo}-{scenarios}-s{seed}")
             out.append({"id": trial_id, "feature_set": fs, "features": groups, "algo": algo, "scenarios": scenarios, "seed": seed})
         return out
 
@@ -248,14 +240,13 @@ def _trial_in_subprocess(args):
 
 def run_local(trials: list[dict], sweep_dir: Path, config: SweepConfig, workers: int, progress: bool) -> list[dict]:
     """Trials in ``workers`` processes (spawned: each has its own MuJoCo, numba and torch)."""
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor, as_completed
+    from concurrent.futures import as_completed
 
     from tqdm import tqdm
 
     results = []
     bar = tqdm(total=len(trials), desc=config.name, unit="trial", disable=not progress)
-    with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn")) as pool:
+    with worker_pool(workers) as pool:
         futures = {pool.submit(_trial_in_subprocess, (t, str(sweep_dir), config)): t for t in trials}
         for future in as_completed(futures):
             trial = futures[future]
@@ -331,7 +322,7 @@ def run_ray(trials: list[dict], sweep_dir: Path, config: SweepConfig, workers: i
             trainable,
             param_space={"trial": tune.grid_search(trials)},
             tune_config=tune.TuneConfig(max_concurrent_trials=workers),
-            run_config=tune.RunConfig(storage_path=str((sweep_dir / "ray_results").resolve()), name=clean_id(config.name), verbose=0),
+            run_config=tune.RunConfig(storage_path=str((sweep_dir / "ray_results").resolve()), name=safe_name(config.name), verbose=0),
         )
         grid = tuner.fit()
         errors = {r.config["trial"]["id"]: r.error for r in grid if r.error is not None}
@@ -382,7 +373,7 @@ def main(argv: list[str] | None = None) -> int:
                 built.add(kind)
     except ConfigError as exc:
         return error(str(exc) if str(args.config) in str(exc) else f"{args.config}: {exc}")
-    sweep_dir = args.out or Path("runs") / "sweeps" / clean_id(config.name)  # a name is no path: ../x stays in runs/sweeps
+    sweep_dir = args.out or Path("runs") / "sweeps" / safe_name(config.name)  # a name is no path: ../x stays in runs/sweeps
     folder = OutputFolder.claim(sweep_dir, "python -m train.sweep", record="sweep.yml")  # locked until the sweep ends
     if folder is None:
         return USAGE_ERROR
