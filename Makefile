@@ -33,8 +33,10 @@ benchmark: $(STAMP)
 grasp-demo: $(STAMP)
 	MUJOCO_GL=egl $(PY) -m envs.demo --out runs/demo
 
+# One test file per worker, a worker per core (a file's fixtures are made once); the slowest
+# tests are listed at the end.
 test: $(STAMP)
-	MUJOCO_GL=egl $(PY) -m pytest -q
+	MUJOCO_GL=egl $(PY) -m pytest -q -n auto --dist loadfile --durations=15
 
 # The documentation site in site/: docs/ and the API reference from the docstrings (mkdocs.yml).
 docs: $(STAMP)
