@@ -146,18 +146,15 @@ def test_ctrl_c_keeps_the_last_checkpoint(tmp_path):
 
 
 def test_same_seed_trains_the_same_model(tmp_path):
-    import torch
-
-    models = []
+    # The zips' weights byte for byte, read without loading (no pickles decoded).
+    weights = []
     for name in ("a", "b"):
         result = train("--timesteps", 256, "--eval-freq", 0, "--out", tmp_path / name, *FAST_PPO)
         assert result.returncode == 0, result.stderr
-        from stable_baselines3 import PPO
-
-        models.append(PPO.load(tmp_path / name / "final_model.zip", device="cpu").policy.state_dict())
-    assert models[0].keys() == models[1].keys()
-    for key in models[0]:
-        assert torch.equal(models[0][key], models[1][key]), key
+        with zipfile.ZipFile(tmp_path / name / "final_model.zip") as archive:
+            weights.append({entry: archive.read(entry) for entry in ("policy.pth", "policy.optimizer.pth")})
+    assert len(weights[0]["policy.pth"]) > 1000
+    assert weights[0] == weights[1]
 
 
 def test_resume_refuses_options_and_damaged_checkpoints_in_one_line_and_falls_back_when_one_is_gone(tmp_path):
