@@ -83,36 +83,55 @@ def env_kwargs_from_words(items: list[str], owners: dict[str, str]) -> dict:
 
 
 @contextlib.contextmanager
-def worker_pool(workers: int):
-    """A ``ProcessPoolExecutor`` of ``workers`` spawned processes (each its own MuJoCo, numba
-    and torch) that ends with its command.
-
-    A SIGTERM to the command is raised as ``KeyboardInterrupt``, and leaving the block by any
-    exception terminates the workers still running: killed sweeps used to leave their trials
-    training, two of them in one trial's folder once the sweep was restarted."""
-    import multiprocessing
+def sigterm_as_interrupt():
+    """Within the block a SIGTERM (``kill``, a batch scheduler's stop) raises ``KeyboardInterrupt``,
+    so it ends a command as Ctrl-C does: a training run records its last checkpoint, a sweep ends
+    its workers, and the command says how to resume.  Outside the main thread, which alone may set
+    handlers, it does nothing."""
     import signal
     import threading
-    from concurrent.futures import ProcessPoolExecutor
 
     def interrupt(signum, frame):
         raise KeyboardInterrupt
 
-    in_main = threading.current_thread() is threading.main_thread()  # only it may set handlers
+    in_main = threading.current_thread() is threading.main_thread()
     previous = signal.signal(signal.SIGTERM, interrupt) if in_main else None
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"))
     try:
-        yield pool
-    except BaseException:
-        for process in list((pool._processes or {}).values()):  # the executor has no public kill
-            process.terminate()
-        pool.shutdown(wait=True, cancel_futures=True)
-        raise
-    else:
-        pool.shutdown(wait=True)
+        yield
     finally:
         if in_main:
             signal.signal(signal.SIGTERM, previous)
+
+
+def run_command(main) -> None:
+    """``sys.exit(main())`` for a ``python -m`` entry point, under ``sigterm_as_interrupt``."""
+    with sigterm_as_interrupt():
+        status = main()
+    sys.exit(status)
+
+
+@contextlib.contextmanager
+def worker_pool(workers: int):
+    """A ``ProcessPoolExecutor`` of ``workers`` spawned processes (each its own MuJoCo, numba
+    and torch) that ends with its command.
+
+    Within it a SIGTERM is raised as ``KeyboardInterrupt`` (``sigterm_as_interrupt``), and leaving
+    the block by any exception terminates the workers still running: killed sweeps used to leave
+    their trials training, two of them in one trial's folder once the sweep was restarted."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    with sigterm_as_interrupt():
+        pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"))
+        try:
+            yield pool
+        except BaseException:
+            for process in list((pool._processes or {}).values()):  # the executor has no public kill
+                process.terminate()
+            pool.shutdown(wait=True, cancel_futures=True)
+            raise
+        else:
+            pool.shutdown(wait=True)
 
 
 def progress_printer(unit: str = "", stream=None):

@@ -18,7 +18,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from envs.cli import USAGE_ERROR, ArgumentParser, OutputError, OutputFolder, error, env_kwargs_from_words, progress_printer
+from envs.cli import USAGE_ERROR, ArgumentParser, OutputError, OutputFolder, env_kwargs_from_words, error, progress_printer, run_command
 from envs.scenarios import SCENARIO_SETS
 
 MAX_SEED = 2**62  # scenario seeds are stored as 64-bit integers (episodes.parquet)
@@ -141,4 +141,4 @@ def _evaluate(args, argv, env_kwargs, options) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    run_command(main)

@@ -129,12 +129,14 @@ def test_a_killed_run_resumes_to_the_same_final_step_count(tmp_path):
     assert record["status"] == "done" and record["steps"] == 3840 and record["resumed_from"] >= killed_at
 
 
-def test_ctrl_c_keeps_the_last_checkpoint(tmp_path):
+@pytest.mark.parametrize("stop", [signal.SIGINT, signal.SIGTERM], ids=["ctrl-c", "sigterm"])
+def test_ctrl_c_or_sigterm_keeps_the_last_checkpoint(tmp_path, stop):
+    # SIGTERM is how kill and batch schedulers stop a job: it used to end the run unrecorded.
     run = tmp_path / "run"
     cmd = [sys.executable, "-m", "train", "--no-progress", "--timesteps", 100000, "--eval-freq", 0, "--checkpoint-freq", 256, "--out", run, *FAST_PPO]
     proc = subprocess.Popen(list(map(str, cmd)), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     assert wait_for_checkpoint(run, proc)
-    proc.send_signal(signal.SIGINT)
+    proc.send_signal(stop)
     stdout, _ = proc.communicate(timeout=120)
     assert proc.returncode == 130 and "resume with" in stdout
     latest = run / "checkpoints" / (run / "checkpoints" / "LATEST").read_text()

@@ -15,7 +15,7 @@ import sys
 import textwrap
 from pathlib import Path
 
-from envs.cli import USAGE_ERROR, ArgumentParser, OutputError, OutputFolder, error, env_kwargs_from_words, parse_key_values
+from envs.cli import USAGE_ERROR, ArgumentParser, OutputError, OutputFolder, env_kwargs_from_words, error, parse_key_values, run_command
 from envs.cli import HelpFormatter as BaseHelpFormatter
 from train.config import ALGOS, RUN_KEYS, ConfigError, TrainConfig, load_hyperparams
 
@@ -155,4 +155,4 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    run_command(main)

@@ -16,7 +16,7 @@ import json
 import sys
 from pathlib import Path
 
-from envs.cli import USAGE_ERROR, ArgumentParser, OutputError, OutputFolder, error, make_out_dir, progress_printer
+from envs.cli import USAGE_ERROR, ArgumentParser, OutputError, OutputFolder, error, make_out_dir, progress_printer, run_command
 
 DEFAULT_TIMESTEPS = 400_000
 # Half the training environments draw from train, half from stress: a policy that has met
@@ -113,6 +113,9 @@ def main(argv: list[str] | None = None) -> int:
         return USAGE_ERROR
     try:
         result = benchmark(policy, args.episodes, args.seed, args.out)
+    except KeyboardInterrupt:
+        print(f"\ninterrupted: the same command benchmarks {policy} again", file=sys.stderr)
+        return 130
     except OutputError as exc:
         error(str(exc))
         return 1
@@ -122,4 +125,4 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    run_command(main)

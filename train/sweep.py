@@ -38,7 +38,7 @@ from pathlib import Path
 
 import yaml
 
-from envs.cli import USAGE_ERROR, ArgumentParser, OutputError, OutputFolder, error, json_safe, safe_name, worker_pool, write_atomic, write_json_atomic
+from envs.cli import USAGE_ERROR, ArgumentParser, OutputError, OutputFolder, error, json_safe, run_command, safe_name, worker_pool, write_atomic, write_json_atomic
 from envs.scenarios import SCENARIO_SETS
 from features.observations import validate_feature_groups
 from train.config import ALGOS, RUN_KEYS, ConfigError, TrainConfig, load_hyperparams, read_yaml
@@ -436,4 +436,4 @@ def _is_done(sweep_dir: Path, trial: dict) -> bool:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    run_command(main)
