@@ -139,11 +139,11 @@ def test_a_pickled_rng_state_or_replay_buffer_is_not_resumed(runs, tmp_path):
     _interrupted(rng)
     old = run("train", "--resume", rng, "--no-progress")
     assert old.returncode == 2 and "pickled rng.pkl" in one_line(old.stderr)
-    buffer = copy_run(runs, "sac", tmp_path / "b")
+    buffer = copy_run(runs, "sac", tmp_path / ("a_long_folder_name_" * 8))  # a long path keeps the file's name
     (checkpoint_of(buffer) / "replay_buffer.npz").write_bytes(payload_bytes(marker))
     _interrupted(buffer)
     replay = run("train", "--resume", buffer, "--no-progress")
-    assert replay.returncode == 2 and "replay_buffer.npz" in one_line(replay.stderr)
+    assert replay.returncode == 2 and "(UnsafeFileError: replay_buffer.npz holds a pickled object array" in one_line(replay.stderr)
     assert not marker.exists()
 
 

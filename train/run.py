@@ -194,7 +194,9 @@ def _saved_steps(run_dir: Path) -> int:
 
 
 def _unloadable(checkpoint: Path, exc: Exception) -> ConfigError:
-    return ConfigError(f"checkpoint {checkpoint} cannot be loaded ({type(exc).__name__}: {str(exc).strip()[:120]}); delete that folder to resume from the one before it")
+    # The file by its name in the checkpoint, so that a long path cannot cut the reason short.
+    reason = str(exc).strip().replace(f"{checkpoint}{os.sep}", "")[:120]
+    return ConfigError(f"checkpoint {checkpoint} cannot be loaded ({type(exc).__name__}: {reason}); delete that folder to resume from the one before it")
 
 
 class _Callbacks:
