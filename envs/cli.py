@@ -99,14 +99,19 @@ def sigterm_as_interrupt():
     try:
         yield
     finally:
-        if in_main:
+        if previous is not None:  # None: the handler was set outside Python and cannot be put back
             signal.signal(signal.SIGTERM, previous)
 
 
 def run_command(main) -> None:
-    """``sys.exit(main())`` for a ``python -m`` entry point, under ``sigterm_as_interrupt``."""
-    with sigterm_as_interrupt():
-        status = main()
+    """``sys.exit(main())`` for a ``python -m`` entry point, under ``sigterm_as_interrupt``; a stop
+    that the command does not handle itself (during its imports or checks) exits 130 in one line."""
+    try:
+        with sigterm_as_interrupt():
+            status = main()
+    except KeyboardInterrupt:
+        print("\ninterrupted", file=sys.stderr)
+        status = 130
     sys.exit(status)
 
 
@@ -126,9 +131,16 @@ def worker_pool(workers: int):
         try:
             yield pool
         except BaseException:
-            for process in list((pool._processes or {}).values()):  # the executor has no public kill
-                process.terminate()
-            pool.shutdown(wait=True, cancel_futures=True)
+            import signal
+
+            # A second Ctrl-C or SIGTERM must not cut the clean-up short and leave workers training.
+            blocked = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
+            try:
+                for process in list((pool._processes or {}).values()):  # the executor has no public kill
+                    process.terminate()
+                pool.shutdown(wait=True, cancel_futures=True)
+            finally:
+                signal.pthread_sigmask(signal.SIG_SETMASK, blocked)
             raise
         else:
             pool.shutdown(wait=True)

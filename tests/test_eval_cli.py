@@ -200,7 +200,8 @@ def test_summary_agrees_with_the_episodes_and_the_episodes_with_the_env(tmp_path
     assert max(slid) > 0  # the comparison covers a slide
 
 
-def test_ctrl_c_is_one_message_and_the_finished_policies_are_kept(tmp_path):
+@pytest.mark.parametrize("stop", ["SIGINT", "SIGTERM"], ids=["ctrl-c", "sigterm"])
+def test_ctrl_c_or_sigterm_is_one_message_and_the_finished_policies_are_kept(tmp_path, stop):
     import signal
     import time
 
@@ -211,7 +212,7 @@ def test_ctrl_c_is_one_message_and_the_finished_policies_are_kept(tmp_path):
     while not list((out / "policies").glob("zero*.json")) and proc.poll() is None and time.monotonic() < deadline:
         time.sleep(0.2)
     assert proc.poll() is None, proc.communicate()[1]  # still evaluating rule-based
-    proc.send_signal(signal.SIGINT)
+    proc.send_signal(getattr(signal, stop))
     _, stderr = proc.communicate(timeout=120)
     assert proc.returncode == 130 and "interrupted" in stderr and "Traceback" not in stderr
     again = run("eval", "--no-progress", "--episodes", 150, "--policy", "zero", "--no-figures", "--out", out)

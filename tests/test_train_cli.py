@@ -137,8 +137,8 @@ def test_ctrl_c_or_sigterm_keeps_the_last_checkpoint(tmp_path, stop):
     proc = subprocess.Popen(list(map(str, cmd)), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     assert wait_for_checkpoint(run, proc)
     proc.send_signal(stop)
-    stdout, _ = proc.communicate(timeout=120)
-    assert proc.returncode == 130 and "resume with" in stdout
+    stdout, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == 130 and "resume with" in stdout and "Traceback" not in stderr
     latest = run / "checkpoints" / (run / "checkpoints" / "LATEST").read_text()
     with zipfile.ZipFile(latest / "model.zip") as archive:
         assert archive.testzip() is None

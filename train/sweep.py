@@ -343,7 +343,7 @@ def run_ray(trials: list[dict], sweep_dir: Path, config: SweepConfig, workers: i
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
-    p = ArgumentParser(prog="python -m train.sweep", description=__doc__.split("\n\n")[0], epilog="Exit status: 0 every trial done, 1 some failed (the report is written), 2 bad options.")
+    p = ArgumentParser(prog="python -m train.sweep", description=__doc__.split("\n\n")[0], epilog="Exit status: 0 every trial done, 1 some failed (the report is written), 2 bad options, 130 stopped by Ctrl-C or SIGTERM (local backend; the same command resumes).")
     p.add_argument("config", type=Path, help=f"sweep YAML (SweepConfig's keys); shipped: {', '.join(sorted('train/sweeps/' + f.name for f in SWEEPS_DIR.glob('*.yml')))}")
     p.add_argument("--out", type=Path, default=None, help="sweep folder; None means runs/sweeps/<the config's name>")
     p.add_argument("--backend", choices=("local", "ray"), default="local", help="local processes, or Ray Tune")
