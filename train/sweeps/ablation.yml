@@ -1,5 +1,5 @@
 # The default feature ablation: which engineered features help a grip-force policy?
-# python -m train.sweep train/sweeps/ablation.yml --out runs/ablation_v04 --workers 1
+# python -m train.sweep train/sweeps/ablation.yml --out runs/ablation_v04 --workers 2
 # Every key is a SweepConfig field (train/sweep.py); --quick applies the `quick` block.
 name: ablation
 feature_sets:
@@ -8,13 +8,14 @@ feature_sets:
   +slip_dwt: [fsr_window, slip_dwt]           # + the Haar d1^2 slip energy (slip paper)
   +grip_decline: [fsr_window, grip_decline]   # + eq. 7's predicted grip decline
   papers: [fsr_window, weight_fft, slip_dwt, grip_decline]  # all of them: the default observation
-  +events: [fsr_window, events]               # + the knock and slip memory (features/events.py)
+# The knock and slip memory (features/events.py) was screened on one seed (docs/training.md);
+# add `+events: [fsr_window, events]` above to sweep it too (5 more trials).
 baseline_feature_set: fsr_window
 algos: [ppo]
 seeds: [0, 1, 2, 3, 4]
 scenario_sets: ["train,stress"]               # what the default policy trains on
-# The default budget (train.default_job): 30 trials of about 7 minutes each at about 1000
-# steps/s, with the periodic evaluation off (the final model, as the default job ships).
+# The default budget (train.default_job), with the periodic evaluation off (the final model, as
+# the default job ships): 25 trials of about 7 minutes each on a core, 10 with two at once.
 timesteps:
   ppo: 400000
 checkpoint_freq: 20000
