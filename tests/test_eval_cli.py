@@ -207,7 +207,8 @@ def test_ctrl_c_or_sigterm_is_one_message_and_the_finished_policies_are_kept(tmp
 
     out = tmp_path / "e"
     cmd = [sys.executable, "-m", "eval", "--no-progress", "--episodes", 150, "--policy", "zero", "--policy", "rule-based", "--no-figures", "--out", str(out)]
-    proc = subprocess.Popen(list(map(str, cmd)), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    # SIGINT as a terminal's, even where the suite was started in the background with it ignored.
+    proc = subprocess.Popen(list(map(str, cmd)), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.monotonic() + 240
     while not list((out / "policies").glob("zero*.json")) and proc.poll() is None and time.monotonic() < deadline:
         time.sleep(0.2)

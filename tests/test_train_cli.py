@@ -103,6 +103,12 @@ def test_unreadable_config_and_occupied_run_folder(tmp_path):
     assert again.returncode == 2 and "already holds a run" in again.stderr
 
 
+def ctrl_c_stops_it():
+    """A child's SIGINT as a terminal's: a shell that starts a job in the background (``make test
+    &``) hands it SIGINT ignored, and Python then never raises KeyboardInterrupt."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def wait_for_checkpoint(run, proc, limit_s=240):
     deadline = time.monotonic() + limit_s
     while time.monotonic() < deadline:
@@ -134,7 +140,7 @@ def test_ctrl_c_or_sigterm_keeps_the_last_checkpoint(tmp_path, stop):
     # SIGTERM is how kill and batch schedulers stop a job: it used to end the run unrecorded.
     run = tmp_path / "run"
     cmd = [sys.executable, "-m", "train", "--no-progress", "--timesteps", 100000, "--eval-freq", 0, "--checkpoint-freq", 256, "--out", run, *FAST_PPO]
-    proc = subprocess.Popen(list(map(str, cmd)), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(list(map(str, cmd)), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, preexec_fn=ctrl_c_stops_it)
     assert wait_for_checkpoint(run, proc)
     proc.send_signal(stop)
     stdout, stderr = proc.communicate(timeout=120)
