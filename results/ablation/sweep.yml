@@ -28,7 +28,7 @@ seeds:
 scenario_sets:
 - train,stress
 timesteps:
-  ppo: 100000
+  ppo: 400000
 hyperparams: {}
 env_kwargs: {}
 train_eval_freq: 0

@@ -1,5 +1,5 @@
 # The default feature ablation: which engineered features help a grip-force policy?
-# python -m train.sweep train/sweeps/ablation.yml --out runs/ablation_v04 --workers 2
+# python -m train.sweep train/sweeps/ablation.yml --out runs/ablation --workers 2
 # Every key is a SweepConfig field (train/sweep.py); --quick applies the `quick` block.
 name: ablation
 feature_sets:

@@ -4,10 +4,13 @@ features:
 - grip_decline
 scenarios: train,stress
 eval_scenarios: val
-timesteps: 100000
+timesteps: 400000
 seed: 2
 n_envs: 2
-normalize: true
+normalize:
+  norm_obs: true
+  norm_reward: true
+  clip_reward: 1000.0
 eval_freq: 0
 eval_episodes: 10
 checkpoint_freq: 20000
@@ -27,4 +30,3 @@ hyperparams:
     net_arch:
     - 64
     - 64
-    activation_fn: Tanh
