@@ -124,6 +124,7 @@ def worker_pool(workers: int):
     the block by any exception terminates the workers still running: killed sweeps used to leave
     their trials training, two of them in one trial's folder once the sweep was restarted."""
     import multiprocessing
+    import signal
     from concurrent.futures import ProcessPoolExecutor
 
     with sigterm_as_interrupt():
@@ -131,8 +132,6 @@ def worker_pool(workers: int):
         try:
             yield pool
         except BaseException:
-            import signal
-
             # A second Ctrl-C or SIGTERM must not cut the clean-up short and leave workers training.
             blocked = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
             try:

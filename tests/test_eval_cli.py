@@ -10,6 +10,8 @@ import sys
 import pytest
 import yaml
 
+from test_train_cli import ctrl_c_stops_it
+
 
 def run(*args, timeout=600):
     return subprocess.run([sys.executable, "-m", *map(str, args)], capture_output=True, text=True, timeout=timeout)
@@ -207,8 +209,7 @@ def test_ctrl_c_or_sigterm_is_one_message_and_the_finished_policies_are_kept(tmp
 
     out = tmp_path / "e"
     cmd = [sys.executable, "-m", "eval", "--no-progress", "--episodes", 150, "--policy", "zero", "--policy", "rule-based", "--no-figures", "--out", str(out)]
-    # SIGINT as a terminal's, even where the suite was started in the background with it ignored.
-    proc = subprocess.Popen(list(map(str, cmd)), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    proc = subprocess.Popen(list(map(str, cmd)), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, preexec_fn=ctrl_c_stops_it)
     deadline = time.monotonic() + 240
     while not list((out / "policies").glob("zero*.json")) and proc.poll() is None and time.monotonic() < deadline:
         time.sleep(0.2)

@@ -25,7 +25,6 @@ def test_ray_backend_runs_a_two_trial_sweep(tmp_path):
     shutil.rmtree(out / "ray_results", ignore_errors=True)
 
 
-
 LISTENING = r'''
 import json, os, socket
 from pathlib import Path

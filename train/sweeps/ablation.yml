@@ -15,7 +15,8 @@ algos: [ppo]
 seeds: [0, 1, 2, 3, 4]
 scenario_sets: ["train,stress"]               # what the default policy trains on
 # The default budget (train.default_job), with the periodic evaluation off (the final model, as
-# the default job ships): 25 trials of about 7 minutes each on a core, 10 with two at once.
+# the default job ships): 25 trials of 5.5-14 minutes each, 1 h 50 min two at a time on 2 cores
+# (results/ablation/COMMAND.md).
 timesteps:
   ppo: 400000
 checkpoint_freq: 20000
