@@ -1,5 +1,5 @@
 """Engineered features from the FSR stream: FFT weight estimate, Haar-DWT slip energy, the
-grip-force-decline model, and feature groups as observations.
+grip-force-decline model, the FSR-read load, and feature groups as observations.
 
 Plain numpy and pywavelets (the observation wrapper also needs gymnasium), no MuJoCo, so
 the same code runs on simulated traces and on recorded ones (``python -m features analyze``).
@@ -17,6 +17,7 @@ from features.slip import (
     predict_grip_decline,
     slip_declarations,
 )
+from features.load import LoadTracker, load_trace
 from features.stiffness import StiffnessEstimate, estimate_stiffness
 from features.streaming import ImpulseOnsetDetector, StreamingMassEstimator
 from features.weight import MASS_METHODS, MassEstimate, estimate_mass, frequency_from_mass, mass_from_frequency
@@ -32,6 +33,7 @@ __all__ = [
     "FeatureObservation",
     "GripDeclineFit",
     "ImpulseOnsetDetector",
+    "LoadTracker",
     "MassEstimate",
     "SlipDetector",
     "StiffnessEstimate",
@@ -41,6 +43,7 @@ __all__ = [
     "fit_grip_decline",
     "haar_d1_energy",
     "haar_d1_energy_per_sample",
+    "load_trace",
     "frequency_from_mass",
     "mass_from_frequency",
     "predict_grip_decline",

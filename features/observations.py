@@ -16,6 +16,7 @@ Layout, in this order (groups not chosen are left out; the motor block is always
 | ``slip_dwt`` | latest d1^2, largest d1^2 of the current or last slip event, slip declared this step, in a slip event | N^2, N^2, 1, 1 |
 | ``grip_decline`` | grip-force decline predicted by eq. 7 from that event's largest d1^2 (0 before any slip) | N |
 | ``events`` | knock trace, time since the last knock, slip trace, time since the last declared slip (``features.events``: each knock or slip adds 1 to its trace, which decays with tau = 1 s; times capped at 1 s) | 1, s, 1, s |
+| ``load`` | the wall's friction on the thumb read off the tilted FSR and the motor force, smoothed over 0.1 s, and its change since the settled grasp (``features.load``: it rises as a pour fills the cup) | N, N |
 | ``true_mass`` | the cup's true mass (oracle, for upper-bound ablations) | kg |
 
 With ``["fsr_window"]`` alone the observation equals the unwrapped environment's.  The
@@ -35,15 +36,16 @@ import numpy as np
 from gymnasium import spaces
 
 from features.events import EventMemory
+from features.load import LoadTracker
 from features.slip import SLIP_THRESHOLD_D1SQ, SlipDetector, predict_grip_decline
 from features.stiffness import stiffness_from_settled_grasp
 from features.streaming import StreamingMassEstimator
 from features.weight import MASS_METHODS
 
-FEATURE_GROUPS = ("fsr_window", "weight_fft", "slip_dwt", "grip_decline", "events", "true_mass")
+FEATURE_GROUPS = ("fsr_window", "weight_fft", "slip_dwt", "grip_decline", "events", "load", "true_mass")
 # What the default policy observes: the raw window with the papers' features (no oracle).
 DEFAULT_FEATURE_GROUPS = ("fsr_window", "weight_fft", "slip_dwt", "grip_decline")
-GROUP_SIZES = {"weight_fft": 4, "slip_dwt": 4, "grip_decline": 1, "events": 4, "true_mass": 1}
+GROUP_SIZES = {"weight_fft": 4, "slip_dwt": 4, "grip_decline": 1, "events": 4, "load": 2, "true_mass": 1}
 N_MOTOR = 5
 DEFAULT_STIFFNESS_N_PER_M = 38343.0  # plastic cup, weight paper Table I
 
@@ -89,6 +91,7 @@ class FeatureObservation(gym.ObservationWrapper):
         # The knock and slip memories exist only with their group: nothing else reads them.
         with_events = "events" in self.feature_groups
         self.knocks, self.slips = (EventMemory(fs_hz), EventMemory(fs_hz)) if with_events else (None, None)
+        self.load = LoadTracker(fs_hz) if "load" in self.feature_groups else None
         size = N_MOTOR + sum(GROUP_SIZES.get(g, self.history) for g in self.feature_groups)
         self.observation_space = spaces.Box(-np.inf, np.inf, (size,), np.float32)
         self._obs = np.zeros(size, dtype=np.float32)
@@ -111,12 +114,17 @@ class FeatureObservation(gym.ObservationWrapper):
         self.mass = StreamingMassEstimator(1000.0, self._calibrated_stiffness(obs), method=self._mass_method)
         # The settled grasp the environment has been logging: warm the estimators up on it.
         self._consume(obs[: self.history])
+        if self.load is not None:  # the grasp's last period sets the load's starting point
+            self.load.reset()
+            self.load.update_block(obs[self.history - self.period : self.history].tolist(), float(obs[self.history + 1]))
         return self.observation(obs), info
 
     def step(self, action):
         obs, reward, terminated, truncated, info = self.env.step(action)
         n = int(info.get("samples", self.period))  # a step that ends the episode may be shorter
         self._consume(obs[self.history - n : self.history])
+        if self.load is not None:
+            self.load.update_block(obs[self.history - n : self.history].tolist(), float(obs[self.history + 1]))
         return self.observation(obs), reward, terminated, truncated, info
 
     def _calibrated_stiffness(self, obs: np.ndarray) -> float:
@@ -165,6 +173,8 @@ class FeatureObservation(gym.ObservationWrapper):
             extra.append(self._decline_n)
         if self._with_events:
             extra += (self.knocks.trace, self.knocks.since_s, self.slips.trace, self.slips.since_s)
+        if self.load is not None:
+            extra += (self.load.load_n, self.load.change_n)
         if self._with_true_mass:
             extra.append(self.env.unwrapped.sim.cup_mass_kg)
         return extra

@@ -146,3 +146,38 @@ def test_margin_oracle_drops_every_cup_below_the_holding_force(tmp_path):
     assert below["margin"] == 0.5 and below["dropped"] == 1.0 and below["lost_wilson"][1] == 1.0
     assert above["mean_grip_force_n"] > below["mean_grip_force_n"]
     assert json.loads((out / "run.json").read_text())["status"] == "done"
+
+
+def test_load_follow_at_gain_zero_is_the_zero_policy_and_a_gain_adds_grip(tmp_path):
+    import gymnasium as gym
+    import numpy as np
+
+    import envs
+    from eval.experiments import load_follow
+
+    out = tmp_path / "follow"
+    assert load_follow.main(["--scenarios", "heldout", "--episodes", "2", "--seed", "5", "--gains", "0,4", "--deadband-n", "0", "--out", str(out)]) == 0
+    zero, strong = json.loads((out / "load_follow.json").read_text())["gains"]
+    env = gym.make(envs.ENV_ID, scenario="heldout")
+    grips, margins = [], []
+    for seed in (5, 6):
+        env.reset(seed=seed)
+        grip, holding, done = [], [], False
+        while not done:
+            _, _, terminated, truncated, info = env.step(np.zeros(1, dtype=np.float32))
+            grip.append(info["grip_force_n"])
+            holding.append(info["holding_force_n"])
+            done = terminated or truncated
+        grips.append(np.mean(grip))
+        margins.append(np.mean(np.asarray(grip) / np.asarray(holding)))
+    assert zero["mean_grip_force_n"] == pytest.approx(np.mean(grips), rel=1e-12)
+    assert zero["median_safety_margin"] == pytest.approx(np.median(margins), rel=1e-12)
+    assert strong["mean_grip_force_n"] > zero["mean_grip_force_n"]
+
+
+@pytest.mark.parametrize("args, match", [(["--gains", "1,-2"], "--gains"), (["--deadband-n", "-1"], "--deadband-n")])
+def test_load_follow_refuses_bad_settings(tmp_path, capsys, args, match):
+    from eval.experiments import load_follow
+
+    assert load_follow.main([*args, "--out", str(tmp_path / "x")]) == 2
+    assert match in capsys.readouterr().err and not (tmp_path / "x").exists()

@@ -23,7 +23,7 @@ COMBINATIONS = [list(c) for r in range(1, len(FEATURE_GROUPS) + 1) for c in iter
 def test_every_feature_combination_has_the_documented_size_and_steps():
     from features.observations import GROUP_SIZES, N_MOTOR
 
-    assert len(COMBINATIONS) == 2 ** len(FEATURE_GROUPS) - 1 == 63
+    assert len(COMBINATIONS) == 2 ** len(FEATURE_GROUPS) - 1 == 127
     for groups in COMBINATIONS:
         env = gym.make(envs.ENV_ID, feature_groups=groups, episode_duration_s=0.2)
         size = N_MOTOR + sum(GROUP_SIZES.get(g, 32) for g in groups)  # fsr_window: 32 samples

@@ -10,6 +10,8 @@ fields); none changes a module's attributes.
 - ``independence``: the protocols on several seeds and with every knock a sample later
   (``results/paper_seeds/``).
 - ``knock_phases``: one trial over 8 knock times a quarter sample apart.
+- ``margin_oracle``: a grip a fixed margin over the true holding force (an upper bound).
+- ``load_follow``: a rule that adds grip as the FSR-read load (``features.load``) grows.
 
 The v0 physics' searches (``results/calibration_search/``, ``results/placement_check/``) were
 made by commands retired with ``ProstheticGrasp-v0``'s wall texture; their READMEs say where to

@@ -15,12 +15,11 @@ Wilson interval and the mean grip force.
 from __future__ import annotations
 
 import sys
-from pathlib import Path
 
 import numpy as np
 
-from envs.cli import ArgumentParser, OutputFolder, error, git_commit, write_json_atomic
-from envs.scenarios import SCENARIO_SETS
+from envs.cli import error
+from eval.experiments.scripted import episode_error, episode_parser, numbers, run_in_folder
 
 DEFAULT_MARGINS = (1.0, 1.2, 1.4, 1.6, 2.0)
 
@@ -54,40 +53,21 @@ def run_oracle(margin: float, scenarios: str, seeds) -> dict:
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
-    p = ArgumentParser(prog="python -m eval.experiments.margin_oracle", description=__doc__.split("\n\n")[0])
-    p.add_argument("--scenarios", default="stress", help=f"scenario set: {', '.join(sorted(SCENARIO_SETS))}")
-    p.add_argument("--episodes", type=int, default=200, help="episodes per margin (scenario seeds seed .. seed+episodes-1)")
-    p.add_argument("--seed", type=int, default=1_000_000, help="first scenario seed")
+    p = episode_parser("margin_oracle", __doc__, "stress")
     p.add_argument("--margins", default=",".join(map(str, DEFAULT_MARGINS)), help="comma-separated grip margins over the holding force, each >= 0")
-    p.add_argument("--out", type=Path, required=True, help="output folder")
     args = p.parse_args(argv)
-    if args.scenarios not in SCENARIO_SETS:
-        return error(f"--scenarios must be one of {', '.join(sorted(SCENARIO_SETS))}, got {args.scenarios!r}")
-    if args.episodes < 1 or args.seed < 0:
-        return error(f"--episodes must be >= 1 and --seed >= 0, got {args.episodes} and {args.seed}")
-    try:
-        margins = [float(m) for m in args.margins.split(",")]
-    except ValueError:
-        margins = []
-    if not margins or min(margins) < 0:
+    margins = numbers(args.margins)
+    if message := episode_error(args):
+        return error(message)
+    if not margins:
         return error(f"--margins must be comma-separated numbers >= 0, got {args.margins!r}")
-    command = "python -m eval.experiments.margin_oracle " + " ".join(argv)
-    identity = {"scenarios": args.scenarios, "episodes": args.episodes, "first_seed": args.seed}
-    folder = OutputFolder.claim(args.out, "python -m eval.experiments.margin_oracle", identity)
-    if folder is None:
-        return 2
-    with folder:
-        record = {"command": command, "status": "running", **identity, "git_commit": git_commit()}
-        write_json_atomic(args.out / "run.json", record)
-        seeds = range(args.seed, args.seed + args.episodes)
-        results = []
-        for margin in margins:
-            results.append(run_oracle(margin, args.scenarios, seeds))
-            r = results[-1]
-            print(f"margin {margin:.2f}: lost {r['lost']:.3f} [{r['lost_wilson'][0]:.3f}, {r['lost_wilson'][1]:.3f}]  grip {r['mean_grip_force_n']:.2f} N")
-        write_json_atomic(args.out / "margin_oracle.json", {"command": command, **identity, "margins": results})
-        write_json_atomic(args.out / "run.json", {**record, "status": "done"})
-    return 0
+
+    def run_one(margin, seeds):
+        r = run_oracle(margin, args.scenarios, seeds)
+        print(f"margin {margin:.2f}: lost {r['lost']:.3f} [{r['lost_wilson'][0]:.3f}, {r['lost_wilson'][1]:.3f}]  grip {r['mean_grip_force_n']:.2f} N")
+        return r
+
+    return run_in_folder("margin_oracle", argv, args, margins, run_one, "margins")
 
 
 if __name__ == "__main__":
