@@ -8,6 +8,7 @@ feature_sets:
   +slip_dwt: [fsr_window, slip_dwt]           # + the Haar d1^2 slip energy (slip paper)
   +grip_decline: [fsr_window, grip_decline]   # + eq. 7's predicted grip decline
   papers: [fsr_window, weight_fft, slip_dwt, grip_decline]  # all of them: the default observation
+  papers+load: [fsr_window, weight_fft, slip_dwt, grip_decline, load]  # + the FSR-read load (features/load.py)
 # The knock and slip memory (features/events.py) was screened on one seed (docs/training.md);
 # add `+events: [fsr_window, events]` above to sweep it too (5 more trials).
 baseline_feature_set: fsr_window
@@ -15,8 +16,8 @@ algos: [ppo]
 seeds: [0, 1, 2, 3, 4]
 scenario_sets: ["train,stress"]               # what the default policy trains on
 # The default budget (train.default_job), with the periodic evaluation off (the final model, as
-# the default job ships): 25 trials of 5.5-14 minutes each, 1 h 50 min two at a time on 2 cores
-# (results/ablation/COMMAND.md).
+# the default job ships): 30 trials of 5.5-14 minutes each, about 2 h 10 min two at a time on 2
+# cores (results/ablation/COMMAND.md).
 timesteps:
   ppo: 400000
 checkpoint_freq: 20000
