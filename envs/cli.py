@@ -103,6 +103,34 @@ def sigterm_as_interrupt():
             signal.signal(signal.SIGTERM, previous)
 
 
+@contextlib.contextmanager
+def stops_deferred():
+    """Within the block Ctrl-C and SIGTERM wait: a stop that arrives is raised as
+    ``KeyboardInterrupt`` when the block ends, so the clean-up that a first stop started (ending
+    workers, recording a run) is not cut short by a second one.  Python runs signal handlers in
+    the main thread whichever thread the signal reached, so the handlers are swapped (a signal
+    mask would hold the signal off the main thread only).  Outside the main thread it does
+    nothing."""
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    arrived = []
+    # A stop that would have been ignored (a shell hands background jobs SIGINT ignored) stays so.
+    held = [s for s in (signal.SIGINT, signal.SIGTERM) if signal.getsignal(s) is not signal.SIG_IGN]
+    previous = {s: signal.signal(s, lambda signum, frame: arrived.append(signum)) for s in held}
+    try:
+        yield
+    finally:
+        for signum, handler in previous.items():
+            if handler is not None:  # None: set outside Python, cannot be put back
+                signal.signal(signum, handler)
+    if arrived:
+        raise KeyboardInterrupt
+
+
 def run_command(main) -> None:
     """``sys.exit(main())`` for a ``python -m`` entry point, under ``sigterm_as_interrupt``; a stop
     that the command does not handle itself (during its imports or checks) exits 130 in one line."""
@@ -124,7 +152,6 @@ def worker_pool(workers: int):
     the block by any exception terminates the workers still running: killed sweeps used to leave
     their trials training, two of them in one trial's folder once the sweep was restarted."""
     import multiprocessing
-    import signal
     from concurrent.futures import ProcessPoolExecutor
 
     with sigterm_as_interrupt():
@@ -133,13 +160,10 @@ def worker_pool(workers: int):
             yield pool
         except BaseException:
             # A second Ctrl-C or SIGTERM must not cut the clean-up short and leave workers training.
-            blocked = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
-            try:
+            with stops_deferred():
                 for process in list((pool._processes or {}).values()):  # the executor has no public kill
                     process.terminate()
                 pool.shutdown(wait=True, cancel_futures=True)
-            finally:
-                signal.pthread_sigmask(signal.SIG_SETMASK, blocked)
             raise
         else:
             pool.shutdown(wait=True)

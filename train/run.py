@@ -31,7 +31,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from envs.cli import OutputError, git_commit, package_versions, write_atomic, write_json_atomic
+from envs.cli import OutputError, git_commit, package_versions, stops_deferred, write_atomic, write_json_atomic
 from train.algos import algo_class, default_policy
 from train import model_files
 from train.config import ENV_ID, RUN_KEYS, ConfigError, TrainConfig, build_policy_kwargs, check_finite_numbers, vecnormalize_kwargs
@@ -398,21 +398,24 @@ def train(config: TrainConfig, run_dir: Path, *, resume: bool = False, progress:
         except OSError:  # the disk that failed the run may refuse the record too
             pass
         raise
-    elapsed = time.perf_counter() - started
-    fps = (model.num_timesteps - start_steps) / elapsed if elapsed > 0 else None
-    if status == STATUS_DONE:
-        model.save(run_dir / "final_model.zip")
-        if config.normalize:
-            model_files.save_vecnormalize(train_env, run_dir / "vecnormalize.npz")
-        save_checkpoint(run_dir, model, train_env)
-        for name in ("best_model.zip", "best_vecnormalize.npz"):
-            if (run_dir / "best" / name).exists():
-                shutil.copyfile(run_dir / "best" / name, run_dir / name)
-    # A resume with nothing left to train measures no speed: keep the one recorded.
-    speed = {"train_steps_per_s": fps} if model.num_timesteps > start_steps else {}
-    # What is on disk is what a resume starts from: after Ctrl-C, the last checkpoint's steps.
-    steps = model.num_timesteps if status == STATUS_DONE else _saved_steps(run_dir)
-    _update_run_json(run_dir, status=status, steps=steps, **speed)
+    # A second Ctrl-C or SIGTERM waits until the run's files and record are written, so that
+    # run.json never stays "running" for a run that has stopped.
+    with stops_deferred():
+        elapsed = time.perf_counter() - started
+        fps = (model.num_timesteps - start_steps) / elapsed if elapsed > 0 else None
+        if status == STATUS_DONE:
+            model.save(run_dir / "final_model.zip")
+            if config.normalize:
+                model_files.save_vecnormalize(train_env, run_dir / "vecnormalize.npz")
+            save_checkpoint(run_dir, model, train_env)
+            for name in ("best_model.zip", "best_vecnormalize.npz"):
+                if (run_dir / "best" / name).exists():
+                    shutil.copyfile(run_dir / "best" / name, run_dir / name)
+        # A resume with nothing left to train measures no speed: keep the one recorded.
+        speed = {"train_steps_per_s": fps} if model.num_timesteps > start_steps else {}
+        # What is on disk is what a resume starts from: after Ctrl-C, the last checkpoint's steps.
+        steps = model.num_timesteps if status == STATUS_DONE else _saved_steps(run_dir)
+        _update_run_json(run_dir, status=status, steps=steps, **speed)
     train_env.close()
     eval_env.close()
     return json.loads((run_dir / "run.json").read_text())

@@ -1,0 +1,48 @@
+"""How the long commands take a stop: SIGTERM as Ctrl-C, and a second stop held off during clean-up.
+
+The commands themselves are stopped in test_train_cli, test_eval_cli and test_sweep; these check the
+two mechanisms by hand, with SIGTERM, whose handler the test sets (a SIGINT may be ignored by the
+shell that started the suite)."""
+
+import os
+import signal
+
+import pytest
+
+from envs.cli import sigterm_as_interrupt, stops_deferred
+
+
+def test_sigterm_raises_keyboard_interrupt_inside_the_block_only():
+    before = signal.getsignal(signal.SIGTERM)
+    with pytest.raises(KeyboardInterrupt):
+        with sigterm_as_interrupt():
+            os.kill(os.getpid(), signal.SIGTERM)
+            for _ in range(10**6):  # the handler runs between bytecodes
+                pass
+    assert signal.getsignal(signal.SIGTERM) is before
+
+
+def test_a_stop_during_clean_up_waits_until_the_clean_up_is_done():
+    steps = []
+    with pytest.raises(KeyboardInterrupt):
+        with sigterm_as_interrupt():
+            with stops_deferred():
+                os.kill(os.getpid(), signal.SIGTERM)
+                for _ in range(10**6):  # time enough for a signal to be delivered, were it not held
+                    pass
+                steps.append("cleaned up")
+            steps.append("after the block")  # the held stop arrives as the block ends
+    assert steps == ["cleaned up"]
+
+
+def test_an_ignored_ctrl_c_stays_ignored_and_handlers_come_back():
+    before = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        with sigterm_as_interrupt():
+            handler = signal.getsignal(signal.SIGTERM)
+            with stops_deferred():
+                assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN
+                assert signal.getsignal(signal.SIGTERM) is not handler
+            assert signal.getsignal(signal.SIGTERM) is handler
+    finally:
+        signal.signal(signal.SIGINT, before)
