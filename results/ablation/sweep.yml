@@ -16,6 +16,12 @@ feature_sets:
   - weight_fft
   - slip_dwt
   - grip_decline
+  papers+load:
+  - fsr_window
+  - weight_fft
+  - slip_dwt
+  - grip_decline
+  - load
 baseline_feature_set: fsr_window
 algos:
 - ppo
