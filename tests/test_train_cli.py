@@ -63,6 +63,9 @@ def test_each_algorithm_trains_a_few_hundred_steps(tmp_path, algo, extra):
         (["--hyperparams", "policy_kwargs={net_arch: [-1]}"], "hyperparams of ppo: Trying to create tensor with negative dimension"),
         (["--timestepz", "5"], "error: unrecognized arguments: --timestepz 5 (see python -m train --help)"),
         (["--hyperparams", "n_envs=2.5"], "--n-envs must be an integer >= 1, got 2.5"),  # was truncated to 2
+        (["--env-kwargs", "stress:excess_force_weight=0.25"], "--env-kwargs stress:KEY=VALUE names a set this run does not train on; --scenarios is train"),
+        (["--scenarios", "train,stress", "--env-kwargs", "stress:scenario=train"], "--env-kwargs sets the environment's options; scenario is --scenarios"),
+        (["--scenarios", "train,stress", "--env-kwargs", "stress:excess_force_weight=-1"], "env_kwargs: excess_force_weight"),
     ],
 )
 def test_bad_input_is_one_line_before_training(tmp_path, args, message):
@@ -197,3 +200,23 @@ def test_resume_of_an_empty_config_is_one_line(tmp_path):
     (tmp_path / "run" / "config.yml").write_text("")
     result = train("--resume", tmp_path / "run")
     assert result.returncode == 2 and "is not a run configuration" in result.stderr and "Traceback" not in result.stderr
+
+
+def test_a_scenario_sets_env_kwargs_reach_its_environments_only(tmp_path):
+    from train.__main__ import build_parser, config_from_args
+    from train.run import make_vec_env
+
+    args = build_parser().parse_args(["--scenarios", "train,stress", "--n-envs", "3", "--env-kwargs", "excess_force_weight=0.5", "stress:excess_force_weight=0.25", "stress:smooth_weight=0.1", "--out", str(tmp_path / "x")])
+    config = config_from_args(args)
+    assert config.env_kwargs == {"excess_force_weight": 0.5}
+    assert config.scenario_env_kwargs == {"stress": {"excess_force_weight": 0.25, "smooth_weight": 0.1}}
+    vec = make_vec_env(config, config.scenarios, config.n_envs, seed=0)
+    weights = [(e.unwrapped.scenario_set.name, e.unwrapped.excess_force_weight, e.unwrapped.smooth_weight) for e in vec.envs]
+    assert weights == [("train", 0.5, 0.5), ("stress", 0.25, 0.1), ("train", 0.5, 0.5)]
+    # A run records them, and a resume builds the same environments from its config.yml.
+    out = tmp_path / "run"
+    result = train("--scenarios", "train,stress", "--timesteps", 64, "--eval-freq", 0, "--env-kwargs", "stress:excess_force_weight=0.25", "--out", out, *FAST_PPO)
+    assert result.returncode == 0, result.stderr
+    from train.run import load_run_config
+
+    assert load_run_config(out).scenario_env_kwargs == {"stress": {"excess_force_weight": 0.25}}

@@ -84,7 +84,7 @@ def build_parser() -> ArgumentParser:
     p.add_argument("--resume", type=Path, default=None, help="continue the run in this folder from its last checkpoint")
     p.add_argument("--config", type=Path, default=None, help="YAML hyperparameter file (rl-baselines3-zoo layout) instead of the algorithm's default")
     p.add_argument("--hyperparams", nargs="*", default=[], metavar="KEY=VALUE", help="override single hyperparameters (YAML values)")
-    p.add_argument("--env-kwargs", nargs="*", default=[], metavar="KEY=VALUE", help="keyword arguments of the environment (YAML values), e.g. excess_force_weight=0.5; recorded in config.yml's env_kwargs")
+    p.add_argument("--env-kwargs", nargs="*", default=[], metavar="[SET:]KEY=VALUE", help="keyword arguments of the environment (YAML values), e.g. excess_force_weight=0.5; with SET: for the environments of that training scenario set only, e.g. stress:excess_force_weight=0.25; recorded in config.yml's env_kwargs and scenario_env_kwargs")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     return p
 
@@ -96,8 +96,15 @@ def config_from_args(args) -> TrainConfig:
     except ValueError as exc:
         raise ConfigError(str(exc)) from None
     values = {"hyperparams": {k: v for k, v in hyper.items() if k not in RUN_KEYS}}
+    owners = {"feature_groups": "--features", "scenario": "--scenarios"}
+    per_set: dict[str, list[str]] = {}
+    for word in args.env_kwargs:  # SET:KEY=VALUE: a colon before the key's end names the set
+        if ":" in word.split("=", 1)[0]:
+            name, item = word.split(":", 1)
+            per_set.setdefault(name, []).append(item)
     try:
-        values["env_kwargs"] = env_kwargs_from_words(args.env_kwargs, {"feature_groups": "--features", "scenario": "--scenarios"})
+        values["env_kwargs"] = env_kwargs_from_words([w for w in args.env_kwargs if ":" not in w.split("=", 1)[0]], owners)
+        values["scenario_env_kwargs"] = {name: env_kwargs_from_words(items, owners) for name, items in per_set.items()}
     except ValueError as exc:
         raise ConfigError(str(exc)) from None
     for f in dataclasses.fields(TrainConfig):

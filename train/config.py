@@ -121,6 +121,7 @@ class TrainConfig:
     checkpoint_freq: int = setting(10_000, "checkpoint every this many environment steps", unit="steps")
     torch_threads: int = setting(1, "torch threads (torch.set_num_threads); 1 makes a seed reproduce the same model")
     env_kwargs: dict = setting({}, f"extra keyword arguments of {ENV_ID}", option=False)
+    scenario_env_kwargs: dict = setting({}, "per training scenario set, keyword arguments that its environments take over env_kwargs (--env-kwargs SET:KEY=VALUE), e.g. a reward weight on stress only", option=False)
     hyperparams: dict = setting({}, f"SB3 constructor arguments: the hyperparameter file's (less {', '.join(RUN_KEYS)}), then --hyperparams overrides", option=False)
 
     def validate(self) -> "TrainConfig":
@@ -145,6 +146,12 @@ class TrainConfig:
         if self.seed > MAX_SEED:
             # numpy and SB3 take 32-bit seeds, and the environments' seeds run above this one.
             raise ConfigError(f"--seed must be an integer in [0, {MAX_SEED}], got {self.seed}")
+        per_set = self.scenario_env_kwargs
+        if not isinstance(per_set, dict) or not all(isinstance(k, dict) for k in per_set.values()):
+            raise ConfigError(f"scenario_env_kwargs must map scenario sets to keyword arguments, got {per_set!r}")
+        stray = sorted(set(per_set) - set(sets))
+        if stray:
+            raise ConfigError(f"--env-kwargs {stray[0]}:KEY=VALUE names a set this run does not train on; --scenarios is {self.scenarios}")
         if not isinstance(self.hyperparams, dict):
             raise ConfigError(f"hyperparams must be a mapping of SB3 arguments, got {self.hyperparams!r}")
         self.hyperparams = resolve_action_noise(self.hyperparams)

@@ -52,7 +52,8 @@ def seed_everything(seed: int, torch_threads: int) -> None:
 def make_vec_env(config: TrainConfig, scenario: str, n_envs: int, seed: int):
     """``n_envs`` monitored environments of the config's features in a ``DummyVecEnv``;
     ``scenario`` names one scenario set or several, comma-separated, dealt to the
-    environments in turn (environment ``i`` takes set ``i mod len``)."""
+    environments in turn (environment ``i`` takes set ``i mod len``), each with the config's
+    ``env_kwargs`` and its set's ``scenario_env_kwargs`` over them."""
     import gymnasium as gym
     from stable_baselines3.common.monitor import Monitor
     from stable_baselines3.common.vec_env import DummyVecEnv
@@ -63,7 +64,9 @@ def make_vec_env(config: TrainConfig, scenario: str, n_envs: int, seed: int):
 
     def make(rank: int):
         def thunk():
-            env = gym.make(ENV_ID, scenario=sets[rank % len(sets)], feature_groups=list(config.features), **config.env_kwargs)
+            name = sets[rank % len(sets)]
+            kwargs = {**config.env_kwargs, **config.scenario_env_kwargs.get(name, {})}
+            env = gym.make(ENV_ID, scenario=name, feature_groups=list(config.features), **kwargs)
             return Monitor(env, info_keywords=("dropped", "crushed", "slip_distance_m"))
 
         return thunk
