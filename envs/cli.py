@@ -105,30 +105,46 @@ def sigterm_as_interrupt():
 
 @contextlib.contextmanager
 def stops_deferred():
-    """Within the block Ctrl-C and SIGTERM wait: a stop that arrives is raised as
-    ``KeyboardInterrupt`` when the block ends, so the clean-up that a first stop started (ending
-    workers, recording a run) is not cut short by a second one.  Python runs signal handlers in
-    the main thread whichever thread the signal reached, so the handlers are swapped (a signal
-    mask would hold the signal off the main thread only).  Outside the main thread it does
-    nothing."""
+    """Within the block Ctrl-C and SIGTERM wait: a stop that arrives is delivered again, to the
+    handler that was there before, when the block ends, so the clean-up that a first stop started
+    (ending workers, recording a run) is not cut short by a second one.  A third stop, the second
+    within the block, is delivered at once: a clean-up that hangs can still be stopped.
+
+    Python runs signal handlers in the main thread whichever thread the signal reached, so the
+    handlers are swapped (a signal mask would hold the signal off the main thread only).  The
+    stop is re-raised rather than turned into ``KeyboardInterrupt``: a spawned worker, whose
+    SIGTERM is the default, dies of it as its pool asked.  A signal that is ignored, or whose
+    handler was set outside Python, is left alone.  Outside the main thread it does nothing."""
     import signal
     import threading
 
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    arrived = []
-    # A stop that would have been ignored (a shell hands background jobs SIGINT ignored) stays so.
-    held = [s for s in (signal.SIGINT, signal.SIGTERM) if signal.getsignal(s) is not signal.SIG_IGN]
-    previous = {s: signal.signal(s, lambda signum, frame: arrived.append(signum)) for s in held}
+    arrived: list[int] = []
+    previous: dict[int, object] = {}
+
+    def restore() -> None:
+        while previous:
+            signum, handler = previous.popitem()
+            signal.signal(signum, handler)
+
+    def hold(signum, frame):
+        arrived.append(signum)
+        if len(arrived) > 1:
+            restore()
+            signal.raise_signal(signum)
+
     try:
+        for signum in (signal.SIGINT, signal.SIGTERM):
+            handler = signal.getsignal(signum)
+            if handler is not None and handler is not signal.SIG_IGN:
+                previous[signum] = signal.signal(signum, hold)
         yield
     finally:
-        for signum, handler in previous.items():
-            if handler is not None:  # None: set outside Python, cannot be put back
-                signal.signal(signum, handler)
+        restore()
     if arrived:
-        raise KeyboardInterrupt
+        signal.raise_signal(arrived[0])
 
 
 def run_command(main) -> None:

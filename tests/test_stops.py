@@ -46,3 +46,37 @@ def test_an_ignored_ctrl_c_stays_ignored_and_handlers_come_back():
             assert signal.getsignal(signal.SIGTERM) is handler
     finally:
         signal.signal(signal.SIGINT, before)
+
+
+def test_a_second_stop_within_the_block_is_delivered_at_once():
+    steps = []
+    with pytest.raises(KeyboardInterrupt):
+        with sigterm_as_interrupt():
+            with stops_deferred():
+                os.kill(os.getpid(), signal.SIGTERM)
+                for _ in range(10**6):
+                    pass
+                steps.append("held")
+                os.kill(os.getpid(), signal.SIGTERM)  # a clean-up that hangs can still be stopped
+                for _ in range(10**6):
+                    pass
+                steps.append("not reached")
+    assert steps == ["held"]
+
+
+def test_a_process_whose_sigterm_is_the_default_dies_of_it_after_the_block():
+    # A spawned pool worker: SIGTERM from its pool must end it, not become an exception that
+    # the worker loop catches and outlives.
+    import subprocess
+    import sys
+
+    code = (
+        "import os, signal\n"
+        "from envs.cli import stops_deferred\n"
+        "with stops_deferred():\n"
+        "    os.kill(os.getpid(), signal.SIGTERM)\n"
+        "    print('cleaned up', flush=True)\n"
+        "print('survived', flush=True)\n"
+    )
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert result.returncode == -signal.SIGTERM and result.stdout == "cleaned up\n", (result.returncode, result.stdout, result.stderr)

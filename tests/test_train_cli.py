@@ -220,3 +220,20 @@ def test_a_scenario_sets_env_kwargs_reach_its_environments_only(tmp_path):
     from train.run import load_run_config
 
     assert load_run_config(out).scenario_env_kwargs == {"stress": {"excess_force_weight": 0.25}}
+
+
+@pytest.mark.parametrize(
+    "changes, message",
+    [
+        ({"scenario_env_kwargs": {"stress": {"scenario": "train"}}}, "env_kwargs must not set scenario: it is --scenarios"),
+        ({"env_kwargs": {"feature_groups": ["load"]}}, "env_kwargs must not set feature_groups: it is --features"),
+        ({"scenario_env_kwargs": {"stress": 0.25}}, "scenario_env_kwargs must map scenario sets to keyword arguments"),
+        ({"env_kwargs": [1]}, "env_kwargs must be a mapping"),
+    ],
+)
+def test_a_hand_edited_config_is_checked_as_the_command_line_is(changes, message):
+    # --resume reads config.yml without the command line's checks.
+    from train.config import ConfigError, TrainConfig
+
+    with pytest.raises(ConfigError, match=message):
+        TrainConfig(scenarios="train,stress", n_envs=2, **changes).validate()

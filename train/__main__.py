@@ -84,7 +84,7 @@ def build_parser() -> ArgumentParser:
     p.add_argument("--resume", type=Path, default=None, help="continue the run in this folder from its last checkpoint")
     p.add_argument("--config", type=Path, default=None, help="YAML hyperparameter file (rl-baselines3-zoo layout) instead of the algorithm's default")
     p.add_argument("--hyperparams", nargs="*", default=[], metavar="KEY=VALUE", help="override single hyperparameters (YAML values)")
-    p.add_argument("--env-kwargs", nargs="*", default=[], metavar="[SET:]KEY=VALUE", help="keyword arguments of the environment (YAML values), e.g. excess_force_weight=0.5; with SET: for the environments of that training scenario set only, e.g. stress:excess_force_weight=0.25; recorded in config.yml's env_kwargs and scenario_env_kwargs")
+    p.add_argument("--env-kwargs", nargs="*", default=[], metavar="[SET:]KEY=VALUE", help="keyword arguments of the environment (YAML values), e.g. excess_force_weight=0.5; with SET: for the environments of that training scenario set only (and the periodic evaluation's, if it evaluates on SET), e.g. stress:excess_force_weight=0.25; recorded in config.yml's env_kwargs and scenario_env_kwargs")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     return p
 

@@ -121,7 +121,7 @@ class TrainConfig:
     checkpoint_freq: int = setting(10_000, "checkpoint every this many environment steps", unit="steps")
     torch_threads: int = setting(1, "torch threads (torch.set_num_threads); 1 makes a seed reproduce the same model")
     env_kwargs: dict = setting({}, f"extra keyword arguments of {ENV_ID}", option=False)
-    scenario_env_kwargs: dict = setting({}, "per training scenario set, keyword arguments that its environments take over env_kwargs (--env-kwargs SET:KEY=VALUE), e.g. a reward weight on stress only", option=False)
+    scenario_env_kwargs: dict = setting({}, "per training scenario set, keyword arguments that its environments take over env_kwargs (--env-kwargs SET:KEY=VALUE), e.g. a reward weight on stress only; the periodic evaluation takes them too where it evaluates on that set", option=False)
     hyperparams: dict = setting({}, f"SB3 constructor arguments: the hyperparameter file's (less {', '.join(RUN_KEYS)}), then --hyperparams overrides", option=False)
 
     def validate(self) -> "TrainConfig":
@@ -146,9 +146,15 @@ class TrainConfig:
         if self.seed > MAX_SEED:
             # numpy and SB3 take 32-bit seeds, and the environments' seeds run above this one.
             raise ConfigError(f"--seed must be an integer in [0, {MAX_SEED}], got {self.seed}")
+        if not isinstance(self.env_kwargs, dict) or not all(isinstance(k, str) for k in self.env_kwargs):
+            raise ConfigError(f"env_kwargs must be a mapping of the environment's keyword arguments, got {self.env_kwargs!r}")
         per_set = self.scenario_env_kwargs
-        if not isinstance(per_set, dict) or not all(isinstance(k, dict) for k in per_set.values()):
+        if not isinstance(per_set, dict) or not all(isinstance(kw, dict) and all(isinstance(k, str) for k in kw) for kw in per_set.values()):
             raise ConfigError(f"scenario_env_kwargs must map scenario sets to keyword arguments, got {per_set!r}")
+        for kw in (self.env_kwargs, *per_set.values()):
+            for key, owner in (("scenario", "--scenarios"), ("feature_groups", "--features")):
+                if key in kw:  # a hand-edited config.yml; the command line refuses it earlier
+                    raise ConfigError(f"env_kwargs must not set {key}: it is {owner}")
         stray = sorted(set(per_set) - set(sets))
         if stray:
             raise ConfigError(f"--env-kwargs {stray[0]}:KEY=VALUE names a set this run does not train on; --scenarios is {self.scenarios}")
