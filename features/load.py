@@ -57,6 +57,10 @@ class LoadTracker:
     def __init__(self, fs_hz: float = 1000.0, tau_s: float = DEFAULT_TAU_S, fsr_tilt_deg: float = DEFAULT_FSR_TILT_DEG) -> None:
         _check(fs_hz, tau_s, fsr_tilt_deg)
         self.fs_hz, self.tau_s, self.fsr_tilt_deg = float(fs_hz), float(tau_s), float(fsr_tilt_deg)
+        # Scalar arithmetic, not numpy's: the update runs every policy step (1 us, not 13).
+        beta = math.radians(self.fsr_tilt_deg)
+        self._cos, self._sin = math.cos(beta), math.sin(beta)
+        self._gains: dict[int, float] = {}  # smoothing gain per block length
         self.reset()
 
     def reset(self) -> None:
@@ -74,11 +78,14 @@ class LoadTracker:
         n = len(readings_n)
         if n == 0:
             raise ValueError("update_block needs at least one FSR reading")
-        f_hat = float(wall_friction_n(float(np.mean(readings_n)), motor_force_n, self.fsr_tilt_deg))
+        f_hat = (math.fsum(readings_n) / n - motor_force_n * self._cos) / self._sin
         if self.start_n is None:
             self.start_n = self.load_n = f_hat
         else:
-            self.load_n += (1.0 - math.exp(-n / (self.tau_s * self.fs_hz))) * (f_hat - self.load_n)
+            gain = self._gains.get(n)
+            if gain is None:
+                gain = self._gains[n] = 1.0 - math.exp(-n / (self.tau_s * self.fs_hz))
+            self.load_n += gain * (f_hat - self.load_n)
         return self.load_n
 
 
