@@ -25,8 +25,9 @@ DEFAULT_TAU_S = 1.0  # the trace's memory: about three knocks of a 3 Hz striker
 DEFAULT_CAP_S = 1.0  # "long ago": beyond this the time since the last event is not told apart
 
 
-def _check(fs_hz: float, tau_s: float, cap_s: float) -> None:
-    for name, value in (("fs_hz", fs_hz), ("tau_s", tau_s), ("cap_s", cap_s)):
+def check_positive(**values: float) -> None:
+    """A one-line ValueError naming the first of ``values`` that is not a finite number > 0."""
+    for name, value in values.items():
         if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
             raise ValueError(f"{name} must be a number > 0, got {value!r}")
 
@@ -40,7 +41,7 @@ class EventMemory:
     """
 
     def __init__(self, fs_hz: float = 1000.0, tau_s: float = DEFAULT_TAU_S, cap_s: float = DEFAULT_CAP_S) -> None:
-        _check(fs_hz, tau_s, cap_s)
+        check_positive(fs_hz=fs_hz, tau_s=tau_s, cap_s=cap_s)
         self.fs_hz, self.tau_s, self.cap_s = float(fs_hz), float(tau_s), float(cap_s)
         self._decay = math.exp(-1.0 / (tau_s * fs_hz))  # per sample
         self.reset()
@@ -76,7 +77,7 @@ class EventMemory:
 def event_memory(event_indices, n_samples: int, fs_hz: float = 1000.0, tau_s: float = DEFAULT_TAU_S, cap_s: float = DEFAULT_CAP_S) -> tuple[np.ndarray, np.ndarray]:
     """The trace and the time since the last event (s) at every sample of a recording of
     ``n_samples`` samples with events at ``event_indices``: what ``EventMemory`` holds after each."""
-    _check(fs_hz, tau_s, cap_s)
+    check_positive(fs_hz=fs_hz, tau_s=tau_s, cap_s=cap_s)
     t = np.arange(int(n_samples))
     events = np.sort(np.asarray(event_indices, dtype=int).ravel())
     if events.size and (events[0] < 0 or events[-1] >= n_samples):

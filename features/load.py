@@ -26,6 +26,8 @@ import math
 
 import numpy as np
 
+from features.events import check_positive
+
 # The hand model's tilt (envs.hand_model.FSR_TILT_DEG, which a test checks); features/ does
 # not import the simulator.
 DEFAULT_FSR_TILT_DEG = 15.0
@@ -33,9 +35,7 @@ DEFAULT_TAU_S = 0.1  # about ten policy periods: longer than a knock's ringing, 
 
 
 def _check(fs_hz: float, tau_s: float, fsr_tilt_deg: float) -> None:
-    for name, value in (("fs_hz", fs_hz), ("tau_s", tau_s)):
-        if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-            raise ValueError(f"{name} must be a number > 0, got {value!r}")
+    check_positive(fs_hz=fs_hz, tau_s=tau_s)
     if not (isinstance(fsr_tilt_deg, (int, float)) and 0 < fsr_tilt_deg <= 45):
         raise ValueError(f"fsr_tilt_deg must be in (0, 45] deg (a flat sensor reads no friction), got {fsr_tilt_deg!r}")
 

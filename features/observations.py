@@ -110,21 +110,18 @@ class FeatureObservation(gym.ObservationWrapper):
         if self._with_events:
             self.knocks.reset()
             self.slips.reset()
+        if self.load is not None:
+            self.load.reset()
         obs, info = self.env.reset(**kwargs)
         self.mass = StreamingMassEstimator(1000.0, self._calibrated_stiffness(obs), method=self._mass_method)
         # The settled grasp the environment has been logging: warm the estimators up on it.
-        self._consume(obs[: self.history])
-        if self.load is not None:  # the grasp's last period sets the load's starting point
-            self.load.reset()
-            self.load.update_block(obs[self.history - self.period : self.history].tolist(), float(obs[self.history + 1]))
+        self._consume(obs[: self.history], float(obs[self.history + 1]))
         return self.observation(obs), info
 
     def step(self, action):
         obs, reward, terminated, truncated, info = self.env.step(action)
         n = int(info.get("samples", self.period))  # a step that ends the episode may be shorter
-        self._consume(obs[self.history - n : self.history])
-        if self.load is not None:
-            self.load.update_block(obs[self.history - n : self.history].tolist(), float(obs[self.history + 1]))
+        self._consume(obs[self.history - n : self.history], float(obs[self.history + 1]))
         return self.observation(obs), reward, terminated, truncated, info
 
     def _calibrated_stiffness(self, obs: np.ndarray) -> float:
@@ -134,13 +131,17 @@ class FeatureObservation(gym.ObservationWrapper):
         convert = getattr(self.env.unwrapped, "equivalent_stiffness_n_per_m", None)
         return stiffness_from_settled_grasp(obs[self.history + 1], obs[self.history + 2], convert, DEFAULT_STIFFNESS_N_PER_M)
 
-    def _consume(self, samples: np.ndarray) -> None:
+    def _consume(self, samples: np.ndarray, motor_force_n: float) -> None:
         values = samples.tolist()  # Python floats: the streaming updates are scalar code
         self._slip_this_step = self.slip.update_block(values) > 0
         self.mass.update_block(values)
         if self._with_events:
             self.knocks.update_block(len(values), self.mass.onsets_in_block)
             self.slips.update_block(len(values), self.slip.declared_positions)
+        if self.load is not None:
+            # One period at most: a step's block is one, and at reset the settled grasp's last
+            # period sets the load's starting point.
+            self.load.update_block(values[-self.period :], motor_force_n)
 
     def observation(self, obs: np.ndarray) -> np.ndarray:
         out = self._obs

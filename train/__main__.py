@@ -17,7 +17,7 @@ from pathlib import Path
 
 from envs.cli import USAGE_ERROR, ArgumentParser, OutputError, OutputFolder, env_kwargs_from_words, error, parse_key_values, run_command
 from envs.cli import HelpFormatter as BaseHelpFormatter
-from train.config import ALGOS, RUN_KEYS, ConfigError, TrainConfig, load_hyperparams
+from train.config import ALGOS, ENV_KWARGS_OWNERS, RUN_KEYS, ConfigError, TrainConfig, load_hyperparams
 
 
 def comma_list(text: str) -> tuple[str, ...]:
@@ -96,15 +96,17 @@ def config_from_args(args) -> TrainConfig:
     except ValueError as exc:
         raise ConfigError(str(exc)) from None
     values = {"hyperparams": {k: v for k, v in hyper.items() if k not in RUN_KEYS}}
-    owners = {"feature_groups": "--features", "scenario": "--scenarios"}
+    plain: list[str] = []
     per_set: dict[str, list[str]] = {}
     for word in args.env_kwargs:  # SET:KEY=VALUE: a colon before the key's end names the set
         if ":" in word.split("=", 1)[0]:
             name, item = word.split(":", 1)
             per_set.setdefault(name, []).append(item)
+        else:
+            plain.append(word)
     try:
-        values["env_kwargs"] = env_kwargs_from_words([w for w in args.env_kwargs if ":" not in w.split("=", 1)[0]], owners)
-        values["scenario_env_kwargs"] = {name: env_kwargs_from_words(items, owners) for name, items in per_set.items()}
+        values["env_kwargs"] = env_kwargs_from_words(plain, ENV_KWARGS_OWNERS)
+        values["scenario_env_kwargs"] = {name: env_kwargs_from_words(items, ENV_KWARGS_OWNERS) for name, items in per_set.items()}
     except ValueError as exc:
         raise ConfigError(str(exc)) from None
     for f in dataclasses.fields(TrainConfig):

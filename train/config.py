@@ -45,6 +45,10 @@ RUN_KEYS = ("n_envs", "normalize", "n_timesteps")
 MAX_SEED = 2**31 - 1  # the evaluation environments' seeds are seed + 10000 and must stay below 2**32
 
 
+# Environment keywords that other options set, and those options.
+ENV_KWARGS_OWNERS = {"feature_groups": "--features", "scenario": "--scenarios"}
+
+
 class ConfigError(ValueError):
     """A bad option or file, said in one line."""
 
@@ -152,7 +156,7 @@ class TrainConfig:
         if not isinstance(per_set, dict) or not all(isinstance(kw, dict) and all(isinstance(k, str) for k in kw) for kw in per_set.values()):
             raise ConfigError(f"scenario_env_kwargs must map scenario sets to keyword arguments, got {per_set!r}")
         for kw in (self.env_kwargs, *per_set.values()):
-            for key, owner in (("scenario", "--scenarios"), ("feature_groups", "--features")):
+            for key, owner in ENV_KWARGS_OWNERS.items():
                 if key in kw:  # a hand-edited config.yml; the command line refuses it earlier
                     raise ConfigError(f"env_kwargs must not set {key}: it is {owner}")
         stray = sorted(set(per_set) - set(sets))
