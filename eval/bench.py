@@ -311,7 +311,7 @@ def _feature_wrapper_step_s(steps: int) -> float:
     samples = raw[h - n : h]
 
     def one():
-        wrapper._consume(samples)
+        wrapper._consume(samples, float(raw[h + 1]))
         wrapper.observation(raw)
 
     best = float("inf")
