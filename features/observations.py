@@ -17,6 +17,7 @@ Layout, in this order (groups not chosen are left out; the motor block is always
 | ``grip_decline`` | grip-force decline predicted by eq. 7 from that event's largest d1^2 (0 before any slip) | N |
 | ``events`` | knock trace, time since the last knock, slip trace, time since the last declared slip (``features.events``: each knock or slip adds 1 to its trace, which decays with tau = 1 s; times capped at 1 s) | 1, s, 1, s |
 | ``load`` | the wall's friction on the thumb read off the tilted FSR and the motor force, smoothed over 0.1 s, and its change since the settled grasp (``features.load``: it rises as a pour fills the cup) | N, N |
+| ``stiffness`` | log10 of the cup's equivalent stiffness k_e from the settled grasp, as the mass estimate uses it (held for the episode: it tells a soft paper cup from a plastic or metal one) | log10(N/m) |
 | ``true_mass`` | the cup's true mass (oracle, for upper-bound ablations) | kg |
 
 With ``["fsr_window"]`` alone the observation equals the unwrapped environment's.  The
@@ -42,10 +43,10 @@ from features.stiffness import stiffness_from_settled_grasp
 from features.streaming import StreamingMassEstimator
 from features.weight import MASS_METHODS
 
-FEATURE_GROUPS = ("fsr_window", "weight_fft", "slip_dwt", "grip_decline", "events", "load", "true_mass")
+FEATURE_GROUPS = ("fsr_window", "weight_fft", "slip_dwt", "grip_decline", "events", "load", "stiffness", "true_mass")
 # What the default policy observes: the raw window with the papers' features (no oracle).
 DEFAULT_FEATURE_GROUPS = ("fsr_window", "weight_fft", "slip_dwt", "grip_decline")
-GROUP_SIZES = {"weight_fft": 4, "slip_dwt": 4, "grip_decline": 1, "events": 4, "load": 2, "true_mass": 1}
+GROUP_SIZES = {"weight_fft": 4, "slip_dwt": 4, "grip_decline": 1, "events": 4, "load": 2, "stiffness": 1, "true_mass": 1}
 N_MOTOR = 5
 DEFAULT_STIFFNESS_N_PER_M = 38343.0  # plastic cup, weight paper Table I
 
@@ -101,6 +102,8 @@ class FeatureObservation(gym.ObservationWrapper):
         self._with_weight, self._with_slip = "weight_fft" in groups, "slip_dwt" in groups
         self._with_decline, self._with_true_mass = "grip_decline" in groups, "true_mass" in groups
         self._with_events = with_events
+        self._with_stiffness = "stiffness" in groups
+        self._log_stiffness = math.log10(self.mass.stiffness_n_per_m)
         self._extra_start = (self.history if self._with_window else 0) + N_MOTOR
         self._decline_for_d1sq, self._decline_n = 0.0, 0.0
         self._slip_this_step = False
@@ -113,7 +116,9 @@ class FeatureObservation(gym.ObservationWrapper):
         if self.load is not None:
             self.load.reset()
         obs, info = self.env.reset(**kwargs)
-        self.mass = StreamingMassEstimator(1000.0, self._calibrated_stiffness(obs), method=self._mass_method)
+        stiffness_n_per_m = self._calibrated_stiffness(obs)
+        self.mass = StreamingMassEstimator(1000.0, stiffness_n_per_m, method=self._mass_method)
+        self._log_stiffness = math.log10(stiffness_n_per_m)
         # The settled grasp the environment has been logging: warm the estimators up on it.
         self._consume(obs[: self.history], float(obs[self.history + 1]))
         return self.observation(obs), info
@@ -176,6 +181,8 @@ class FeatureObservation(gym.ObservationWrapper):
             extra += (self.knocks.trace, self.knocks.since_s, self.slips.trace, self.slips.since_s)
         if self.load is not None:
             extra += (self.load.load_n, self.load.change_n)
+        if self._with_stiffness:
+            extra.append(self._log_stiffness)
         if self._with_true_mass:
             extra.append(self.env.unwrapped.sim.cup_mass_kg)
         return extra

@@ -23,7 +23,7 @@ COMBINATIONS = [list(c) for r in range(1, len(FEATURE_GROUPS) + 1) for c in iter
 def test_every_feature_combination_has_the_documented_size_and_steps():
     from features.observations import GROUP_SIZES, N_MOTOR
 
-    assert len(COMBINATIONS) == 2 ** len(FEATURE_GROUPS) - 1 == 127
+    assert len(COMBINATIONS) == 2 ** len(FEATURE_GROUPS) - 1 == 255
     for groups in COMBINATIONS:
         env = gym.make(envs.ENV_ID, feature_groups=groups, episode_duration_s=0.2)
         size = N_MOTOR + sum(GROUP_SIZES.get(g, 32) for g in groups)  # fsr_window: 32 samples
@@ -106,3 +106,24 @@ def test_features_use_only_the_sensor_stream():
     after = wrapper.observation(raw)
     assert after[-1] == pytest.approx(2 * true_mass)  # the oracle sees it ...
     np.testing.assert_array_equal(before[:-1], after[:-1])  # ... nothing else does
+
+
+def test_stiffness_is_the_settled_grasps_squeeze_held_for_the_episode():
+    from features.stiffness import stiffness_from_settled_grasp
+
+    env = gym.make(envs.ENV_ID, scenario="train", feature_groups=["stiffness"])
+    by_material = {}
+    for seed in range(12):
+        obs, info = env.reset(seed=seed)
+        # Motor force (index 1) over thumb travel (index 2, mm), through the pads' geometry.
+        k_e = stiffness_from_settled_grasp(obs[1], obs[2], env.unwrapped.equivalent_stiffness_n_per_m, 1.0)
+        assert obs[-1] == pytest.approx(np.log10(k_e), rel=1e-6)
+        assert obs[-1] == pytest.approx(np.log10(info["stiffness_n_per_m"]), abs=0.05)  # within 12 % of the truth
+        for _ in range(5):
+            later, *_ = env.step(np.array([2.0], dtype=np.float32))
+            assert later[-1] == obs[-1]  # held, though the squeeze changed
+        by_material.setdefault(info["material"], []).append(float(obs[-1]))
+    # train's cups: paper about 10 kN/m, plastic 38, metal 110 (envs.scenarios)
+    assert max(by_material["paper"]) < min(by_material["plastic"]) <= max(by_material["plastic"]) < min(by_material["metal"])
+    fixed = gym.make(envs.ENV_ID, feature_groups=["stiffness"], feature_options={"stiffness_n_per_m": 2.0e4})
+    assert fixed.reset(seed=0)[0][-1] == pytest.approx(np.log10(2.0e4))
