@@ -228,7 +228,7 @@ def test_a_plain_sb3_zip_is_benchmarked_with_the_features_its_shape_or_the_user_
     shutil.copy(tiny_run / "vecnormalize.npz", plain / "vecnormalize.npz")
     args = ("--episodes", 2, "--seed", 3, "--no-figures", "--no-progress")
     ambiguous = run("eval", "--policy", plain / "model.zip", "--out", tmp_path / "a", *args)
-    assert ambiguous.returncode == 1 and "pass --features (groups that fit: fsr_window,weight_fft; fsr_window,slip_dwt; fsr_window,events; fsr_window,grip_decline,load,true_mass)" in ambiguous.stderr
+    assert ambiguous.returncode == 1 and "pass --features (groups that fit: fsr_window,weight_fft; fsr_window,slip_dwt; fsr_window,events; fsr_window,grip_decline,load,stiffness; fsr_window,grip_decline,load,true_mass; fsr_window,load,stiffness,true_mass)" in ambiguous.stderr
     wrong = run("eval", "--policy", plain / "model.zip", "--features", "fsr_window,weight_fft", "--out", tmp_path / "w", *args)
     assert wrong.returncode == 1 and "was trained on features fsr_window,slip_dwt" in wrong.stderr
     given = run("eval", "--policy", plain / "model.zip", "--features", "slip_dwt,fsr_window", "--out", tmp_path / "g", *args)
