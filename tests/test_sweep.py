@@ -135,6 +135,9 @@ def test_bad_sweep_configs_are_one_line_errors(tmp_path):
         ({"quick": 5}, "quick must be a mapping"),
         ({"hyperparams": {"ppo": {"n_stepz": 3}}}, "hyperparams of ppo: PPO.__init__() got an unexpected keyword argument 'n_stepz'"),
         ({"env_kwargs": {"impulse_rate_hz": -1}}, "env_kwargs: impulse_rate_hz must be"),
+        ({"scenario_env_kwargs": {"stress": {"excess_force_weight": 0.1}}}, "scenario_env_kwargs names 'stress', which no scenario_sets entry trains on (train)"),
+        ({"scenario_sets": ["train,stress"], "scenario_env_kwargs": {"stress": {"excess_force_weight": -1}}}, "env_kwargs: excess_force_weight must be"),
+        ({"scenario_sets": ["train,stress"], "scenario_env_kwargs": {"stress": 0.1}}, "scenario_env_kwargs.stress must be a mapping"),
     ):
         refused = run(small_config(tmp_path, **changes), "--quick", "--out", tmp_path / "r")
         assert refused.returncode == 2 and message in refused.stderr and "Traceback" not in refused.stderr, (changes, refused.stderr)
@@ -166,6 +169,22 @@ def test_every_training_scenario_set_gets_its_own_rows(tmp_path):
     assert sorted(r["trained_on"] for r in table) == ["train", "val"]
     report = (out / "report.md").read_text()
     assert "trained on `train`" in report and "trained on `val`" in report
+
+
+def test_per_set_env_kwargs_reach_the_trials_that_train_on_that_set(tmp_path):
+    from train.sweep import SweepConfig
+
+    per_set = {"stress": {"excess_force_weight": 0.1}}
+    path = small_config(tmp_path, scenario_sets=["train", "train,stress"], env_kwargs={"excess_force_weight": 0.5}, scenario_env_kwargs=per_set)
+    config = SweepConfig.load(path)
+    by_sets = {t["scenarios"]: config.train_config(t) for t in config.trials()}
+    assert by_sets["train"].scenario_env_kwargs == {}  # TrainConfig refuses a set the run does not train on
+    assert by_sets["train,stress"].scenario_env_kwargs == per_set
+    assert by_sets["train"].env_kwargs == by_sets["train,stress"].env_kwargs == {"excess_force_weight": 0.5}
+    # The evaluation takes a set's own keyword arguments where it evaluates on that set.
+    assert config.eval_env_kwargs() == {"excess_force_weight": 0.5}
+    on_stress = SweepConfig.load(small_config(tmp_path, scenario_sets=["train,stress"], eval_scenarios="stress", env_kwargs={"excess_force_weight": 0.5}, scenario_env_kwargs=per_set))
+    assert on_stress.eval_env_kwargs() == {"excess_force_weight": 0.1}
 
 
 def test_quick_overrides_merge_into_nested_hyperparameters(tmp_path):

@@ -69,6 +69,8 @@ class SweepConfig:
     """algo -> overrides of train/hyperparams/<algo>.yml."""
     env_kwargs: dict = field(default_factory=dict)
     """extra ProstheticGrasp-v1 keyword arguments for training and evaluation."""
+    scenario_env_kwargs: dict = field(default_factory=dict)
+    """scenario set -> keyword arguments its environments take over env_kwargs, in training (as python -m train --env-kwargs SET:KEY=VALUE) and in the evaluation if it evaluates on that set."""
     train_eval_freq: int = 0
     """periodic evaluation on val during training (0: none; the final model is evaluated)."""
     checkpoint_freq: int = 10_000
@@ -104,7 +106,7 @@ class SweepConfig:
 
     def validate(self, path: Path) -> "SweepConfig":
         where = str(path)
-        for key, kind in (("name", str), ("feature_sets", dict), ("baseline_feature_set", str), ("algos", list), ("seeds", list), ("scenario_sets", list), ("timesteps", dict), ("hyperparams", dict), ("env_kwargs", dict), ("eval_scenarios", str)):
+        for key, kind in (("name", str), ("feature_sets", dict), ("baseline_feature_set", str), ("algos", list), ("seeds", list), ("scenario_sets", list), ("timesteps", dict), ("hyperparams", dict), ("env_kwargs", dict), ("scenario_env_kwargs", dict), ("eval_scenarios", str)):
             if not isinstance(getattr(self, key), kind):
                 raise ConfigError(f"{where}: {key} must be a {'mapping' if kind is dict else kind.__name__ if kind is str else 'list'}, got {getattr(self, key)!r}")
         for algo, overrides in self.hyperparams.items():
@@ -128,6 +130,12 @@ class SweepConfig:
             # An entry may deal several sets to the training envs, as --scenarios does.
             if not isinstance(s, str) or not all(name in SCENARIO_SETS for name in s.split(",")):
                 raise ConfigError(f"{where}: scenario_sets must be among {', '.join(sorted(SCENARIO_SETS))} (or comma-separated several), got {s!r}")
+        trained_on = {name for entry in self.scenario_sets for name in entry.split(",")}
+        for name, kwargs in self.scenario_env_kwargs.items():
+            if name not in trained_on:
+                raise ConfigError(f"{where}: scenario_env_kwargs names {name!r}, which no scenario_sets entry trains on ({', '.join(self.scenario_sets)})")
+            if not isinstance(kwargs, dict) or not all(isinstance(k, str) for k in kwargs):
+                raise ConfigError(f"{where}: scenario_env_kwargs.{name} must be a mapping of the environment's keyword arguments, got {kwargs!r}")
         if self.eval_scenarios not in SCENARIO_SETS:
             raise ConfigError(f"{where}: eval_scenarios must be one of {', '.join(sorted(SCENARIO_SETS))}, got {self.eval_scenarios!r}")
         if not self.seeds or any(isinstance(s, bool) or not isinstance(s, int) or s < 0 for s in self.seeds) or len(set(self.seeds)) != len(self.seeds):
@@ -149,6 +157,11 @@ class SweepConfig:
             out.append({"id": trial_id, "feature_set": fs, "features": groups, "algo": algo, "scenarios": scenarios, "seed": seed})
         return out
 
+    def eval_env_kwargs(self) -> dict:
+        """The evaluation's environment keyword arguments: ``env_kwargs`` and, where it evaluates
+        on a set with its own, that set's over them (as ``python -m train``'s periodic evaluation)."""
+        return {**self.env_kwargs, **self.scenario_env_kwargs.get(self.eval_scenarios, {})}
+
     def train_config(self, trial: dict) -> TrainConfig:
         hyper = load_hyperparams(trial["algo"])
         hyper.update(self.hyperparams.get(trial["algo"], {}))
@@ -163,6 +176,8 @@ class SweepConfig:
             eval_freq=int(self.train_eval_freq),
             checkpoint_freq=int(self.checkpoint_freq),
             env_kwargs=dict(self.env_kwargs),
+            # Only the sets this trial trains on: TrainConfig refuses the others.
+            scenario_env_kwargs={name: dict(kw) for name, kw in self.scenario_env_kwargs.items() if name in trial["scenarios"].split(",")},
             hyperparams={k: v for k, v in hyper.items() if k not in RUN_KEYS},
         ).validate()
 
@@ -217,7 +232,7 @@ def run_trial(trial: dict, sweep_dir: str, config: SweepConfig) -> dict:
 
         evaluation = evaluate(
             [str(run_dir)], scenarios=config.eval_scenarios, episodes=config.eval_episodes, seed=config.eval_seed,
-            out=folder / "eval", figures=False, env_kwargs=config.env_kwargs, command=f"sweep trial {trial['id']}",
+            out=folder / "eval", figures=False, env_kwargs=config.eval_env_kwargs(), command=f"sweep trial {trial['id']}",
         )
         if evaluation.failures:
             raise RuntimeError(next(iter(evaluation.failures.values())))

@@ -42,7 +42,7 @@ def evaluate_baseline(sweep_dir: Path, config) -> None:
     """The rule-based controller on the sweep's evaluation scenarios (once; reused after)."""
     from eval.evaluate import evaluate
 
-    evaluate([BASELINE_POLICY], scenarios=config.eval_scenarios, episodes=config.eval_episodes, seed=config.eval_seed, out=sweep_dir / "baseline", figures=False, env_kwargs=config.env_kwargs, command="sweep baseline")
+    evaluate([BASELINE_POLICY], scenarios=config.eval_scenarios, episodes=config.eval_episodes, seed=config.eval_seed, out=sweep_dir / "baseline", figures=False, env_kwargs=config.eval_env_kwargs(), command="sweep baseline")
 
 
 def _read_rows(path: Path) -> list[dict]:
