@@ -116,8 +116,13 @@ def test_resume_skips_done_trials_and_a_failing_trial_does_not_stop_the_others(t
     assert all(p.stat().st_mtime_ns == t for p, t in before.items())  # the finished trials were skipped
     assert "Failed trials" in (out / "report.md").read_text() and (victim / "error.log").exists()
 
-    # Repaired, the failed trial resumes from its checkpoint and the sweep completes.
+    # Repaired, the failed trial resumes from its checkpoint and the sweep completes, though its
+    # sweep.yml was recorded before a setting existed (that setting at its default).
     (checkpoint / "model.zip").write_bytes(good)
+    recorded = out / "sweep.yml"
+    lines = recorded.read_text().splitlines(True)
+    assert "scenario_env_kwargs: {}\n" in lines
+    recorded.write_text("".join(line for line in lines if not line.startswith("scenario_env_kwargs:")))
     third = run(config, "--quick", "--out", out, "--no-progress", "--workers", 2)
     assert third.returncode == 0, third.stderr
     assert all(t["status"] == "done" for t in read_trials(out).values())

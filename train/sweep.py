@@ -400,10 +400,20 @@ def main(argv: list[str] | None = None) -> int:
             return 1
 
 
+def _recorded_settings(path: Path):
+    """A folder's ``sweep.yml`` as settings, a key it lacks at its default: a sweep recorded
+    before that setting existed ran as its default does, so it resumes."""
+    data = yaml.safe_load(path.read_text())
+    if not isinstance(data, dict):
+        return data
+    defaults = dataclasses.asdict(SweepConfig())
+    return {**{k: v for k, v in defaults.items() if k not in data}, **data}
+
+
 def _run_sweep(args, argv, config, trials, sweep_dir) -> int:
     recorded = sweep_dir / "sweep.yml"
     resolved = yaml.safe_dump(dataclasses.asdict(config), sort_keys=False)
-    if recorded.exists() and recorded.read_text() != resolved:
+    if recorded.exists() and _recorded_settings(recorded) != yaml.safe_load(resolved):
         return error(f"{sweep_dir} holds a different sweep (its sweep.yml differs from {args.config}{' with --quick' if args.quick else ''}); choose another --out")
     write_atomic(recorded, lambda fh: fh.write(resolved))
     done = sum(1 for t in trials if _is_done(sweep_dir, t))
