@@ -103,7 +103,6 @@ class FeatureObservation(gym.ObservationWrapper):
         self._with_decline, self._with_true_mass = "grip_decline" in groups, "true_mass" in groups
         self._with_events = with_events
         self._with_stiffness = "stiffness" in groups
-        self._log_stiffness = math.log10(self.mass.stiffness_n_per_m)
         self._extra_start = (self.history if self._with_window else 0) + N_MOTOR
         self._decline_for_d1sq, self._decline_n = 0.0, 0.0
         self._slip_this_step = False
@@ -116,9 +115,7 @@ class FeatureObservation(gym.ObservationWrapper):
         if self.load is not None:
             self.load.reset()
         obs, info = self.env.reset(**kwargs)
-        stiffness_n_per_m = self._calibrated_stiffness(obs)
-        self.mass = StreamingMassEstimator(1000.0, stiffness_n_per_m, method=self._mass_method)
-        self._log_stiffness = math.log10(stiffness_n_per_m)
+        self.mass = StreamingMassEstimator(1000.0, self._calibrated_stiffness(obs), method=self._mass_method)
         # The settled grasp the environment has been logging: warm the estimators up on it.
         self._consume(obs[: self.history], float(obs[self.history + 1]))
         return self.observation(obs), info
@@ -182,7 +179,7 @@ class FeatureObservation(gym.ObservationWrapper):
         if self.load is not None:
             extra += (self.load.load_n, self.load.change_n)
         if self._with_stiffness:
-            extra.append(self._log_stiffness)
+            extra.append(math.log10(self.mass.stiffness_n_per_m))  # the k_e this episode's mass estimate uses
         if self._with_true_mass:
             extra.append(self.env.unwrapped.sim.cup_mass_kg)
         return extra

@@ -12,13 +12,19 @@ import pytest
 from envs.cli import sigterm_as_interrupt, stops_deferred
 
 
+def stop_self():
+    """SIGTERM to this process, then time enough for it to be delivered, were it not held (the
+    handler runs between bytecodes)."""
+    os.kill(os.getpid(), signal.SIGTERM)
+    for _ in range(10**6):
+        pass
+
+
 def test_sigterm_raises_keyboard_interrupt_inside_the_block_only():
     before = signal.getsignal(signal.SIGTERM)
     with pytest.raises(KeyboardInterrupt):
         with sigterm_as_interrupt():
-            os.kill(os.getpid(), signal.SIGTERM)
-            for _ in range(10**6):  # the handler runs between bytecodes
-                pass
+            stop_self()
     assert signal.getsignal(signal.SIGTERM) is before
 
 
@@ -27,9 +33,7 @@ def test_a_stop_during_clean_up_waits_until_the_clean_up_is_done():
     with pytest.raises(KeyboardInterrupt):
         with sigterm_as_interrupt():
             with stops_deferred():
-                os.kill(os.getpid(), signal.SIGTERM)
-                for _ in range(10**6):  # time enough for a signal to be delivered, were it not held
-                    pass
+                stop_self()
                 steps.append("cleaned up")
             steps.append("after the block")  # the held stop arrives as the block ends
     assert steps == ["cleaned up"]
@@ -53,13 +57,9 @@ def test_a_second_stop_within_the_block_is_delivered_at_once():
     with pytest.raises(KeyboardInterrupt):
         with sigterm_as_interrupt():
             with stops_deferred():
-                os.kill(os.getpid(), signal.SIGTERM)
-                for _ in range(10**6):
-                    pass
+                stop_self()
                 steps.append("held")
-                os.kill(os.getpid(), signal.SIGTERM)  # a clean-up that hangs can still be stopped
-                for _ in range(10**6):
-                    pass
+                stop_self()  # a clean-up that hangs can still be stopped
                 steps.append("not reached")
     assert steps == ["held"]
 
