@@ -61,7 +61,9 @@ def test_the_default_job_trains_without_the_periodic_evaluation_and_benchmarks_t
     result = run("train.default_job", "--timesteps", 64, "--episodes", 1, "--out", out)
     assert result.returncode == 0, result.stderr
     config = yaml.safe_load((out / "config.yml").read_text())
-    assert config["eval_freq"] == 0 and config["scenarios"] == "train,stress"
+    assert config["eval_freq"] == 0 and config["scenarios"] == "train,stress" and config["seed"] == 1
+    assert config["features"][-2:] == ["load", "stiffness"] and config["env_kwargs"] == {"excess_force_weight": 0.5}
+    assert config["scenario_env_kwargs"] == {"stress": {"excess_force_weight": 0.25}}
     assert (out / "final_model.zip").exists() and not (out / "best_model.zip").exists()
     summary = json.loads((out / "benchmark_heldout" / "summary.json").read_text())
     assert summary["meta"]["policies"][0] == str(out)
@@ -72,9 +74,9 @@ def test_the_default_job_trains_without_the_periodic_evaluation_and_benchmarks_t
 def test_a_budget_or_run_that_disagrees_with_the_default_job_is_refused(tiny_run, tmp_path):
     both = run("train.default_job", "--policy", tiny_run, "--timesteps", 5000, "--out", tmp_path / "a")
     assert both.returncode == 2 and "--policy skips training: drop one of them" in both.stderr
-    # tiny_run trained on `train` with its own rollout size: not the default job's run, kept.
+    # tiny_run trained on `train` with the plain options and its own rollout size: not the default job's run, kept.
     other = run("train.default_job", "--timesteps", 128, "--episodes", 1, "--out", tiny_run)
-    assert other.returncode == 2 and f"--out {tiny_run} holds a run that is not the default job's (its config.yml differs in scenarios, hyperparams)" in other.stderr
+    assert other.returncode == 2 and f"--out {tiny_run} holds a run that is not the default job's (its config.yml differs in features, scenarios, seed, env_kwargs, scenario_env_kwargs, hyperparams)" in other.stderr
     assert "Traceback" not in both.stderr + other.stderr and not (tiny_run / "benchmark_heldout").exists()
 
 

@@ -1,5 +1,5 @@
-"""The default job: train the default PPO policy (the papers' features, on the ``train`` and
-``stress`` scenarios), then benchmark it against the papers' rule-based controller and the
+"""The default job: train the default PPO policy (the papers' features with the FSR-read load
+and the cup's stiffness, on the ``train`` and ``stress`` scenarios), then benchmark it against the papers' rule-based controller and the
 zero policy (the user's grasp alone) on the held-out scenarios, side by side.
 
     python -m train.default_job [--timesteps 400000] [--episodes 200] [--out runs/default]
@@ -22,6 +22,15 @@ DEFAULT_TIMESTEPS = 400_000
 # Half the training environments draw from train, half from stress: a policy that has met
 # hard knocks and fast pours keeps more of the held-out cups (docs/training.md).
 TRAIN_SCENARIOS = "train,stress"
+# The papers' four groups, the FSR-read load (a pour fills the cup before anything slips) and the
+# cup's stiffness (it tells a paper cup from the rest): results/stiffness_screening.
+FEATURES = "fsr_window,weight_fft,slip_dwt,grip_decline,load,stiffness"
+# Grip beyond the free band costs 0.5 per newton on train's cups and the environment's default
+# 0.25 on stress's, which need more margin (docs/training.md, "Telling a paper cup from the rest").
+ENV_KWARGS = ("excess_force_weight=0.5", "stress:excess_force_weight=0.25")
+# Of seeds 0-3 of this configuration, seed 1 had the highest summed return on 200 held-out and
+# 200 stress scenarios that no report uses (--seed 2000000, results/stiffness_screening).
+TRAIN_SEED = 1
 # The final model is the policy (--eval-freq 0, no periodic evaluation): the best of ten `val`
 # episodes every 10k steps picked a model from before PPO had learnt the stress cups
 # (docs/training.md, "Why PPO stayed light").
@@ -88,7 +97,10 @@ def main(argv: list[str] | None = None) -> int:
         from train.run import load_run_config
 
         run = args.out
-        fresh_args = ["--algo", "ppo", "--scenarios", TRAIN_SCENARIOS, "--timesteps", str(args.timesteps), "--eval-freq", "0", "--out", str(run)]
+        fresh_args = [
+            "--algo", "ppo", "--features", FEATURES, "--scenarios", TRAIN_SCENARIOS, "--seed", str(TRAIN_SEED), "--timesteps", str(args.timesteps),
+            "--eval-freq", "0", "--env-kwargs", *ENV_KWARGS, "--out", str(run),
+        ]
         try:
             found = load_run_config(run)
         except ConfigError:  # no run there yet, or one that train's --resume will refuse in one line
