@@ -38,15 +38,15 @@ def test_the_shipped_ablation_runs_quick_and_reports(tmp_path):
     result = run(ABLATION, "--quick", "--out", out, "--no-progress", "--workers", 2)
     assert result.returncode == 0, result.stderr
     trials = read_trials(out)
-    assert len(trials) == 6 and all(t["status"] == "done" for t in trials.values())
+    assert len(trials) == 7 and all(t["status"] == "done" for t in trials.values())
     assert all(t["scenarios"] == "train,stress" for t in trials.values())  # both sets dealt to the envs
     report = (out / "report.md").read_text()
-    for fs in ("fsr_window", "+weight_fft", "+slip_dwt", "+grip_decline", "papers", "papers+load"):
+    for fs in ("fsr_window", "+weight_fft", "+slip_dwt", "+grip_decline", "papers", "papers+load", "papers+load+stiffness"):
         assert f"`{fs}`" in report
     assert "rule-based controller" in report and (out / "ablation.png").exists()
     with (out / "ablation_paired.csv").open() as fh:
         paired = list(csv.DictReader(fh))
-    assert {p["feature_set"] for p in paired} == {"+weight_fft", "+slip_dwt", "+grip_decline", "papers", "papers+load"}  # each against fsr_window
+    assert {p["feature_set"] for p in paired} == {"+weight_fft", "+slip_dwt", "+grip_decline", "papers", "papers+load", "papers+load+stiffness"}  # each against fsr_window
 
 
 def _running_children(pid: int) -> list[int]:

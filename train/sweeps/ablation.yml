@@ -9,6 +9,7 @@ feature_sets:
   +grip_decline: [fsr_window, grip_decline]   # + eq. 7's predicted grip decline
   papers: [fsr_window, weight_fft, slip_dwt, grip_decline]  # all of them: the default observation
   papers+load: [fsr_window, weight_fft, slip_dwt, grip_decline, load]  # + the FSR-read load (features/load.py)
+  papers+load+stiffness: [fsr_window, weight_fft, slip_dwt, grip_decline, load, stiffness]  # + k_e: the default policy's
 # The knock and slip memory (features/events.py) was screened on one seed (docs/training.md);
 # add `+events: [fsr_window, events]` above to sweep it too (5 more trials).
 baseline_feature_set: fsr_window
@@ -16,8 +17,9 @@ algos: [ppo]
 seeds: [0, 1, 2, 3, 4]
 scenario_sets: ["train,stress"]               # what the default policy trains on
 # The default budget (train.default_job), with the periodic evaluation off (the final model, as
-# the default job ships): 30 trials of 5.5-14 minutes each, about 2 h 10 min two at a time on 2
-# cores (results/ablation/COMMAND.md).
+# the default job ships): 35 trials of 5.5-14 minutes each, about 2 h 30 min two at a time on 2
+# cores (results/ablation/COMMAND.md). The reward is the environment's default on every set; the
+# default job's split (train.default_job.ENV_KWARGS) is screened in results/stiffness_screening.
 timesteps:
   ppo: 400000
 checkpoint_freq: 20000
