@@ -4,10 +4,12 @@ features:
 - weight_fft
 - slip_dwt
 - grip_decline
+- load
+- stiffness
 scenarios: train,stress
 eval_scenarios: val
 timesteps: 400000
-seed: 0
+seed: 1
 n_envs: 2
 normalize:
   norm_obs: true
@@ -17,7 +19,11 @@ eval_freq: 0
 eval_episodes: 10
 checkpoint_freq: 10000
 torch_threads: 1
-env_kwargs: {}
+env_kwargs:
+  excess_force_weight: 0.5
+scenario_env_kwargs:
+  stress:
+    excess_force_weight: 0.25
 hyperparams:
   policy: MlpPolicy
   n_steps: 512
