@@ -22,6 +22,13 @@ feature_sets:
   - slip_dwt
   - grip_decline
   - load
+  papers+load+stiffness:
+  - fsr_window
+  - weight_fft
+  - slip_dwt
+  - grip_decline
+  - load
+  - stiffness
 baseline_feature_set: fsr_window
 algos:
 - ppo
@@ -37,6 +44,7 @@ timesteps:
   ppo: 400000
 hyperparams: {}
 env_kwargs: {}
+scenario_env_kwargs: {}
 train_eval_freq: 0
 checkpoint_freq: 20000
 eval_scenarios: heldout
