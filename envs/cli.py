@@ -344,6 +344,39 @@ def git_commit() -> str | None:
     return out.stdout.strip() or None
 
 
+# What a run's code is read from: the packages' Python, MJCF and YAML (tests/ is not imported).
+CODE_PACKAGES = ("agents", "envs", "eval", "features", "train")
+CODE_SUFFIXES = (".py", ".xml", ".yml")
+PROJECT_ROOT = Path(__file__).resolve().parent.parent
+
+
+def source_files(root: Path = PROJECT_ROOT, skip: Path | None = None) -> dict[str, str]:
+    """SHA-256 of each code file under ``root``'s packages, by path relative to ``root``;
+    files under ``skip`` (an output folder inside a package) are left out."""
+    import hashlib
+
+    skip = skip.resolve() if skip is not None else None
+    digests = {}
+    for package in CODE_PACKAGES:
+        for path in sorted((root / package).rglob("*")):
+            if path.suffix not in CODE_SUFFIXES or "__pycache__" in path.parts or not path.is_file():
+                continue
+            if skip is not None and path.resolve().is_relative_to(skip):
+                continue
+            digests[path.relative_to(root).as_posix()] = hashlib.sha256(path.read_bytes()).hexdigest()
+    return digests
+
+
+def changed_source(before: dict[str, str], root: Path = PROJECT_ROOT, skip: Path | None = None) -> str | None:
+    """The first code file (by path) added, removed or edited since ``before`` was taken with
+    :func:`source_files`, as ``"train/run.py (edited)"``; None where nothing changed."""
+    now = source_files(root, skip)
+    for name in sorted(before.keys() | now.keys()):
+        if before.get(name) != now.get(name):
+            return f"{name} ({'added' if name not in before else 'removed' if name not in now else 'edited'})"
+    return None
+
+
 def package_versions(names) -> dict:
     """Installed versions of ``names`` (None where missing), for a run's record."""
     from importlib import metadata

@@ -216,6 +216,40 @@ def test_a_damaged_result_file_reads_as_a_trial_to_run_again(tmp_path):
     assert _read_result(path) == {"status": "done", "id": "t"} and _is_done(tmp_path, trial)
 
 
+def test_code_edited_during_a_sweep_is_named_and_fails_the_trial_before_training(tmp_path):
+    import shutil
+
+    from envs.cli import PROJECT_ROOT, changed_source, source_files
+    from train.sweep import STATUS_FAILED, SweepConfig, run_trial
+
+    # The digest follows the files on disk: an edit, a new module, a removal, each named.
+    root = tmp_path / "project"
+    shutil.copytree(PROJECT_ROOT / "train", root / "train", ignore=shutil.ignore_patterns("__pycache__"))
+    (root / "train" / "out").mkdir()
+    before = source_files(root, skip=root / "train" / "out")
+    assert "train/run.py" in before and "train/sweeps/ablation.yml" in before and not any(k.endswith(".md") for k in before)
+    (root / "train" / "out" / "config.yml").write_text("a trial's own files\n")  # an output folder in a package
+    assert changed_source(before, root, skip=root / "train" / "out") is None
+    (root / "train" / "run.py").write_text((root / "train" / "run.py").read_text() + "# edited\n")
+    assert changed_source(before, root, skip=root / "train" / "out") == "train/run.py (edited)"
+    before = source_files(root)
+    (root / "train" / "new.py").write_text("")
+    assert changed_source(before, root) == "train/new.py (added)"
+    (root / "train" / "new.py").unlink()
+    (root / "train" / "config.py").unlink()
+    assert changed_source(before, root) == "train/config.py (removed)"
+
+    # A sweep whose code changed since it started: the trial fails, untrained, to resume later.
+    config = SweepConfig.load(small_config(tmp_path), quick=True)
+    trial = config.trials()[0]
+    started = source_files(skip=tmp_path)
+    started["train/run.py"] = "0" * 64
+    result = run_trial(trial, str(tmp_path / "sweep"), config, started)
+    assert result["status"] == STATUS_FAILED
+    assert result["error"] == "SourceChanged: train/run.py (edited) changed since the sweep started; the same command, run again, resumes this trial with the code as it is then"
+    assert not (tmp_path / "sweep" / "trials" / trial["id"] / "run").exists()
+
+
 # -- damaged evaluations, sweep names, Ray's address --------------------------------------
 
 

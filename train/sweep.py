@@ -16,9 +16,13 @@ killed ones from their last checkpoint.  A trial that crashes is recorded as fai
 its error (``trials/<id>/error.log`` holds the traceback) and the others go on; the
 report lists it.  So does a finished trial whose evaluation is damaged (a truncated
 ``episodes.csv``: ``train.sweep_report.evaluation_problem``): it is refused, not reported,
-and the next run evaluates it again.  ``--backend ray`` runs one Ray Tune trial per grid
-point (the sweep folder must be on a filesystem every node sees, and prosgrasp installed on
-each); without ``--address`` it starts a Ray instance that listens on 127.0.0.1 only.
+and the next run evaluates it again.  A worker imports the training and evaluation code as
+it reaches them, so the sweep notes the packages' code files as it starts
+(``envs.cli.source_files``), and a trial that finds one added, removed or edited before its
+training or its evaluation fails, to resume when the sweep is run again.  ``--backend ray``
+runs one Ray Tune trial per grid point (the sweep folder must be on a filesystem every node
+sees, and the same prosgrasp installed on each); without ``--address`` it starts a Ray
+instance that listens on 127.0.0.1 only.
 
 The sweep's folder is ``--out``, else ``runs/sweeps/<name>`` with the name cleaned as the
 trial ids are (``clean_id``: ``name: ../../x`` is the folder ``runs/sweeps/_.._x``).
@@ -38,7 +42,7 @@ from pathlib import Path
 
 import yaml
 
-from envs.cli import USAGE_ERROR, ArgumentParser, OutputError, OutputFolder, error, json_safe, run_command, safe_name, worker_pool, write_atomic, write_json_atomic
+from envs.cli import USAGE_ERROR, ArgumentParser, OutputError, OutputFolder, changed_source, error, json_safe, run_command, safe_name, source_files, worker_pool, write_atomic, write_json_atomic
 from envs.scenarios import SCENARIO_SETS
 from features.observations import validate_feature_groups
 from train.config import ALGOS, RUN_KEYS, ConfigError, TrainConfig, load_hyperparams, read_yaml
@@ -193,8 +197,23 @@ def _merged(base, override):
 # -- one trial --------------------------------------------------------------------------
 
 
-def run_trial(trial: dict, sweep_dir: str, config: SweepConfig) -> dict:
-    """Train and evaluate one grid point (or skip it if done); never raises."""
+class SourceChanged(RuntimeError):
+    """The project's code on disk is not what the sweep started with."""
+
+
+def _check_source(source: dict | None, sweep_dir: str) -> None:
+    # A worker imports training and evaluation code as it reaches them, so an edit made while
+    # a sweep runs would reach some trials (or half of one) and not others.
+    changed = None if source is None else changed_source(source, skip=Path(sweep_dir))
+    if changed is not None:
+        raise SourceChanged(f"{changed} changed since the sweep started; the same command, run again, resumes this trial with the code as it is then")
+
+
+def run_trial(trial: dict, sweep_dir: str, config: SweepConfig, source: dict | None = None) -> dict:
+    """Train and evaluate one grid point (or skip it if done); never raises.
+
+    ``source`` is :func:`envs.cli.source_files` as the sweep started: where the code on disk
+    differs before the training or the evaluation, the trial fails and is kept to resume."""
     from train.run import latest_checkpoint, prepare_run_dir, train
 
     folder = Path(sweep_dir) / "trials" / trial["id"]
@@ -215,6 +234,7 @@ def run_trial(trial: dict, sweep_dir: str, config: SweepConfig) -> dict:
     started = time.perf_counter()
     run_dir = folder / "run"
     try:
+        _check_source(source, sweep_dir)
         train_config = config.train_config(trial)
         status = json.loads((run_dir / "run.json").read_text()).get("status") if (run_dir / "run.json").exists() else None
         if status != "done":
@@ -228,6 +248,7 @@ def run_trial(trial: dict, sweep_dir: str, config: SweepConfig) -> dict:
             outcome = train(train_config, run_dir, resume=resume, progress=False)
             if outcome["status"] != "done":
                 raise RuntimeError(f"training stopped with status {outcome['status']}")
+        _check_source(source, sweep_dir)
         from eval.evaluate import evaluate
 
         evaluation = evaluate(
@@ -246,14 +267,13 @@ def run_trial(trial: dict, sweep_dir: str, config: SweepConfig) -> dict:
 
 
 def _trial_in_subprocess(args):
-    trial, sweep_dir, config = args
-    return run_trial(trial, sweep_dir, config)
+    return run_trial(*args)
 
 
 # -- backends ---------------------------------------------------------------------------
 
 
-def run_local(trials: list[dict], sweep_dir: Path, config: SweepConfig, workers: int, progress: bool) -> list[dict]:
+def run_local(trials: list[dict], sweep_dir: Path, config: SweepConfig, workers: int, progress: bool, source: dict | None = None) -> list[dict]:
     """Trials in ``workers`` processes (spawned: each has its own MuJoCo, numba and torch)."""
     from concurrent.futures import as_completed
 
@@ -262,7 +282,7 @@ def run_local(trials: list[dict], sweep_dir: Path, config: SweepConfig, workers:
     results = []
     bar = tqdm(total=len(trials), desc=config.name, unit="trial", disable=not progress)
     with worker_pool(workers) as pool:
-        futures = {pool.submit(_trial_in_subprocess, (t, str(sweep_dir), config)): t for t in trials}
+        futures = {pool.submit(_trial_in_subprocess, (t, str(sweep_dir), config, source)): t for t in trials}
         for future in as_completed(futures):
             trial = futures[future]
             try:
@@ -283,10 +303,10 @@ def run_local(trials: list[dict], sweep_dir: Path, config: SweepConfig, workers:
     return results
 
 
-def _ray_trainable(tune_config, sweep_dir=None, config=None):
+def _ray_trainable(tune_config, sweep_dir=None, config=None, source=None):
     from ray import tune
 
-    result = run_trial(tune_config["trial"], sweep_dir, config)
+    result = run_trial(tune_config["trial"], sweep_dir, config, source)
     summary = result.get("summary") or {}
     tune.report({"done": result["status"] == STATUS_DONE, "episode_return": summary.get("episode_return"), "drop_rate": summary.get("dropped")})
 
@@ -324,7 +344,7 @@ def init_ray(workers: int, address: str | None) -> list[str]:
     return nodes
 
 
-def run_ray(trials: list[dict], sweep_dir: Path, config: SweepConfig, workers: int, address: str | None) -> list[dict]:
+def run_ray(trials: list[dict], sweep_dir: Path, config: SweepConfig, workers: int, address: str | None, source: dict | None = None) -> list[dict]:
     """One Ray Tune trial per grid point, one CPU each, results read back from the trial folders."""
     nodes = init_ray(workers, address)
     import ray
@@ -332,7 +352,7 @@ def run_ray(trials: list[dict], sweep_dir: Path, config: SweepConfig, workers: i
 
     print(f"ray: {'cluster at ' + address if address else 'local instance'}, nodes {', '.join(nodes)}")
     try:
-        trainable = tune.with_resources(tune.with_parameters(_ray_trainable, sweep_dir=str(sweep_dir.resolve()), config=config), {"cpu": 1})
+        trainable = tune.with_resources(tune.with_parameters(_ray_trainable, sweep_dir=str(sweep_dir.resolve()), config=config, source=source), {"cpu": 1})
         tuner = tune.Tuner(
             trainable,
             param_space={"trial": tune.grid_search(trials)},
@@ -420,12 +440,13 @@ def _run_sweep(args, argv, config, trials, sweep_dir) -> int:
     print(f"{config.name}: {len(trials)} trials ({done} already done), {args.backend} backend, {args.workers} workers, into {sweep_dir}")
     from train.sweep_report import DamagedEvaluation, evaluate_baseline, write_report
 
+    source = source_files(skip=sweep_dir)  # before the baseline, which imports the evaluator
     evaluate_baseline(sweep_dir, config)
     try:
         if args.backend == "ray":
-            results = run_ray(trials, sweep_dir, config, args.workers, args.address)
+            results = run_ray(trials, sweep_dir, config, args.workers, args.address, source)
         else:
-            results = run_local(trials, sweep_dir, config, args.workers, not args.no_progress)
+            results = run_local(trials, sweep_dir, config, args.workers, not args.no_progress, source)
     except ConfigError as exc:
         return error(str(exc))
     except KeyboardInterrupt:
