@@ -41,3 +41,25 @@ def test_docs_build_strict_with_api_reference(tmp_path):
         if not link.startswith("../") or not target.resolve().exists():
             missing.append(f"docs/{doc}: {link}")
     assert not missing, "broken links:\n" + "\n".join(missing)
+
+
+# A path in backquotes, from the top of the repository, into the committed results or agents.
+NAMED_PATH = re.compile(r"`((?:results|agents)/[^`\s]+)`")
+
+
+def test_every_results_and_agents_path_a_markdown_file_names_is_tracked():
+    tracked = subprocess.run(["git", "ls-files"], cwd=REPO, capture_output=True, text=True, check=True).stdout.split()
+    folders = {parent.as_posix() for name in tracked for parent in Path(name).parents}
+    named = 0
+    missing = []
+    for doc in [name for name in tracked if name.endswith(".md")]:
+        for match in NAMED_PATH.finditer((REPO / doc).read_text(encoding="utf-8")):
+            path = match.group(1).split("#", 1)[0].rstrip("/")
+            if any(c in path for c in "*<{["):  # a pattern or a placeholder, not one path
+                continue
+            named += 1
+            if path not in tracked and path not in folders:
+                missing.append(f"{doc}: {path}")
+    assert named > 50  # the pattern still finds the paths the reports name
+    # A file an ignore rule keeps out of git, or one since moved, would be missing here.
+    assert not missing, "named but not in the repository:\n" + "\n".join(missing)
