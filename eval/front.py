@@ -25,7 +25,7 @@ import json
 import sys
 from pathlib import Path
 
-from envs.cli import ArgumentParser, OutputFolder, error, git_commit, run_command, write_csv_atomic, write_json_atomic
+from envs.cli import USAGE_ERROR, ArgumentParser, OutputFolder, error, git_commit, run_command, write_csv_atomic, write_json_atomic
 
 BASELINE = "rule-based"
 SETS = ("heldout", "stress")
@@ -149,7 +149,7 @@ def main(argv: list[str] | None = None) -> int:
         return error("no policy is evaluated on both heldout and stress with the same --episodes and --seed among these folders")
     folder = OutputFolder.claim(args.out, "python -m eval.front", {"folders": [str(f) for f in args.folders]})
     if folder is None:
-        return 2
+        return USAGE_ERROR
     with folder:
         record = {"command": "python -m eval.front " + " ".join(argv), "folders": [str(f) for f in args.folders], "git_commit": git_commit()}
         write_csv_atomic(args.out / "front.csv", rows, COLUMNS)

@@ -1,6 +1,7 @@
 """The default job: train the default PPO policy (the papers' features with the FSR-read load
-and the cup's stiffness, on the ``train`` and ``stress`` scenarios), then benchmark it against the papers' rule-based controller and the
-zero policy (the user's grasp alone) on the held-out scenarios, side by side.
+and the cup's stiffness, on the ``train`` and ``stress`` scenarios), then benchmark it against
+the papers' rule-based controller and the zero policy (the user's grasp alone) on the held-out
+scenarios, side by side.
 
     python -m train.default_job [--timesteps 400000] [--episodes 200] [--out runs/default]
     python -m train.default_job --policy agents/pretrained/ppo_default   # benchmark only

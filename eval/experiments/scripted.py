@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from envs.cli import ArgumentParser, OutputFolder, git_commit, write_json_atomic
+from envs.cli import USAGE_ERROR, ArgumentParser, OutputFolder, git_commit, write_json_atomic
 from envs.scenarios import SCENARIO_SETS
 
 
@@ -44,7 +44,7 @@ def run_in_folder(name: str, argv: list[str], args, settings: list, run_one, key
     identity = {"scenarios": args.scenarios, "episodes": args.episodes, "first_seed": args.seed}
     folder = OutputFolder.claim(args.out, f"python -m eval.experiments.{name}", identity)
     if folder is None:
-        return 2
+        return USAGE_ERROR
     with folder:
         record = {"command": command, "status": "running", **identity, "git_commit": git_commit()}
         write_json_atomic(args.out / "run.json", record)
