@@ -1,5 +1,7 @@
-"""Grip-force policies: the papers' rule-based controller (SB3 agents follow in issue 5)."""
+"""Grip-force policies with SB3's ``predict`` signature: the papers' rule-based controller and
+a rule that follows the FSR-read load (trained SB3 agents are loaded by ``eval.policies``)."""
 
+from agents.load_ratio import LoadRatioRule
 from agents.rule_based import RuleBasedController
 
-__all__ = ["RuleBasedController"]
+__all__ = ["LoadRatioRule", "RuleBasedController"]

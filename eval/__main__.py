@@ -26,7 +26,7 @@ MAX_SEED = 2**62  # scenario seeds are stored as 64-bit integers (episodes.parqu
 
 def build_parser() -> ArgumentParser:
     p = ArgumentParser(prog="python -m eval", description=__doc__.split("\n\n")[0], epilog="Exit status: 0 all policies evaluated and every file written, 1 some policy failed or a figure or file could not be written (the others are written), 2 bad options, 130 stopped by Ctrl-C or SIGTERM (the finished policies are kept).")
-    p.add_argument("--policy", action="append", required=True, help="a run folder (python -m train or rl_zoo3), a model .zip, pretrained, rule-based or zero; repeat for several")
+    p.add_argument("--policy", action="append", required=True, help="a run folder (python -m train or rl_zoo3), a model .zip, pretrained, rule-based, load-ratio or zero; repeat for several")
     p.add_argument("--scenarios", default="heldout", help=f"scenario set: {', '.join(sorted(SCENARIO_SETS))}")
     p.add_argument("--episodes", type=int, default=200, help="episodes per policy (scenario seeds seed .. seed+episodes-1)")
     p.add_argument("--seed", type=int, default=0, help="first scenario seed; also seeds the bootstrap")

@@ -1,6 +1,7 @@
 """Policies by name or path, loaded without running code from their files.
 
 A policy is ``"rule-based"`` (``agents.RuleBasedController``), ``"zero"`` (adds nothing),
+``"load-ratio"`` (``agents.LoadRatioRule``: the user's force scaled by the FSR-read load),
 ``"pretrained"`` (the shipped default, ``agents/pretrained/ppo_default``) or a trained SB3
 model:
 
@@ -56,6 +57,7 @@ class LoadOptions:
 
 
 PRETRAINED = "pretrained"  # the shipped default policy, agents/pretrained/ppo_default
+LOAD_RATIO = "load-ratio"  # agents.LoadRatioRule at its defaults
 
 
 def pretrained_dir() -> Path:
@@ -80,6 +82,18 @@ def load_policy(spec: str, options: LoadOptions = LoadOptions()) -> LoadedPolicy
         controller = RuleBasedController.for_env(env)
         env.close()
         return LoadedPolicy("rule-based", lambda obs: controller.predict(obs)[0], controller.reset, None, None)
+    if spec == LOAD_RATIO:
+        from agents import LoadRatioRule
+        from agents.load_ratio import FEATURE_GROUPS
+
+        import gymnasium as gym
+
+        import envs
+
+        env = gym.make(envs.ENV_ID, feature_groups=list(FEATURE_GROUPS))
+        rule = LoadRatioRule.for_env(env)
+        env.close()
+        return LoadedPolicy(LOAD_RATIO, lambda obs: rule.predict(obs)[0], rule.reset, list(FEATURE_GROUPS), None)
     if spec == PRETRAINED:
         return _load_trained(pretrained_dir(), options, name=PRETRAINED)
     return _load_trained(Path(spec), options)
@@ -113,7 +127,7 @@ def _source(path: Path) -> _Source:
     else:
         model_path = path
     if not model_path.is_file():
-        raise PolicyError(f"{model_path}: no such model file (pass a run folder of python -m train or rl_zoo3, a model .zip, pretrained, rule-based or zero)")
+        raise PolicyError(f"{model_path}: no such model file (pass a run folder of python -m train or rl_zoo3, a model .zip, pretrained, rule-based, load-ratio or zero)")
     # A prosgrasp run folder holds config.yml: beside the model, or above a checkpoint or best/.
     run_dir = next((p for p in (model_path.parent, *model_path.parents[:3]) if (p / "config.yml").is_file() and (p / "run.json").is_file()), None)
     if run_dir is not None:

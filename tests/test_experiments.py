@@ -181,3 +181,25 @@ def test_load_follow_refuses_bad_settings(tmp_path, capsys, args, match):
 
     assert load_follow.main([*args, "--out", str(tmp_path / "x")]) == 2
     assert match in capsys.readouterr().err and not (tmp_path / "x").exists()
+
+
+def test_load_ratio_at_its_default_scale_is_what_the_evaluator_measures(tmp_path):
+    from agents.load_ratio import DEFAULT_USER_FORCE_SCALE
+    from eval.evaluate import evaluate
+    from eval.experiments import load_ratio
+
+    out = tmp_path / "ratio"
+    assert load_ratio.main(["--scenarios", "heldout", "--episodes", "3", "--seed", "5", "--scales", f"{DEFAULT_USER_FORCE_SCALE},1.5", "--out", str(out)]) == 0
+    default, firm = json.loads((out / "load_ratio.json").read_text())["scales"]
+    summary = evaluate(["load-ratio"], scenarios="heldout", episodes=3, seed=5, out=tmp_path / "eval", baseline="load-ratio", figures=False, trace_episodes=0).summaries["load-ratio"]
+    assert default["mean_grip_force_n"] == pytest.approx(summary["mean_grip_force_n"], rel=1e-9)
+    assert default["median_safety_margin"] == pytest.approx(summary["safety_margin_median"], rel=1e-9)
+    assert default["lost"] == summary["lost"]
+    assert firm["mean_grip_force_n"] > 1.5 * default["mean_grip_force_n"]  # 1.5 / 0.8 = 1.9 times the grip, less where the bound clips
+
+
+def test_load_ratio_refuses_a_scale_of_zero(tmp_path, capsys):
+    from eval.experiments import load_ratio
+
+    assert load_ratio.main(["--scales", "1,0", "--out", str(tmp_path / "x")]) == 2
+    assert "--scales" in capsys.readouterr().err and not (tmp_path / "x").exists()

@@ -74,7 +74,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--episodes", type=int, default=200, help="held-out episodes per policy")
     parser.add_argument("--seed", type=int, default=BENCHMARK_SEED, help="first held-out scenario seed")
     parser.add_argument("--out", type=Path, default=Path("runs/default"), help="run folder (training and benchmark)")
-    parser.add_argument("--policy", default=None, help="benchmark this run folder or model .zip (or rule-based, zero) instead of training one")
+    parser.add_argument("--policy", default=None, help="benchmark this run folder or model .zip (or rule-based, load-ratio, zero) instead of training one")
     args = parser.parse_args(argv)
     if args.timesteps < 1 or args.episodes < 1 or args.seed < 0:
         return error("--timesteps and --episodes must be >= 1 and --seed >= 0")

@@ -19,10 +19,7 @@ from __future__ import annotations
 
 import sys
 
-import numpy as np
-
-from envs.cli import error
-from eval.experiments.scripted import episode_error, episode_parser, numbers, run_in_folder
+from eval.experiments.scripted import lost_line, run_observed_rule, sweep_main
 
 DEFAULT_GAINS = (1.0, 2.0, 3.0)
 # A knock can leave the cup resting a few tenths of a newton differently on the pads; a held-out
@@ -32,52 +29,22 @@ DEFAULT_DEADBAND_N = 0.5
 
 def run_rule(gain: float, deadband_n: float, scenarios: str, seeds) -> dict:
     """The rule at ``gain`` on the scenario seeds: cups lost, mean grip (N), median margin."""
-    import gymnasium as gym
-
-    import envs
-    from eval.stats import wilson_interval
-
-    env = gym.make(envs.ENV_ID, scenario=scenarios, feature_groups=["load"])
-    lost, grips, margins = 0, [], []
-    for seed in seeds:
-        obs, _ = env.reset(seed=int(seed))
-        grip, holding = [], []
-        done = False
-        while not done:
-            action = gain * max(0.0, float(obs[-1]) - deadband_n)
-            obs, _, terminated, truncated, info = env.step(np.array([action], dtype=np.float32))
-            grip.append(info["grip_force_n"])
-            holding.append(info["holding_force_n"])
-            done = terminated or truncated
-        lost += bool(info["dropped"] or info["crushed"])
-        grips.append(float(np.mean(grip)))
-        margins.append(float(np.mean(np.asarray(grip) / np.asarray(holding))))
-    env.close()
-    n = len(seeds)
-    low, high = wilson_interval(lost, n)
-    return {"gain": gain, "deadband_n": deadband_n, "lost": lost / n, "lost_wilson": [low, high], "mean_grip_force_n": float(np.mean(grips)), "median_safety_margin": float(np.median(margins))}
+    result = run_observed_rule(lambda obs: gain * max(0.0, float(obs[-1]) - deadband_n), ["load"], scenarios, seeds)
+    return {"gain": gain, "deadband_n": deadband_n, **result}
 
 
 def main(argv: list[str] | None = None) -> int:
-    argv = sys.argv[1:] if argv is None else argv
-    p = episode_parser("load_follow", __doc__, "heldout")
-    p.add_argument("--gains", default=",".join(map(str, DEFAULT_GAINS)), help="comma-separated gains, newtons of grip per newton of load change, each >= 0")
-    p.add_argument("--deadband-n", type=float, default=DEFAULT_DEADBAND_N, help="load change (N) below which the rule adds nothing, >= 0")
-    args = p.parse_args(argv)
-    gains = numbers(args.gains)
-    if message := episode_error(args):
-        return error(message)
-    if not gains:
-        return error(f"--gains must be comma-separated numbers >= 0, got {args.gains!r}")
-    if not args.deadband_n >= 0:
-        return error(f"--deadband-n must be a number of newtons >= 0, got {args.deadband_n}")
+    def add_arguments(p):
+        p.add_argument("--deadband-n", type=float, default=DEFAULT_DEADBAND_N, help="load change (N) below which the rule adds nothing, >= 0")
 
-    def run_one(gain, seeds):
-        r = run_rule(gain, args.deadband_n, args.scenarios, seeds)
-        print(f"gain {gain:.2f}: lost {r['lost']:.3f} [{r['lost_wilson'][0]:.3f}, {r['lost_wilson'][1]:.3f}]  grip {r['mean_grip_force_n']:.2f} N  median margin {r['median_safety_margin']:.2f}")
-        return r
-
-    return run_in_folder("load_follow", argv, args, gains, run_one, "gains")
+    return sweep_main(
+        sys.argv[1:] if argv is None else argv, "load_follow", __doc__, "heldout", "gains", DEFAULT_GAINS,
+        "comma-separated gains, newtons of grip per newton of load change, each >= 0",
+        lambda gain, args, seeds: run_rule(gain, args.deadband_n, args.scenarios, seeds),
+        lambda gain, r: f"gain {gain:.2f}: {lost_line(r)}  median margin {r['median_safety_margin']:.2f}",
+        add_arguments=add_arguments,
+        check=lambda args: None if args.deadband_n >= 0 else f"--deadband-n must be a number of newtons >= 0, got {args.deadband_n}",
+    )
 
 
 if __name__ == "__main__":

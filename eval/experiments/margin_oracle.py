@@ -18,8 +18,7 @@ import sys
 
 import numpy as np
 
-from envs.cli import error
-from eval.experiments.scripted import episode_error, episode_parser, numbers, run_in_folder
+from eval.experiments.scripted import lost_line, sweep_main
 
 DEFAULT_MARGINS = (1.0, 1.2, 1.4, 1.6, 2.0)
 
@@ -52,22 +51,12 @@ def run_oracle(margin: float, scenarios: str, seeds) -> dict:
 
 
 def main(argv: list[str] | None = None) -> int:
-    argv = sys.argv[1:] if argv is None else argv
-    p = episode_parser("margin_oracle", __doc__, "stress")
-    p.add_argument("--margins", default=",".join(map(str, DEFAULT_MARGINS)), help="comma-separated grip margins over the holding force, each >= 0")
-    args = p.parse_args(argv)
-    margins = numbers(args.margins)
-    if message := episode_error(args):
-        return error(message)
-    if not margins:
-        return error(f"--margins must be comma-separated numbers >= 0, got {args.margins!r}")
-
-    def run_one(margin, seeds):
-        r = run_oracle(margin, args.scenarios, seeds)
-        print(f"margin {margin:.2f}: lost {r['lost']:.3f} [{r['lost_wilson'][0]:.3f}, {r['lost_wilson'][1]:.3f}]  grip {r['mean_grip_force_n']:.2f} N")
-        return r
-
-    return run_in_folder("margin_oracle", argv, args, margins, run_one, "margins")
+    return sweep_main(
+        sys.argv[1:] if argv is None else argv, "margin_oracle", __doc__, "stress", "margins", DEFAULT_MARGINS,
+        "comma-separated grip margins over the holding force, each >= 0",
+        lambda margin, args, seeds: run_oracle(margin, args.scenarios, seeds),
+        lambda margin, r: f"margin {margin:.2f}: {lost_line(r)}",
+    )
 
 
 if __name__ == "__main__":

@@ -1,11 +1,12 @@
-"""What the scripted-policy experiments (``margin_oracle``, ``load_follow``) share: their
-scenario-seed arguments and a run folder with ``run.json`` beside one result file."""
+"""What the scripted-policy experiments (``margin_oracle``, ``load_follow``, ``load_ratio``)
+share: their scenario-seed arguments, a run folder with ``run.json`` beside one result file,
+and the episode loop of a rule that reads only the observation."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-from envs.cli import USAGE_ERROR, ArgumentParser, OutputFolder, git_commit, write_json_atomic
+from envs.cli import USAGE_ERROR, ArgumentParser, OutputFolder, error, git_commit, write_json_atomic
 from envs.scenarios import SCENARIO_SETS
 
 
@@ -35,6 +36,71 @@ def numbers(text: str) -> list[float] | None:
     except ValueError:
         return None
     return values if values and all(v >= 0 for v in values) else None
+
+
+def run_observed_rule(act, feature_groups: list[str], scenarios: str, seeds) -> dict:
+    """``act(observation) -> added force (N)`` on the scenario seeds: the share of cups lost
+    (dropped or crushed), its Wilson interval, and over episodes the mean of each episode's mean
+    grip force and the median of its mean grip over the holding force, as ``python -m eval``
+    summarises its ``episodes.csv`` (``mean_grip_force_n``, ``safety_margin``)."""
+    import gymnasium as gym
+    import numpy as np
+
+    import envs
+    from eval.stats import wilson_interval
+
+    env = gym.make(envs.ENV_ID, scenario=scenarios, feature_groups=feature_groups)
+    lost, grips, margins = 0, [], []
+    for seed in seeds:
+        obs, _ = env.reset(seed=int(seed))
+        grip, holding = [], []
+        done = False
+        while not done:
+            obs, _, terminated, truncated, info = env.step(np.array([act(obs)], dtype=np.float32).reshape(1))
+            grip.append(info["grip_force_n"])
+            holding.append(info["holding_force_n"])
+            done = terminated or truncated
+        lost += bool(info["dropped"] or info["crushed"])
+        grips.append(float(np.mean(grip)))
+        margins.append(float(np.mean(np.asarray(grip) / np.asarray(holding))))
+    env.close()
+    n = len(seeds)
+    low, high = wilson_interval(lost, n)
+    return {"lost": lost / n, "lost_wilson": [low, high], "mean_grip_force_n": float(np.mean(grips)), "median_safety_margin": float(np.median(margins))}
+
+
+def sweep_main(argv: list[str], name: str, doc: str, default_scenarios: str, option: str, defaults, help: str, run, line, *, positive: bool = False, add_arguments=None, check=None) -> int:
+    """A scripted experiment's command that sweeps one setting: ``--scenarios --episodes --seed
+    --out`` and ``--<option>`` (comma-separated numbers >= 0, or > 0 with ``positive``), each
+    bad value refused in one line before anything runs (``add_arguments(parser)`` and
+    ``check(args) -> message or None`` for more options); then ``run(value, args, seeds) -> dict``
+    per value, its ``line(value, result)`` printed, into ``OUT/<name>.json`` under ``option``."""
+    p = episode_parser(name, doc, default_scenarios)
+    p.add_argument(f"--{option}", default=",".join(map(str, defaults)), help=help)
+    if add_arguments is not None:
+        add_arguments(p)
+    args = p.parse_args(argv)
+    text = getattr(args, option)
+    values = numbers(text)
+    if message := episode_error(args):
+        return error(message)
+    if not values or (positive and min(values) <= 0):
+        return error(f"--{option} must be comma-separated numbers {'>' if positive else '>='} 0, got {text!r}")
+    if check is not None and (message := check(args)):
+        return error(message)
+
+    def run_one(value, seeds):
+        result = run(value, args, seeds)
+        print(line(value, result))
+        return result
+
+    return run_in_folder(name, argv, args, values, run_one, option)
+
+
+def lost_line(result: dict) -> str:
+    """``lost 0.012 [0.007, 0.021]  grip 2.10 N``: how a sweep's line starts."""
+    low, high = result["lost_wilson"]
+    return f"lost {result['lost']:.3f} [{low:.3f}, {high:.3f}]  grip {result['mean_grip_force_n']:.2f} N"
 
 
 def run_in_folder(name: str, argv: list[str], args, settings: list, run_one, key: str) -> int:

@@ -1,0 +1,64 @@
+"""The load-ratio rule: hand-computed actions, its errors, and on the simulator a pour it follows."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import envs
+from agents import LoadRatioRule
+from agents.load_ratio import FEATURE_GROUPS
+from eval.policies import load_policy
+
+
+def observation(desired, load, change):
+    """The ``["load"]`` observation: desired, motor, thumb position, velocity, previous action, L, L - L0."""
+    return np.array([desired, desired, 0.1, 0.0, 0.0, load, change], dtype=np.float32)
+
+
+def test_actions_by_hand():
+    rule = LoadRatioRule(user_force_scale=0.85)
+    action, state = rule.predict(observation(2.0, 1.5, 0.5))
+    # L0 = 1.0, L / L0 = 1.5: grip 0.85 * 2 * 1.5 = 2.55 N, 0.55 N above the user's 2 N.
+    assert state is None and action.shape == (1,) and action.dtype == np.float32
+    assert action[0] == pytest.approx(0.55, abs=1e-6)
+    batch = np.stack([
+        observation(2.0, 0.8, -0.2),  # the load fell: the grip stays at s * F_d = 1.7 N
+        observation(2.0, 0.2, 0.18),  # L0 = 0.02 is floored at 0.05: ratio 4, grip 6.8 N
+        observation(4.0, 10.0, 9.0),  # ratio 10: 34 N asked, clipped to the 10 N bound
+    ])
+    actions, _ = rule.predict(batch)
+    assert actions.shape == (3, 1)
+    assert actions[:, 0] == pytest.approx([-0.3, 4.8, 10.0], abs=1e-5)
+    assert LoadRatioRule(user_force_scale=1.0).predict(observation(2.0, 1.0, 0.0))[0][0] == 0.0  # s = 1, nothing poured: the user's force
+
+
+@pytest.mark.parametrize("kwargs,name", [({"user_force_scale": 0.0}, "user_force_scale"), ({"min_start_load_n": float("nan")}, "min_start_load_n"), ({"max_added_force_n": True}, "max_added_force_n")])
+def test_bad_constants_are_named(kwargs, name):
+    with pytest.raises(ValueError, match=name):
+        LoadRatioRule(**kwargs)
+
+
+def test_the_wrong_observation_is_refused_in_one_line():
+    with pytest.raises(ValueError, match=r"feature_groups=\['load'\]"):
+        LoadRatioRule().predict(np.zeros(37, dtype=np.float32))
+    with pytest.raises(ValueError, match="action_unit='N'"):
+        LoadRatioRule.for_env(gym.make(envs.ENV_ID, action_unit="desired", feature_groups=list(FEATURE_GROUPS)))
+
+
+def test_on_the_simulator_it_starts_below_the_user_and_follows_a_pour():
+    policy = load_policy("load-ratio")
+    assert policy.feature_groups == ["load"]
+    env = gym.make(envs.ENV_ID, scenario="train", feature_groups=policy.feature_groups, impulse_rate_hz=0.0, pour_probability=1.0)
+    obs, info = env.reset(seed=3)
+    desired, grows = info["desired_force_n"], []
+    first = policy.act(obs)[0]
+    assert first == pytest.approx((0.8 - 1.0) * desired, rel=0.05)  # nothing poured yet
+    done = False
+    while not done:
+        action = policy.act(obs)
+        obs, _, terminated, truncated, info = env.step(action)
+        grows.append(info["holding_force_n"])
+        done = terminated or truncated
+    assert not info["dropped"] and grows[-1] > 1.2 * grows[0]  # the pour added at least a fifth
+    # The grip has followed it: the last command is above the first by the load's growth.
+    assert action[0] > first + 0.5 * 0.8 * desired * (grows[-1] / grows[0] - 1.0)
