@@ -18,13 +18,23 @@ slip reflex and no memory of knocks.
 
 It reads the observation of ``feature_groups=["load"]`` (``FEATURE_GROUPS``): the motor
 block (desired force first) and the load group's two entries, $L$ and $L - L_0$.
+
+A learnt policy can act on top of it (``python -m train --base-policy load-ratio``), with the rule
+at $s = 1$: the user's own force, following the load.  The policy's action $a \in [-10, 10]$
+scales that grip to $(1 + a/10)\,F$, so $a = 0$ keeps the user's margin through a pour, $a = -2$
+is the rule at its default $s = 0.8$, $-10$ asks for the least command and $+10$ for twice the
+user's force.  ``OnLoadRatio`` does that for
+training; ``scaled_action`` is the same for a policy that is evaluated.  The scale keeps what
+the policy learns proportional to the cup's load, as the rule is.
 """
 
 from __future__ import annotations
 
 import math
 
+import gymnasium as gym
 import numpy as np
+from gymnasium import spaces
 
 FEATURE_GROUPS = ("load",)
 DEFAULT_USER_FORCE_SCALE = 0.8  # the gentlest that loses no more train cups than the controller: results/load_ratio_train
@@ -32,6 +42,8 @@ DEFAULT_USER_FORCE_SCALE = 0.8  # the gentlest that loses no more train cups tha
 # the thumb); a third of that keeps FSR noise on a near-empty reading from scaling the grip.
 DEFAULT_MIN_START_LOAD_N = 0.05
 _DESIRED, _LOAD, _LOAD_CHANGE = 0, 5, 6  # entries of the ["load"] observation
+SCALE_ACTION_BOUND = 10.0  # a in [-10, 10] asks for (1 + a/10) times the rule's grip
+BASE_USER_FORCE_SCALE = 1.0  # under a learnt policy the rule is the user's force following the load
 
 
 class LoadRatioRule:
@@ -68,7 +80,61 @@ class LoadRatioRule:
         if batch.shape[1] != _LOAD_CHANGE + 1:
             raise ValueError(f"observation has {batch.shape[1]} entries; the load-ratio rule reads the {_LOAD_CHANGE + 1} of feature_groups={list(FEATURE_GROUPS)}")
         desired, load, change = batch[:, _DESIRED], batch[:, _LOAD], batch[:, _LOAD_CHANGE]
-        start = np.maximum(load - change, self.min_start_load_n)
-        grip = self.user_force_scale * desired * np.maximum(1.0, load / start)
-        actions = np.clip(grip - desired, -self.max_added_force_n, self.max_added_force_n).astype(np.float32)[:, None]
+        actions = self._added(self.grip_n(desired, load, change), desired)[:, None]
         return (actions[0] if obs.ndim == 1 else actions), None
+
+    def grip_n(self, desired, load, change):
+        """The grip the rule asks for (N), from the desired force, L and L - L_0 (N)."""
+        start = np.maximum(np.asarray(load) - np.asarray(change), self.min_start_load_n)
+        return self.user_force_scale * np.asarray(desired) * np.maximum(1.0, np.asarray(load) / start)
+
+    def scaled_action(self, action, desired, load, change):
+        """The added force (N) of a policy's ``action`` on top of the rule: ``(1 + a/10)`` times
+        the rule's grip, ``a`` clipped to [-10, 10], less the desired force, within the bound."""
+        a = np.clip(np.asarray(action, dtype=np.float64).reshape(-1), -SCALE_ACTION_BOUND, SCALE_ACTION_BOUND)
+        return self._added((1.0 + a / SCALE_ACTION_BOUND) * self.grip_n(desired, load, change), desired)
+
+    def _added(self, grip, desired):
+        return np.clip(grip - desired, -self.max_added_force_n, self.max_added_force_n).astype(np.float32)
+
+
+def rule_inputs(observation, feature_groups, fsr_history_ms: int):
+    """The desired force, L and L - L_0 (N) out of an observation of ``feature_groups`` (with
+    ``load`` among them), for ``LoadRatioRule.scaled_action``."""
+    from features.observations import entry_index
+
+    obs = np.asarray(observation, dtype=np.float64)
+    load_at = entry_index(feature_groups, fsr_history_ms, "load")
+    desired_at = entry_index(feature_groups, fsr_history_ms, "motor")
+    return obs[..., desired_at], obs[..., load_at], obs[..., load_at + 1]
+
+
+class OnLoadRatio(gym.Wrapper):
+    """The environment with its action as a scale on the load-ratio rule's grip (module docstring).
+
+    The wrapped environment must observe the ``load`` group (``gym.make(..., feature_groups=...)``).
+    Its action space becomes ``Box(-10, 10, (1,))``; ``info["base_grip_n"]`` is the rule's grip of
+    the step.  rule: the ``LoadRatioRule`` (default: ``BASE_USER_FORCE_SCALE``, matched to the
+    environment's action bound).
+    """
+
+    def __init__(self, env: gym.Env, rule: LoadRatioRule | None = None) -> None:
+        super().__init__(env)
+        groups = env.get_wrapper_attr("feature_groups")
+        if "load" not in groups:
+            raise ValueError(f"base_policy load-ratio reads the load group: observe it (feature_groups={list(groups) + ['load']})")
+        self.rule = rule or LoadRatioRule.for_env(env, user_force_scale=BASE_USER_FORCE_SCALE)
+        self._groups, self._history = groups, int(env.unwrapped.fsr_history_ms)
+        self.action_space = spaces.Box(-SCALE_ACTION_BOUND, SCALE_ACTION_BOUND, (1,), np.float32)
+        self._obs = None
+
+    def reset(self, **kwargs):
+        self._obs, info = self.env.reset(**kwargs)
+        return self._obs, info
+
+    def step(self, action):
+        desired, load, change = rule_inputs(self._obs, self._groups, self._history)
+        added = self.rule.scaled_action(action, desired, load, change)
+        self._obs, reward, terminated, truncated, info = self.env.step(added)
+        info["base_grip_n"] = float(self.rule.grip_n(desired, load, change))
+        return self._obs, reward, terminated, truncated, info

@@ -109,6 +109,7 @@ class _Source:
     env_kwargs: dict
     stats: Path | None  # VecNormalize statistics, None where the policy saw raw observations
     hyperparams: dict = field(default_factory=dict)
+    base_policy: str = "none"  # a python -m train run's --base-policy: what its action means
 
 
 def _zoo_run(folder: Path) -> Path | None:
@@ -144,6 +145,7 @@ def _prosgrasp_source(model_path: Path, run_dir: Path) -> _Source:
     import yaml
 
     from train.algos import ALGORITHMS
+    from train.config import BASE_POLICIES
 
     try:
         config = yaml.safe_load((run_dir / "config.yml").read_text())
@@ -154,12 +156,15 @@ def _prosgrasp_source(model_path: Path, run_dir: Path) -> _Source:
     if config.get("algo") not in ALGORITHMS:
         raise PolicyError(f"{run_dir}/config.yml names an unknown algo {config.get('algo')!r}")
     run_kwargs = dict(config.get("env_kwargs") or {})
+    base_policy = config.get("base_policy", "none")  # runs from before prosgrasp 0.6 have none
+    if base_policy not in BASE_POLICIES:
+        raise PolicyError(f"{run_dir}/config.yml names an unknown base_policy {base_policy!r} (one of {', '.join(BASE_POLICIES)})")
     stats = None
     if config.get("normalize", True):
         name = "best_vecnormalize" if model_path.name == "best_model.zip" else "vecnormalize"
         npz, pkl = model_path.with_name(f"{name}.npz"), model_path.with_name(f"{name}.pkl")
         stats = pkl if pkl.exists() and not npz.exists() else npz
-    return _Source(model_path, config["algo"], list(config.get("features", ["fsr_window"])), {k: v for k, v in run_kwargs.items() if k in POLICY_ENV_KEYS}, stats, dict(config.get("hyperparams") or {}))
+    return _Source(model_path, config["algo"], list(config.get("features", ["fsr_window"])), {k: v for k, v in run_kwargs.items() if k in POLICY_ENV_KEYS}, stats, dict(config.get("hyperparams") or {}), base_policy)
 
 
 def _zoo_source(folder: Path, settings: Path, model_path: Path | None) -> _Source:
@@ -257,6 +262,10 @@ def _load_trained(path: Path, options: LoadOptions, name: str | None = None) -> 
 
         try:
             env = gym.make(envs.ENV_ID, feature_groups=features, **source.env_kwargs)
+            if source.base_policy == "load-ratio":
+                from agents import OnLoadRatio
+
+                env = OnLoadRatio(env)  # its action space is the model's
         except (TypeError, ValueError) as exc:
             raise PolicyError(f"{source.model_path}: its settings do not make an environment: {exc}") from None
         saved = model_files.saved_shape(data, "observation_space")
@@ -290,6 +299,17 @@ def _load_trained(path: Path, options: LoadOptions, name: str | None = None) -> 
     def reset():
         memory["state"], memory["start"] = None, np.ones(1, dtype=bool)
 
+    if source.base_policy == "load-ratio":
+        # The model's action scales the rule's grip, which reads the raw observation: the policy
+        # normalises its own input here, and the evaluator hands it the raw one.
+        from agents.load_ratio import rule_inputs
+
+        rule, history, scaled = env.rule, int(env.unwrapped.fsr_history_ms), act
+
+        def act(obs, scaled=scaled, norm=normalize or (lambda x: x)):  # noqa: F811
+            return rule.scaled_action(scaled(norm(obs)), *rule_inputs(obs, features, history))
+
+        normalize = None
     return LoadedPolicy(name or str(path), act, reset, features, normalize, {"action_unit": "N", **source.env_kwargs})
 
 

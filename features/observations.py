@@ -63,6 +63,21 @@ def validate_feature_groups(groups) -> tuple[str, ...]:
     return tuple(g for g in FEATURE_GROUPS if g in groups)  # canonical order
 
 
+def entry_index(feature_groups, fsr_history_ms: int, group: str) -> int:
+    """Where ``group``'s first entry lies in the observation of ``feature_groups`` (the layout
+    above); ``group="motor"`` is the motor block, whose first entry is the desired force."""
+    groups = validate_feature_groups(feature_groups)
+    window = int(fsr_history_ms) if "fsr_window" in groups else 0
+    if group == "motor":
+        return window
+    if group not in groups:
+        raise ValueError(f"group {group!r} is not observed in feature_groups={list(groups)}")
+    if group == "fsr_window":
+        return 0
+    before = [g for g in groups if g != "fsr_window" and FEATURE_GROUPS.index(g) < FEATURE_GROUPS.index(group)]
+    return window + N_MOTOR + sum(GROUP_SIZES[g] for g in before)
+
+
 class FeatureObservation(gym.ObservationWrapper):
     """Replace the observation by the chosen feature groups (see the module docstring)."""
 

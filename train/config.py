@@ -38,6 +38,10 @@ from features.observations import DEFAULT_FEATURE_GROUPS, FEATURE_GROUPS, valida
 
 from train.algos import ALGOS
 
+# python -m train --base-policy: what the policy's action means (agents.load_ratio.BASE_POLICIES;
+# not imported from there, so that reading a config needs no gymnasium).
+BASE_POLICIES = ("none", "load-ratio")
+
 HYPERPARAMS_DIR = Path(__file__).with_name("hyperparams")
 # Keys of a hyperparameter file that configure the run rather than the SB3 algorithm
 # (n_timesteps: rl_zoo3's budget, ignored here; see the module docstring).
@@ -114,6 +118,7 @@ class TrainConfig:
 
     algo: str = setting("ppo", f"SB3 algorithm: {', '.join(ALGOS)}")
     features: tuple[str, ...] = setting(DEFAULT_FEATURE_GROUPS, f"comma-separated feature groups the policy observes: {', '.join(FEATURE_GROUPS)}")
+    base_policy: str = setting("none", "what the action means: none (the added force, N) or load-ratio (a in [-10, 10] asks for (1 + a/10) times the user's force scaled by the load's growth, agents.LoadRatioRule at s = 1; needs the load group)")
     scenarios: str = setting("train", f"scenario set to train on: {', '.join(sorted(SCENARIO_SETS))}; comma-separated sets are dealt to the training environments in turn (n_envs at least their number)")
     eval_scenarios: str = setting("val", "scenario set of the periodic evaluation that keeps the best model")
     timesteps: int = setting(100_000, "environment steps to train for (policy steps, not physics steps; PPO trains whole rollouts of n_steps x n_envs, so it may run past this)", unit="steps")
@@ -135,6 +140,10 @@ class TrainConfig:
             self.features = validate_feature_groups(self.features)
         except ValueError:
             raise ConfigError(f"--features must be a comma-separated list of {', '.join(FEATURE_GROUPS)}, got {','.join(self.features) or '(empty)'}") from None
+        if self.base_policy not in BASE_POLICIES:
+            raise ConfigError(f"--base-policy must be one of {', '.join(BASE_POLICIES)}, got {self.base_policy!r}")
+        if self.base_policy == "load-ratio" and "load" not in self.features:
+            raise ConfigError(f"--base-policy load-ratio reads the load group: add load to --features (got {','.join(self.features)})")
         if self.eval_scenarios not in SCENARIO_SETS:
             raise ConfigError(f"--eval-scenarios must be one of {', '.join(sorted(SCENARIO_SETS))}, got {self.eval_scenarios!r}")
         sets = self.scenarios.split(",") if isinstance(self.scenarios, str) else [None]
@@ -162,6 +171,8 @@ class TrainConfig:
         stray = sorted(set(per_set) - set(sets))
         if stray:
             raise ConfigError(f"--env-kwargs {stray[0]}:KEY=VALUE names a set this run does not train on; --scenarios is {self.scenarios}")
+        if self.base_policy != "none" and any(kw.get("action_unit", "N") != "N" for kw in (self.env_kwargs, *per_set.values())):
+            raise ConfigError(f"--base-policy {self.base_policy} scales the rule's grip itself: drop action_unit from --env-kwargs")
         if not isinstance(self.hyperparams, dict):
             raise ConfigError(f"hyperparams must be a mapping of SB3 arguments, got {self.hyperparams!r}")
         self.hyperparams = resolve_action_noise(self.hyperparams)

@@ -67,6 +67,10 @@ def make_vec_env(config: TrainConfig, scenario: str, n_envs: int, seed: int):
             name = sets[rank % len(sets)]
             kwargs = {**config.env_kwargs, **config.scenario_env_kwargs.get(name, {})}
             env = gym.make(ENV_ID, scenario=name, feature_groups=list(config.features), **kwargs)
+            if config.base_policy == "load-ratio":
+                from agents import OnLoadRatio
+
+                env = OnLoadRatio(env)
             return Monitor(env, info_keywords=("dropped", "crushed", "slip_distance_m"))
 
         return thunk
