@@ -20,8 +20,8 @@ It reads the observation of ``feature_groups=["load"]`` (``FEATURE_GROUPS``): th
 block (desired force first) and the load group's two entries, $L$ and $L - L_0$.
 
 A learnt policy can act on top of it (``python -m train --base-policy load-ratio``), with the rule
-at $s = 1$: the user's own force, following the load.  The policy's action $a \in [-10, 10]$
-scales that grip to $(1 + a/10)\,F$, so $a = 0$ keeps the user's margin through a pour, $a = -2$
+at $s = 1$: the user's own force, following the load.  The policy's action $a \\in [-10, 10]$
+scales that grip to $(1 + a/10)\\,F$, so $a = 0$ keeps the user's margin through a pour, $a = -2$
 is the rule at its default $s = 0.8$, $-10$ asks for the least command and $+10$ for twice the
 user's force.  ``OnLoadRatio`` does that for
 training; ``scaled_action`` is the same for a policy that is evaluated.  The scale keeps what

@@ -62,3 +62,66 @@ def test_on_the_simulator_it_starts_below_the_user_and_follows_a_pour():
     assert not info["dropped"] and grows[-1] > 1.2 * grows[0]  # the pour added at least a fifth
     # The grip has followed it: the last command is above the first by the load's growth.
     assert action[0] > first + 0.5 * 0.8 * desired * (grows[-1] / grows[0] - 1.0)
+
+
+def test_entry_index_follows_the_layout():
+    from features.observations import entry_index
+
+    groups = ["stiffness", "load", "fsr_window", "weight_fft"]  # any order: the layout is canonical
+    assert entry_index(groups, 32, "fsr_window") == 0
+    assert entry_index(groups, 32, "motor") == 32  # the desired force follows the window
+    assert entry_index(groups, 32, "weight_fft") == 37
+    assert entry_index(groups, 32, "load") == 41  # after weight_fft's 4
+    assert entry_index(groups, 32, "stiffness") == 43
+    assert entry_index(["load"], 32, "motor") == 0 and entry_index(["load"], 32, "load") == 5
+    with pytest.raises(ValueError, match="slip_dwt"):
+        entry_index(groups, 32, "slip_dwt")
+
+
+def test_on_load_ratio_scales_the_users_force_by_the_load():
+    from agents import OnLoadRatio
+
+    groups = ["fsr_window", "slip_dwt", "load"]
+    env = OnLoadRatio(gym.make(envs.ENV_ID, scenario="train", feature_groups=groups, impulse_rate_hz=0.0, pour_probability=1.0))
+    assert env.action_space.low[0] == -10.0 and env.action_space.high[0] == 10.0
+    obs, info = env.reset(seed=3)
+    desired = info["desired_force_n"]
+    for action, scale in ((0.0, 1.0), (-2.0, 0.8), (5.0, 1.5)):
+        load, change = float(obs[41]), float(obs[42])  # 32 FSR + 5 motor + 4 slip_dwt
+        grip = desired * max(1.0, load / max(load - change, 0.05))  # the rule at s = 1, by hand
+        obs, _, _, _, info = env.step(np.array([action], dtype=np.float32))
+        assert info["base_grip_n"] == pytest.approx(grip, rel=1e-5)
+        assert info["added_force_n"] == pytest.approx(scale * grip - desired, rel=1e-4, abs=1e-5)
+    with pytest.raises(ValueError, match="load group"):
+        OnLoadRatio(gym.make(envs.ENV_ID, feature_groups=["fsr_window"]))
+
+
+def test_a_run_on_the_rule_is_evaluated_with_the_action_it_trained_with(tmp_path):
+    from train.__main__ import main as train_main
+
+    run = tmp_path / "run"
+    args = ["--algo", "ppo", "--base-policy", "load-ratio", "--features", "fsr_window,load", "--timesteps", "256", "--eval-freq", "0", "--no-progress", "--out", str(run)]
+    assert train_main(args) == 0
+    policy = load_policy(str(run))
+    assert policy.normalize is None  # it normalises its own input: the rule reads the raw one
+    from agents import OnLoadRatio
+
+    env = OnLoadRatio(gym.make(envs.ENV_ID, scenario="heldout", feature_groups=["fsr_window", "load"]))
+    obs, _ = env.reset(seed=11)
+    from stable_baselines3 import PPO
+
+    model = PPO.load(run / "final_model.zip", device="cpu")
+    stats = np.load(run / "vecnormalize.npz")
+    normed = np.clip((obs - stats["obs_rms_mean"]) / np.sqrt(stats["obs_rms_var"] + stats["epsilon"]), -stats["clip_obs"], stats["clip_obs"])
+    raw_action = model.predict(normed.astype(np.float32), deterministic=True)[0]
+    _, _, _, _, info = env.step(raw_action)
+    assert policy.act(obs)[0] == pytest.approx(info["added_force_n"], abs=1e-5)
+
+
+def test_a_base_policy_needs_the_load_group_and_newtons(capsys):
+    from train.__main__ import main as train_main
+
+    assert train_main(["--base-policy", "load-ratio", "--features", "fsr_window", "--out", "unused"]) == 2
+    assert "add load to --features" in capsys.readouterr().err
+    assert train_main(["--base-policy", "load-ratio", "--features", "fsr_window,load", "--env-kwargs", "action_unit=desired", "--out", "unused"]) == 2
+    assert "action_unit" in capsys.readouterr().err
