@@ -23,9 +23,9 @@ A learnt policy can act on top of it (``python -m train --base-policy load-ratio
 at $s = 1$: the user's own force, following the load.  The policy's action $a \\in [-10, 10]$
 scales that grip to $(1 + a/10)\\,F$, so $a = 0$ keeps the user's margin through a pour, $a = -2$
 is the rule at its default $s = 0.8$, $-10$ asks for the least command and $+10$ for twice the
-user's force.  ``OnLoadRatio`` does that for
-training; ``scaled_action`` is the same for a policy that is evaluated.  The scale keeps what
-the policy learns proportional to the cup's load, as the rule is.
+user's force.  ``OnLoadRatio`` does that for training, and its ``command`` is the same for a
+policy that is evaluated (``with_base_policy`` wraps an environment by ``--base-policy``'s
+name).  The scale keeps what the policy learns proportional to the cup's load, as the rule is.
 """
 
 from __future__ import annotations
@@ -36,12 +36,16 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from features.observations import entry_index
+
 FEATURE_GROUPS = ("load",)
 DEFAULT_USER_FORCE_SCALE = 0.8  # the gentlest that loses no more train cups than the controller: results/load_ratio_train
 # The settled load of the lightest held-out cup is 0.15 N (0.05 kg, about half its weight on
 # the thumb); a third of that keeps FSR noise on a near-empty reading from scaling the grip.
 DEFAULT_MIN_START_LOAD_N = 0.05
-_DESIRED, _LOAD, _LOAD_CHANGE = 0, 5, 6  # entries of the ["load"] observation
+# Entries of the ["load"] observation (no FSR window: the history length does not matter).
+_DESIRED, _LOAD = entry_index(FEATURE_GROUPS, 0, "motor"), entry_index(FEATURE_GROUPS, 0, "load")
+_LOAD_CHANGE = _LOAD + 1
 SCALE_ACTION_BOUND = 10.0  # a in [-10, 10] asks for (1 + a/10) times the rule's grip
 BASE_USER_FORCE_SCALE = 1.0  # under a learnt policy the rule is the user's force following the load
 
@@ -88,25 +92,14 @@ class LoadRatioRule:
         start = np.maximum(np.asarray(load) - np.asarray(change), self.min_start_load_n)
         return self.user_force_scale * np.asarray(desired) * np.maximum(1.0, np.asarray(load) / start)
 
-    def scaled_action(self, action, desired, load, change):
-        """The added force (N) of a policy's ``action`` on top of the rule: ``(1 + a/10)`` times
-        the rule's grip, ``a`` clipped to [-10, 10], less the desired force, within the bound."""
+    def scale_grip(self, action, grip_n, desired):
+        """The added force (N) of a policy's ``action`` on top of the rule's ``grip_n``:
+        ``(1 + a/10)`` times it, ``a`` clipped to [-10, 10], less the desired force, within the bound."""
         a = np.clip(np.asarray(action, dtype=np.float64).reshape(-1), -SCALE_ACTION_BOUND, SCALE_ACTION_BOUND)
-        return self._added((1.0 + a / SCALE_ACTION_BOUND) * self.grip_n(desired, load, change), desired)
+        return self._added((1.0 + a / SCALE_ACTION_BOUND) * grip_n, desired)
 
     def _added(self, grip, desired):
         return np.clip(grip - desired, -self.max_added_force_n, self.max_added_force_n).astype(np.float32)
-
-
-def rule_inputs(observation, feature_groups, fsr_history_ms: int):
-    """The desired force, L and L - L_0 (N) out of an observation of ``feature_groups`` (with
-    ``load`` among them), for ``LoadRatioRule.scaled_action``."""
-    from features.observations import entry_index
-
-    obs = np.asarray(observation, dtype=np.float64)
-    load_at = entry_index(feature_groups, fsr_history_ms, "load")
-    desired_at = entry_index(feature_groups, fsr_history_ms, "motor")
-    return obs[..., desired_at], obs[..., load_at], obs[..., load_at + 1]
 
 
 class OnLoadRatio(gym.Wrapper):
@@ -124,7 +117,9 @@ class OnLoadRatio(gym.Wrapper):
         if "load" not in groups:
             raise ValueError(f"base_policy load-ratio reads the load group: observe it (feature_groups={list(groups) + ['load']})")
         self.rule = rule or LoadRatioRule.for_env(env, user_force_scale=BASE_USER_FORCE_SCALE)
-        self._groups, self._history = groups, int(env.unwrapped.fsr_history_ms)
+        history = int(env.unwrapped.fsr_history_ms)
+        # Where the rule's inputs lie, once: the layout is fixed for the wrapper's life.
+        self._desired_at, self._load_at = entry_index(groups, history, "motor"), entry_index(groups, history, "load")
         self.action_space = spaces.Box(-SCALE_ACTION_BOUND, SCALE_ACTION_BOUND, (1,), np.float32)
         self._obs = None
 
@@ -132,9 +127,22 @@ class OnLoadRatio(gym.Wrapper):
         self._obs, info = self.env.reset(**kwargs)
         return self._obs, info
 
+    def command(self, action, observation):
+        """``(added force, rule's grip)`` (N) for the policy's ``action`` after ``observation``
+        (the raw one, as this environment returns it)."""
+        obs = np.asarray(observation, dtype=np.float64)
+        desired, load = obs[self._desired_at], obs[self._load_at]
+        grip = self.rule.grip_n(desired, load, obs[self._load_at + 1])
+        return self.rule.scale_grip(action, grip, desired), float(grip)
+
     def step(self, action):
-        desired, load, change = rule_inputs(self._obs, self._groups, self._history)
-        added = self.rule.scaled_action(action, desired, load, change)
+        added, grip = self.command(action, self._obs)
         self._obs, reward, terminated, truncated, info = self.env.step(added)
-        info["base_grip_n"] = float(self.rule.grip_n(desired, load, change))
+        info["base_grip_n"] = grip
         return self._obs, reward, terminated, truncated, info
+
+
+def with_base_policy(env: gym.Env, base_policy: str) -> gym.Env:
+    """``env`` as a ``python -m train --base-policy`` run acts in it: ``OnLoadRatio`` around it
+    for ``"load-ratio"``, itself for ``"none"``."""
+    return OnLoadRatio(env) if base_policy == "load-ratio" else env

@@ -261,11 +261,10 @@ def _load_trained(path: Path, options: LoadOptions, name: str | None = None) -> 
         import envs
 
         try:
-            env = gym.make(envs.ENV_ID, feature_groups=features, **source.env_kwargs)
-            if source.base_policy == "load-ratio":
-                from agents import OnLoadRatio
+            from agents.load_ratio import with_base_policy
 
-                env = OnLoadRatio(env)  # its action space is the model's
+            # With a base policy its action space is the model's.
+            env = with_base_policy(gym.make(envs.ENV_ID, feature_groups=features, **source.env_kwargs), source.base_policy)
         except (TypeError, ValueError) as exc:
             raise PolicyError(f"{source.model_path}: its settings do not make an environment: {exc}") from None
         saved = model_files.saved_shape(data, "observation_space")
@@ -299,15 +298,13 @@ def _load_trained(path: Path, options: LoadOptions, name: str | None = None) -> 
     def reset():
         memory["state"], memory["start"] = None, np.ones(1, dtype=bool)
 
-    if source.base_policy == "load-ratio":
+    if source.base_policy != "none":
         # The model's action scales the rule's grip, which reads the raw observation: the policy
         # normalises its own input here, and the evaluator hands it the raw one.
-        from agents.load_ratio import rule_inputs
+        on_rule, model_act, norm = env, act, normalize or (lambda x: x)
 
-        rule, history, scaled = env.rule, int(env.unwrapped.fsr_history_ms), act
-
-        def act(obs, scaled=scaled, norm=normalize or (lambda x: x)):  # noqa: F811
-            return rule.scaled_action(scaled(norm(obs)), *rule_inputs(obs, features, history))
+        def act(obs):  # noqa: F811
+            return on_rule.command(model_act(norm(obs)), obs)[0]
 
         normalize = None
     return LoadedPolicy(name or str(path), act, reset, features, normalize, {"action_unit": "N", **source.env_kwargs})

@@ -38,8 +38,8 @@ from features.observations import DEFAULT_FEATURE_GROUPS, FEATURE_GROUPS, valida
 
 from train.algos import ALGOS
 
-# python -m train --base-policy: what the policy's action means (agents.load_ratio.BASE_POLICIES;
-# not imported from there, so that reading a config needs no gymnasium).
+# python -m train --base-policy: what the policy's action means (agents.load_ratio.with_base_policy
+# wraps the environment by this name; listed here, so that reading a config imports no agents).
 BASE_POLICIES = ("none", "load-ratio")
 
 HYPERPARAMS_DIR = Path(__file__).with_name("hyperparams")

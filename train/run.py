@@ -59,6 +59,7 @@ def make_vec_env(config: TrainConfig, scenario: str, n_envs: int, seed: int):
     from stable_baselines3.common.vec_env import DummyVecEnv
 
     import envs  # noqa: F401  (registers the env)
+    from agents.load_ratio import with_base_policy
 
     sets = scenario.split(",")
 
@@ -67,10 +68,7 @@ def make_vec_env(config: TrainConfig, scenario: str, n_envs: int, seed: int):
             name = sets[rank % len(sets)]
             kwargs = {**config.env_kwargs, **config.scenario_env_kwargs.get(name, {})}
             env = gym.make(ENV_ID, scenario=name, feature_groups=list(config.features), **kwargs)
-            if config.base_policy == "load-ratio":
-                from agents import OnLoadRatio
-
-                env = OnLoadRatio(env)
+            env = with_base_policy(env, config.base_policy)
             return Monitor(env, info_keywords=("dropped", "crushed", "slip_distance_m"))
 
         return thunk
