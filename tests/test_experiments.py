@@ -203,3 +203,64 @@ def test_load_ratio_refuses_a_scale_of_zero(tmp_path, capsys):
 
     assert load_ratio.main(["--scales", "1,0", "--out", str(tmp_path / "x")]) == 2
     assert "--scales" in capsys.readouterr().err and not (tmp_path / "x").exists()
+
+
+def test_mass_class_places_a_mass_against_train_range():
+    from eval.experiments.margin_classes import mass_class, set_classes
+
+    # train's metal cups weigh 0.20-0.85 kg, its paper cups 0.08-0.32 kg (envs.scenarios).
+    assert [mass_class("metal", m) for m in (0.15, 0.20, 0.5, 0.85, 0.95)] == ["light", "train", "train", "train", "heavy"]
+    assert mass_class("paper", 0.06) == "light" and mass_class("paper", 0.36) == "heavy"
+    assert set_classes("train") == {"metal train", "paper train", "plastic train"}
+    assert set_classes("heldout") == {f"{m} {c}" for m in ("metal", "paper", "plastic") for c in ("light", "heavy")}
+
+
+def _rows(margin, lost, margins, grip=1.0):
+    return [{"margin": margin, "lost": i < lost, "safety_margin": s, "grip_sum_n": grip, "steps": 1} for i, s in enumerate(margins)]
+
+
+def test_class_oracle_takes_the_lowest_median_within_the_budget():
+    from eval.experiments.margin_classes import best_class_margins
+
+    # Class a (three cups) loses one at 1.2 and none at 2.0; class b (two cups) keeps both at 1.2.
+    table = {
+        "a": {1.2: _rows(1.2, 1, [1.2, 1.2, 1.2]), 2.0: _rows(2.0, 0, [2.0, 2.0, 2.0], grip=2.0)},
+        "b": {1.2: _rows(1.2, 0, [1.3, 1.3]), 2.0: _rows(2.0, 0, [2.0, 2.0], grip=2.0)},
+    }
+    keep_all = best_class_margins(table, 0)  # a at 2.0: margins 2, 2, 2, 1.3, 1.3, median 2.0
+    assert keep_all["margins"] == {"a": 2.0, "b": 1.2} and keep_all["lost"] == 0
+    assert keep_all["median_safety_margin"] == 2.0 and keep_all["mean_grip_force_n"] == pytest.approx(8 / 5)
+    lose_one = best_class_margins(table, 1)  # a at 1.2: 1.2, 1.2, 1.2, 1.3, 1.3, median 1.2
+    assert lose_one["margins"] == {"a": 1.2, "b": 1.2} and lose_one["lost"] == 1 and lose_one["median_safety_margin"] == 1.2
+    # Where losing a cup buys no lower median, the one that keeps it is taken.
+    table["a"][2.0] = _rows(2.0, 0, [1.2, 1.2, 1.2], grip=2.0)
+    assert best_class_margins(table, 1)["margins"] == {"a": 2.0, "b": 1.2}
+    table["a"] = {1.2: _rows(1.2, 1, [1.2, 1.2, 1.2])}
+    assert best_class_margins(table, 0) is None
+
+
+def test_margin_classes_runs_the_oracle_per_class(tmp_path, capsys):
+    import csv
+
+    from eval.experiments import margin_classes
+
+    out = tmp_path / "classes"
+    # Bad values are refused in one line, before anything runs.
+    assert margin_classes.main(["--episodes", "2", "--budgets", "1.5", "--out", str(out)]) == 2
+    assert "--budgets must be comma-separated integers" in capsys.readouterr().err
+    many = ",".join(str(1 + i / 10) for i in range(12))  # 12 ** 6 choices for heldout's six classes
+    assert margin_classes.main(["--episodes", "2", "--margins", many, "--out", str(out)]) == 2
+    assert "give at most 11" in capsys.readouterr().err and not out.exists()
+
+    assert margin_classes.main(["--scenarios", "heldout", "--episodes", "2", "--margins", "0.5,1.5", "--budgets", "0,2", "--out", str(out)]) == 0
+    result = json.loads((out / "margin_classes.json").read_text())
+    rows = list(csv.DictReader(open(out / "episodes.csv")))
+    assert len(rows) == 4 and {r["margin"] for r in rows} == {"0.5", "1.5"}
+    # Half the holding force drops every cup (as the margin oracle's test); the table counts them.
+    assert all(r["lost"] == "True" for r in rows if r["margin"] == "0.5")
+    assert sum(c["episodes"] for c in result["classes"]) == 2
+    assert sum(b["lost"] for c in result["classes"] for b in c["by_margin"] if b["margin"] == 0.5) == 2
+    kept = result["budgets"][0]
+    assert kept["budget"] == 0 and set(kept["margins"].values()) == {1.5}
+    lost_at_15 = sum(r["lost"] == "True" for r in rows if r["margin"] == "1.5")
+    assert kept["lost"] == lost_at_15 == 0

@@ -23,31 +23,56 @@ from eval.experiments.scripted import lost_line, sweep_main
 DEFAULT_MARGINS = (1.0, 1.2, 1.4, 1.6, 2.0)
 
 
-def run_oracle(margin: float, scenarios: str, seeds) -> dict:
-    """The oracle at ``margin`` on the scenario seeds: cups lost, dropped, crushed, mean grip (N)."""
+def oracle_episodes(margin: float, scenarios: str, seeds) -> list[dict]:
+    """The oracle at ``margin``, one row per scenario seed: the cup (``material``, ``mass_kg``),
+    ``dropped``, ``crushed``, ``lost``, and the episode's ``steps``, ``grip_sum_n`` (its grip forces
+    summed, N), ``mean_grip_force_n`` and ``safety_margin`` (its mean grip over the holding force),
+    the last two as ``python -m eval`` writes them to ``episodes.csv``."""
     import gymnasium as gym
 
     import envs
-    from eval.stats import wilson_interval
 
     env = gym.make(envs.ENV_ID, scenario=scenarios)
-    dropped = crushed = 0
-    grips = []
+    rows = []
     for seed in seeds:
         _, info = env.reset(seed=int(seed))
+        cup = {"material": info["material"], "mass_kg": float(info["true_mass_kg"])}
+        grip, holding = [], []
         done = False
         while not done:
-            holding = info.get("holding_force_n")
-            action = 0.0 if holding is None else margin * holding - info["desired_force_n"]
+            action = 0.0 if "holding_force_n" not in info else margin * info["holding_force_n"] - info["desired_force_n"]
             _, _, terminated, truncated, info = env.step(np.array([action], dtype=np.float32))
-            grips.append(info["grip_force_n"])
+            grip.append(info["grip_force_n"])
+            holding.append(info["holding_force_n"])
             done = terminated or truncated
-        dropped += bool(info["dropped"])
-        crushed += bool(info["crushed"])
+        dropped, crushed = bool(info["dropped"]), bool(info["crushed"])
+        rows.append({
+            "margin": margin, "scenario_seed": int(seed), **cup, "dropped": dropped, "crushed": crushed, "lost": dropped or crushed,
+            "steps": len(grip), "grip_sum_n": float(np.sum(grip)), "mean_grip_force_n": float(np.mean(grip)),
+            "safety_margin": float(np.mean(np.asarray(grip) / np.asarray(holding))),
+        })  # fmt: skip
     env.close()
-    n = len(seeds)
-    low, high = wilson_interval(dropped + crushed, n)
-    return {"margin": margin, "lost": (dropped + crushed) / n, "lost_wilson": [low, high], "dropped": dropped / n, "crushed": crushed / n, "mean_grip_force_n": float(np.mean(grips))}
+    return rows
+
+
+def summarise(margin: float, rows: list[dict]) -> dict:
+    """The share of ``rows``' cups lost, dropped and crushed, the Wilson interval of the first,
+    and the mean grip force over all their steps (N)."""
+    from eval.stats import wilson_interval
+
+    n = len(rows)
+    lost = sum(r["lost"] for r in rows)
+    low, high = wilson_interval(lost, n)
+    mean_grip = sum(r["grip_sum_n"] for r in rows) / sum(r["steps"] for r in rows)
+    return {
+        "margin": margin, "lost": lost / n, "lost_wilson": [low, high], "dropped": sum(r["dropped"] for r in rows) / n,
+        "crushed": sum(r["crushed"] for r in rows) / n, "mean_grip_force_n": mean_grip,
+    }  # fmt: skip
+
+
+def run_oracle(margin: float, scenarios: str, seeds) -> dict:
+    """The oracle at ``margin`` on the scenario seeds: cups lost, dropped, crushed, mean grip (N)."""
+    return summarise(margin, oracle_episodes(margin, scenarios, seeds))
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -103,9 +103,10 @@ def lost_line(result: dict) -> str:
     return f"lost {result['lost']:.3f} [{low:.3f}, {high:.3f}]  grip {result['mean_grip_force_n']:.2f} N"
 
 
-def run_in_folder(name: str, argv: list[str], args, settings: list, run_one, key: str) -> int:
+def run_in_folder(name: str, argv: list[str], args, settings: list, run_one, key: str, *, finish=None) -> int:
     """Claim ``args.out``, run ``run_one(setting, seeds)`` for each setting (each returns a dict
-    and prints its line), and write ``OUT/<name>.json`` (the list under ``key``) and ``run.json``."""
+    and prints its line), and write ``OUT/<name>.json`` (the list under ``key``, or what
+    ``finish(results, out)`` returns, a dict, which may write more files) and ``run.json``."""
     command = f"python -m eval.experiments.{name} " + " ".join(argv)
     identity = {"scenarios": args.scenarios, "episodes": args.episodes, "first_seed": args.seed}
     folder = OutputFolder.claim(args.out, f"python -m eval.experiments.{name}", identity)
@@ -116,6 +117,7 @@ def run_in_folder(name: str, argv: list[str], args, settings: list, run_one, key
         write_json_atomic(args.out / "run.json", record)
         seeds = range(args.seed, args.seed + args.episodes)
         results = [run_one(setting, seeds) for setting in settings]
-        write_json_atomic(args.out / f"{name}.json", {"command": command, **identity, key: results})
+        payload = {key: results} if finish is None else finish(results, args.out)
+        write_json_atomic(args.out / f"{name}.json", {"command": command, **identity, **payload})
         write_json_atomic(args.out / "run.json", {**record, "status": "done"})
     return 0
