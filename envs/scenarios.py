@@ -178,6 +178,17 @@ SCENARIO_SETS["stress"] = SCENARIO_SETS["train"].replace(
 )
 
 
+def cup_class(material: str, mass_kg: float) -> str:
+    """The material and where the mass lies against ``train``'s range for it: ``"paper light"``
+    (below it), ``"paper train"`` (inside) or ``"paper heavy"`` (above).  A held-out cup is
+    always light or heavy; what it asks of a policy differs between the two (a knock loads the
+    pads by the striker's force, not by the cup's weight)."""
+    ranges = SCENARIO_SETS["train"].mass_kg[material]
+    if mass_kg < min(low for low, _ in ranges):
+        return f"{material} light"
+    return f"{material} heavy" if mass_kg > max(high for _, high in ranges) else f"{material} train"
+
+
 def get_scenario_set(name: str) -> ScenarioSet:
     if name not in SCENARIO_SETS:
         raise ValueError(f"scenario must be one of {sorted(SCENARIO_SETS)}, got {name!r}")

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from envs.cli import worker_pool
+from envs.scenarios import cup_class
 from features import SLIP_THRESHOLD_D1SQ, haar_d1_energy_per_sample, slip_declarations
 from features.streaming import StreamingMassEstimator
 from eval.policies import LoadedPolicy, LoadOptions, load_policy
@@ -31,6 +32,7 @@ DETECTION_LEAD_S = 0.002  # ... or this much before it (the sensor can see the s
 SCENARIO_COLUMNS = (
     "material",
     "mass_kg",
+    "cup_class",
     "stiffness_n_per_m",
     "static_friction",
     "taper_deg",
@@ -86,6 +88,7 @@ def _scenario_columns(env, reset_info: dict) -> dict:
     return {
         "material": cup.material,
         "mass_kg": cup.mass_kg,
+        "cup_class": cup_class(cup.material, cup.mass_kg),  # "paper heavy": above train's masses
         "stiffness_n_per_m": cup.stiffness_n_per_m,
         "static_friction": cup.static_friction,
         "taper_deg": cup.taper_deg,

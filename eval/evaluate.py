@@ -6,7 +6,7 @@ sweeps (``train.sweep``) call.  It writes into ``out``:
     episodes.csv, episodes.parquet   one row per policy and episode (eval.episodes.EPISODE_COLUMNS)
     summary.csv                      one row per policy: metric means, 95 % intervals, return IQM
     paired.csv                       each policy minus the baseline, per metric (and per group)
-    groups.csv                       the per-policy aggregates by material and by disturbance
+    groups.csv                       the per-policy aggregates by material, cup class and disturbance
     summary.json                     all of the above and P(row beats column)
     report.md, traces.png, metrics.png, tradeoff.png, videos/
     policies/<policy>.json           each policy's rows, reused when the same command runs again

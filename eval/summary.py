@@ -7,7 +7,8 @@
   mean paired difference of every metric with its interval (pairs resampled) and the
   probability that the policy does better on a scenario.
 * ``win_probabilities``: P(row policy's return beats column policy's) on the same scenario.
-* ``grouped``: the same, restricted to each material and each disturbance kind.
+* ``grouped``: the same, restricted to each material, each cup class (material and mass against
+  ``train``'s range: ``envs.scenarios.cup_class``) and each disturbance kind.
 
 All bootstrap draws derive from one ``seed``, so the same rows give the same tables.
 """
@@ -22,7 +23,7 @@ from eval.episodes import METRICS
 from eval.stats import iqm_ci, mean_ci, paired_difference, probability_of_improvement, wilson_interval
 
 RATE_METRICS = ("dropped", "crushed", "lost")
-GROUP_BY = ("material", "disturbance")
+GROUP_BY = ("material", "cup_class", "disturbance")
 
 
 def _column(rows, key) -> np.ndarray:
@@ -92,7 +93,7 @@ def win_probabilities(rows_by_policy: dict[str, list[dict]], metric: str = "epis
 
 
 def grouped(rows_by_policy: dict[str, list[dict]], baseline: str, *, seed: int = 0) -> tuple[list[dict], list[dict]]:
-    """(summaries, paired comparisons) per material and per disturbance kind."""
+    """(summaries, paired comparisons) per material, per cup class (``envs.scenarios.cup_class``) and per disturbance kind."""
     summaries, pairs = [], []
     for key in GROUP_BY:
         values = sorted({r[key] for rows in rows_by_policy.values() for r in rows})

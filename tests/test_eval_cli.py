@@ -51,6 +51,13 @@ def test_same_command_same_numbers_and_paired_scenarios(tiny_run, tmp_path):
         by_policy.setdefault(r["policy"], []).append((r["scenario_seed"], r["material"], r["mass_kg"], r["n_impulses"]))
     assert len(by_policy) == 3 and len({tuple(v) for v in by_policy.values()}) == 1  # the same scenarios
     assert all(float(r["effort_n"]) == 0.0 for r in rows if r["policy"] == "zero")
+    # Each cup's class is its material and its mass against train's range, and groups.csv counts by it.
+    from envs.scenarios import cup_class
+
+    assert all(r["cup_class"] == cup_class(r["material"], float(r["mass_kg"])) for r in rows)
+    groups = [g for g in read_csv(first / "groups.csv") if g["group_by"] == "cup_class" and g["policy"] == "zero"]
+    classes = [r["cup_class"] for r in rows if r["policy"] == "zero"]
+    assert {g["group"]: int(g["episodes"]) for g in groups} == {c: classes.count(c) for c in set(classes)}
     summary = read_csv(first / "summary.csv")
     assert [r["policy"] for r in summary] == [str(tiny_run), "rule-based", "zero"]
     for column in ("dropped", "dropped_ci_low", "dropped_wilson_high", "slip_distance_mm_ci_high", "episode_return_iqm", "safety_margin"):

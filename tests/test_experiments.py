@@ -205,12 +205,13 @@ def test_load_ratio_refuses_a_scale_of_zero(tmp_path, capsys):
     assert "--scales" in capsys.readouterr().err and not (tmp_path / "x").exists()
 
 
-def test_mass_class_places_a_mass_against_train_range():
-    from eval.experiments.margin_classes import mass_class, set_classes
+def test_cup_class_places_a_mass_against_train_range():
+    from envs.scenarios import cup_class
+    from eval.experiments.margin_classes import set_classes
 
     # train's metal cups weigh 0.20-0.85 kg, its paper cups 0.08-0.32 kg (envs.scenarios).
-    assert [mass_class("metal", m) for m in (0.15, 0.20, 0.5, 0.85, 0.95)] == ["light", "train", "train", "train", "heavy"]
-    assert mass_class("paper", 0.06) == "light" and mass_class("paper", 0.36) == "heavy"
+    assert [cup_class("metal", m) for m in (0.15, 0.20, 0.5, 0.85, 0.95)] == ["metal light", "metal train", "metal train", "metal train", "metal heavy"]
+    assert cup_class("paper", 0.06) == "paper light" and cup_class("paper", 0.36) == "paper heavy"
     assert set_classes("train") == {"metal train", "paper train", "plastic train"}
     assert set_classes("heldout") == {f"{m} {c}" for m in ("metal", "paper", "plastic") for c in ("light", "heavy")}
 

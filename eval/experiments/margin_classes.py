@@ -5,8 +5,9 @@ the margin oracle per class of cup.
 
 Runs the margin oracle (``eval.experiments.margin_oracle``: at every step a grip of ``margin``
 times the true holding force, which no policy is told) at each of ``--margins`` on the same
-scenarios, and sorts the cups into classes: material, and whether the mass lies below, inside or
-above ``train``'s range for that material (``light``, ``train``, ``heavy``).  A striker's knock
+scenarios, and sorts the cups into classes (``envs.scenarios.cup_class``): material, and whether
+the mass lies below, inside or above ``train``'s range for that material (``paper light``,
+``paper train``, ``paper heavy``).  A striker's knock
 loads the pads by its own force, not by the cup's weight, so a light cup needs a larger multiple
 of its holding force than a heavy one; a paper wall buckles under a knock that a loose grip lets
 it take on one pad.  The table says, per class and margin, how many cups are lost.
@@ -33,7 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
-from envs.scenarios import SCENARIO_SETS
+from envs.scenarios import SCENARIO_SETS, cup_class
 from eval.experiments.margin_oracle import DEFAULT_MARGINS, oracle_episodes
 from eval.experiments.scripted import episode_error, episode_parser, numbers, run_in_folder
 from envs.cli import error
@@ -41,34 +42,25 @@ from envs.cli import error
 DEFAULT_CLASS_MARGINS = (*DEFAULT_MARGINS[1:], 2.5, 3.0)  # 1.0 drops most cups (results/margin_oracle)
 DEFAULT_BUDGETS = (0, 1, 2, 5, 10, 20)
 MAX_CHOICES = 2_000_000  # margins ** classes the search may try (about a minute)
-MASS_CLASSES = ("light", "train", "heavy")
-EPISODE_COLUMNS = ("margin", "scenario_seed", "material", "mass_kg", "mass_class", "dropped", "crushed", "lost", "mean_grip_force_n", "safety_margin")
-
-
-def mass_class(material: str, mass_kg: float) -> str:
-    """``light``, ``train`` or ``heavy``: the mass below, inside or above ``train``'s range for the material."""
-    ranges = SCENARIO_SETS["train"].mass_kg[material]
-    if mass_kg < min(low for low, _ in ranges):
-        return "light"
-    return "heavy" if mass_kg > max(high for _, high in ranges) else "train"
+EPISODE_COLUMNS = ("margin", "scenario_seed", "material", "mass_kg", "cup_class", "dropped", "crushed", "lost", "mean_grip_force_n", "safety_margin")
 
 
 def set_classes(scenarios: str) -> set[str]:
-    """The classes (``"paper heavy"``) that the scenario set's masses can fall in."""
+    """The cup classes (``envs.scenarios.cup_class``) that the scenario set's masses can fall in."""
     from envs.scenarios import PAPER_OBJECTS
 
     spec = SCENARIO_SETS[scenarios]
     masses = [(material, mass) for material, _, mass, _ in PAPER_OBJECTS] if spec.paper_objects else []
     for material, ranges in spec.mass_kg.items():
         masses += [(material, x) for low, high in ranges for x in (low, (low + high) / 2, high)]
-    return {f"{material} {mass_class(material, mass)}" for material, mass in masses}
+    return {cup_class(material, mass) for material, mass in masses}
 
 
 def class_table(rows: list[dict]) -> dict[str, dict[float, list[dict]]]:
     """``rows`` (``oracle_episodes``' rows, several margins) by class (``"paper heavy"``) and margin."""
     table: dict[str, dict[float, list[dict]]] = {}
     for r in rows:
-        table.setdefault(f"{r['material']} {r['mass_class']}", {}).setdefault(r["margin"], []).append(r)
+        table.setdefault(r["cup_class"], {}).setdefault(r["margin"], []).append(r)
     return dict(sorted(table.items()))
 
 
@@ -152,7 +144,7 @@ def main(argv: list[str] | None = None) -> int:
     def run_one(margin, seeds):
         episodes = oracle_episodes(margin, args.scenarios, seeds)
         for r in episodes:
-            r["mass_class"] = mass_class(r["material"], r["mass_kg"])
+            r["cup_class"] = cup_class(r["material"], r["mass_kg"])
         rows.extend(episodes)
         print(f"margin {margin:.2f}: lost {sum(r['lost'] for r in episodes)} of {len(episodes)}")
         return margin
