@@ -1,0 +1,113 @@
+"""Cups lost, grip and margin per policy and group, from evaluations already run: their
+``episodes.csv``, grouped by cup class (default), material or disturbance.
+
+    python -m eval.groups results/eval_default/episodes.csv [more episodes.csv ...] [--by cup_class] [--out groups.csv]
+
+A cup's class is its material and where its mass lies against ``train``'s range
+(``envs.scenarios.cup_class``: ``paper heavy``); files written before ``python -m eval`` had
+the ``cup_class`` column get it from their ``material`` and ``mass_kg``.  A policy's episode met
+in two files (the controller beside two runs) counts once.  Per policy and group:
+the episodes, the cups lost, dropped and crushed (counts), the mean of the episodes' mean grip
+force (N) and the median of their mean grip over the holding force (``safety_margin``), as
+``python -m eval`` summarises them.  Nothing is simulated.
+"""
+
+from __future__ import annotations
+
+import csv
+import statistics
+import sys
+from pathlib import Path
+
+from envs.cli import ArgumentParser, error, write_csv_atomic
+from envs.scenarios import cup_class
+
+GROUPS = ("cup_class", "material", "disturbance")
+NEEDED = ("policy", "material", "mass_kg", "disturbance", "dropped", "crushed", "lost", "mean_grip_force_n", "safety_margin")
+COLUMNS = ("policy", "group", "episodes", "lost", "dropped", "crushed", "mean_grip_force_n", "safety_margin_median")
+
+
+class GroupsError(ValueError):
+    """An unreadable or foreign file, said in one line."""
+
+
+def read_episodes(path: Path) -> list[dict]:
+    """``path``'s rows, with ``cup_class`` filled in where the file predates it."""
+    try:
+        with open(path, newline="") as fh:
+            reader = csv.DictReader(fh)
+            missing = [c for c in NEEDED if c not in (reader.fieldnames or [])]
+            if missing:
+                raise GroupsError(f"{path} lacks the column(s) {', '.join(missing)}: pass an episodes.csv that python -m eval wrote")
+            rows = list(reader)
+    except FileNotFoundError:
+        raise GroupsError(f"{path} does not exist: pass an episodes.csv that python -m eval wrote") from None
+    except (OSError, UnicodeDecodeError, csv.Error) as exc:
+        raise GroupsError(f"{path} is not a readable CSV ({exc})") from None
+    for row in rows:
+        if not row.get("cup_class"):
+            try:
+                row["cup_class"] = cup_class(row["material"], float(row["mass_kg"]))
+            except (KeyError, ValueError):
+                raise GroupsError(f"{path}: material {row['material']!r} with mass_kg {row['mass_kg']!r} has no cup class") from None
+    return rows
+
+
+def unique_episodes(rows: list[dict]) -> list[dict]:
+    """``rows`` less repeats of a policy's episode (the same scenario seed, cup and mass), as two
+    evaluations of one policy on the same scenarios hold: the controller beside different runs."""
+    seen, out = set(), []
+    for row in rows:
+        key = (row["policy"], row.get("scenario_seed"), row["material"], row["mass_kg"])
+        if key not in seen:
+            seen.add(key)
+            out.append(row)
+    return out
+
+
+def group_table(rows: list[dict], by: str) -> list[dict]:
+    """One row per policy and group (``COLUMNS``), policies in first-seen order, groups sorted."""
+    cells: dict[tuple[str, str], list[dict]] = {}
+    for row in rows:
+        cells.setdefault((row["policy"], row[by]), []).append(row)
+    policies = list(dict.fromkeys(r["policy"] for r in rows))
+    out = []
+    for (policy, group), members in sorted(cells.items(), key=lambda kv: (policies.index(kv[0][0]), kv[0][1])):
+        count = lambda column: sum(m[column] == "True" for m in members)  # noqa: E731
+        out.append({
+            "policy": policy, "group": group, "episodes": len(members), "lost": count("lost"), "dropped": count("dropped"),
+            "crushed": count("crushed"), "mean_grip_force_n": statistics.fmean(float(m["mean_grip_force_n"]) for m in members),
+            "safety_margin_median": statistics.median(float(m["safety_margin"]) for m in members),
+        })  # fmt: skip
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    parser = ArgumentParser(prog="python -m eval.groups", description=__doc__.split("\n\n")[0])
+    parser.add_argument("episodes", nargs="+", type=Path, help="episodes.csv files that python -m eval wrote")
+    parser.add_argument("--by", default="cup_class", choices=GROUPS, help="what to group the episodes by")
+    parser.add_argument("--out", type=Path, default=None, help="also write the table to this CSV file")
+    args = parser.parse_args(argv)
+    if args.out is not None and args.out.exists():
+        return error(f"--out {args.out} exists: give a new file")
+    try:
+        rows = unique_episodes([row for path in args.episodes for row in read_episodes(path)])
+    except GroupsError as exc:
+        return error(str(exc))
+    table = group_table(rows, args.by)
+    width = max(len(r["policy"][-32:]) for r in table)
+    print(f"{'policy':<{width}} {args.by:<16} {'n':>5} {'lost':>5} {'dropped':>7} {'crushed':>7} {'grip N':>7} {'grip/holding':>12}")
+    for r in table:
+        print(
+            f"{r['policy'][-32:]:<{width}} {r['group']:<16} {r['episodes']:>5} {r['lost']:>5} {r['dropped']:>7} {r['crushed']:>7} "
+            f"{r['mean_grip_force_n']:>7.2f} {r['safety_margin_median']:>12.2f}"
+        )
+    if args.out is not None:
+        write_csv_atomic(args.out, table)
+        print(f"wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
