@@ -125,3 +125,49 @@ def test_a_base_policy_needs_the_load_group_and_newtons(capsys):
     assert "add load to --features" in capsys.readouterr().err
     assert train_main(["--base-policy", "load-ratio", "--features", "fsr_window,load", "--env-kwargs", "action_unit=desired", "--out", "unused"]) == 2
     assert "action_unit" in capsys.readouterr().err
+
+
+def test_the_soft_wall_scale_multiplies_the_grip_on_paper_walls_only():
+    from agents.load_ratio import SOFT_WALL_STIFFNESS_N_PER_M
+
+    rule = LoadRatioRule(user_force_scale=0.8, soft_wall_scale=2.0)
+    # F_d = 2 N, L = 1.5 N, L0 = 1 N: the rule asks 0.8 * 2 * 1.5 = 2.4 N, twice that on a soft wall.
+    assert rule.grip_n(2.0, 1.5, 0.5, np.log10(9738.0)) == pytest.approx(4.8)
+    assert rule.grip_n(2.0, 1.5, 0.5, np.log10(38343.0)) == pytest.approx(2.4)
+    edge = np.log10(SOFT_WALL_STIFFNESS_N_PER_M)
+    assert rule.grip_n(2.0, 1.5, 0.5, edge) == pytest.approx(2.4)  # not softer than the threshold
+    with pytest.raises(ValueError, match="log10_stiffness"):
+        rule.grip_n(2.0, 1.5, 0.5)
+    with pytest.raises(ValueError, match="soft_wall_scale must be a number > 0"):
+        LoadRatioRule(soft_wall_scale=0.0)
+    # Every paper cup of every set lies below the threshold and every other cup above it.
+    from envs.cups import MATERIALS
+
+    assert MATERIALS["paper"].stiffness_n_per_m * 1.3 < SOFT_WALL_STIFFNESS_N_PER_M < MATERIALS["plastic"].stiffness_n_per_m * 0.5
+
+
+def test_the_soft_walls_base_policy_reads_the_stiffness_feature():
+    from agents.load_ratio import BASE_POLICY_RULES, with_base_policy
+    from train.config import BASE_POLICIES, BASE_POLICY_GROUPS
+
+    assert set(BASE_POLICIES) == {"none", *BASE_POLICY_RULES} == {"none", *BASE_POLICY_GROUPS}
+    groups = ["fsr_window", "load", "stiffness"]
+    for material, factor in (("paper", 2.0), ("plastic", 1.0)):
+        env = with_base_policy(gym.make(envs.ENV_ID, scenario="train", feature_groups=groups, impulse_rate_hz=0.0, pour_probability=1.0), "load-ratio-soft-walls")
+        for seed in range(50):
+            obs, info = env.reset(seed=seed)
+            if info["material"] == material:
+                break
+        load, change = float(obs[37]), float(obs[38])  # 32 FSR + 5 motor
+        grip = 0.8 * info["desired_force_n"] * max(1.0, load / max(load - change, 0.05)) * factor  # by hand
+        _, _, _, _, info = env.step(np.zeros(1, dtype=np.float32))
+        assert info["base_grip_n"] == pytest.approx(grip, rel=1e-5), material
+    with pytest.raises(ValueError, match="stiffness group"):
+        with_base_policy(gym.make(envs.ENV_ID, feature_groups=["fsr_window", "load"]), "load-ratio-soft-walls")
+
+
+def test_training_on_the_soft_walls_rule_needs_the_stiffness_group(capsys):
+    from train.__main__ import main as train_main
+
+    assert train_main(["--base-policy", "load-ratio-soft-walls", "--features", "fsr_window,load", "--out", "unused"]) == 2
+    assert "reads the stiffness group: add stiffness to --features" in capsys.readouterr().err

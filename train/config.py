@@ -40,7 +40,9 @@ from train.algos import ALGOS
 
 # python -m train --base-policy: what the policy's action means (agents.load_ratio.with_base_policy
 # wraps the environment by this name; listed here, so that reading a config imports no agents).
-BASE_POLICIES = ("none", "load-ratio")
+BASE_POLICIES = ("none", "load-ratio", "load-ratio-soft-walls")
+# The feature groups each base policy's rule reads (agents.load_ratio.OnLoadRatio).
+BASE_POLICY_GROUPS = {"load-ratio": ("load",), "load-ratio-soft-walls": ("load", "stiffness")}
 
 HYPERPARAMS_DIR = Path(__file__).with_name("hyperparams")
 # Keys of a hyperparameter file that configure the run rather than the SB3 algorithm
@@ -118,7 +120,7 @@ class TrainConfig:
 
     algo: str = setting("ppo", f"SB3 algorithm: {', '.join(ALGOS)}")
     features: tuple[str, ...] = setting(DEFAULT_FEATURE_GROUPS, f"comma-separated feature groups the policy observes: {', '.join(FEATURE_GROUPS)}")
-    base_policy: str = setting("none", "what the action means: none (the added force, N) or load-ratio (a in [-10, 10] asks for (1 + a/10) times the user's force scaled by the load's growth, agents.LoadRatioRule at s = 1; needs the load group)")
+    base_policy: str = setting("none", "what the action means: none (the added force, N); load-ratio (a in [-10, 10] asks for (1 + a/10) times the user's force scaled by the load's growth, agents.LoadRatioRule at s = 1; needs the load group); load-ratio-soft-walls (the same on the rule at s = 0.8, twice that on a paper cup's soft wall; needs load and stiffness)")
     scenarios: str = setting("train", f"scenario set to train on: {', '.join(sorted(SCENARIO_SETS))}; comma-separated sets are dealt to the training environments in turn (n_envs at least their number)")
     eval_scenarios: str = setting("val", "scenario set of the periodic evaluation that keeps the best model")
     timesteps: int = setting(100_000, "environment steps to train for (policy steps, not physics steps; PPO trains whole rollouts of n_steps x n_envs, so it may run past this)", unit="steps")
@@ -142,8 +144,9 @@ class TrainConfig:
             raise ConfigError(f"--features must be a comma-separated list of {', '.join(FEATURE_GROUPS)}, got {','.join(self.features) or '(empty)'}") from None
         if self.base_policy not in BASE_POLICIES:
             raise ConfigError(f"--base-policy must be one of {', '.join(BASE_POLICIES)}, got {self.base_policy!r}")
-        if self.base_policy == "load-ratio" and "load" not in self.features:
-            raise ConfigError(f"--base-policy load-ratio reads the load group: add load to --features (got {','.join(self.features)})")
+        missing = [g for g in BASE_POLICY_GROUPS.get(self.base_policy, ()) if g not in self.features]
+        if missing:
+            raise ConfigError(f"--base-policy {self.base_policy} reads the {' and '.join(missing)} group: add {','.join(missing)} to --features (got {','.join(self.features)})")
         if self.eval_scenarios not in SCENARIO_SETS:
             raise ConfigError(f"--eval-scenarios must be one of {', '.join(sorted(SCENARIO_SETS))}, got {self.eval_scenarios!r}")
         sets = self.scenarios.split(",") if isinstance(self.scenarios, str) else [None]
