@@ -28,9 +28,9 @@ policy that is evaluated (``with_base_policy`` wraps an environment by ``--base-
 name).  The scale keeps what the policy learns proportional to the cup's load, as the rule is.
 
 Soft walls.  A paper cup is lost where a metal or plastic one of the same holding force is kept:
-a knock loads the pads by the striker's force, and a paper wall buckles at 8 N where a loose grip
-lets the knock land on one pad (``results/margin_classes_heldout``: at 1.6 times the true holding
-force 16 of 321 held-out paper cups are lost and 2 of 679 others; at 2.5 times, 2 and none).
+a knock loads the pads by the striker's force, and a paper wall buckles at 8 N, more often under
+a knock when it is held loosely (``eval.experiments.margin_classes`` measures how much more grip
+the paper cups need).
 ``soft_wall_scale`` multiplies the grip where the ``stiffness`` feature reads a wall softer than
 ``SOFT_WALL_STIFFNESS_N_PER_M``:
 
@@ -70,8 +70,9 @@ _LOG10_SOFT_WALL = math.log10(SOFT_WALL_STIFFNESS_N_PER_M)  # the stiffness feat
 # lists the same names and "none").
 BASE_POLICY_RULES = {
     "load-ratio": {"user_force_scale": BASE_USER_FORCE_SCALE},
-    # The rule at its gentle scale on metal and plastic, and twice that on paper: the scratch
-    # screening's best held-out cups at 0.59 of the controller's grip (docs/training.md).
+    # The rule at its gentle scale on metal and plastic, and twice that on paper, whose cups need
+    # about twice the margin of heavy metal and plastic ones (docs/training.md, "What each class
+    # of cup needs").
     "load-ratio-soft-walls": {"user_force_scale": 0.8, "soft_wall_scale": 2.0},
 }
 

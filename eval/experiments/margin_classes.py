@@ -9,8 +9,8 @@ scenarios, and sorts the cups into classes (``envs.scenarios.cup_class``): mater
 the mass lies below, inside or above ``train``'s range for that material (``paper light``,
 ``paper train``, ``paper heavy``).  A striker's knock
 loads the pads by its own force, not by the cup's weight, so a light cup needs a larger multiple
-of its holding force than a heavy one; a paper wall buckles under a knock that a loose grip lets
-it take on one pad.  The table says, per class and margin, how many cups are lost.
+of its holding force than a heavy one, and a paper wall buckles (``envs.cups``) under a knock
+more often when it is held loosely.  The table says, per class and margin, how many cups are lost.
 
 Then the class oracle: one margin from the grid per class, chosen to give the lowest median over
 episodes of each episode's mean grip over its holding force (``python -m eval``'s
