@@ -151,8 +151,10 @@ def _run_policies(policy_specs, result, scenarios, seeds, out, workers, env_kwar
                 cached = json.loads(cache.read_text())
             except (OSError, json.JSONDecodeError):
                 cached = {}
-            if cached.get("key") == key:
-                result.rows[spec] = cached["rows"]
+            # Rows that lack a column (written before it existed, by a copy without a git commit) are stale.
+            rows = cached.get("rows") if cached.get("key") == key else None
+            if isinstance(rows, list) and rows and all(isinstance(r, dict) and set(EPISODE_COLUMNS) <= set(r) for r in rows):
+                result.rows[spec] = rows
                 print(f"{spec}: reusing its {len(seeds)} episodes from {cache}")
                 continue
         try:

@@ -6,7 +6,8 @@
 A cup's class is its material and where its mass lies against ``train``'s range
 (``envs.scenarios.cup_class``: ``paper heavy``); files written before ``python -m eval`` had
 the ``cup_class`` column get it from their ``material`` and ``mass_kg``.  A policy's episode met
-in two files (the controller beside two runs) counts once.  Per policy and group:
+in two files with the same results (the controller beside two runs) counts once; with different
+ones (another scenario set or other options) the files are refused.  Per policy and group:
 the episodes, the cups lost, dropped and crushed (counts), the mean of the episodes' mean grip
 force (N) and the median of their mean grip over the holding force (``safety_margin``), as
 ``python -m eval`` summarises them.  Nothing is simulated.
@@ -23,7 +24,7 @@ from envs.cli import ArgumentParser, error, write_csv_atomic
 from envs.scenarios import cup_class
 
 GROUPS = ("cup_class", "material", "disturbance")
-NEEDED = ("policy", "material", "mass_kg", "disturbance", "dropped", "crushed", "lost", "mean_grip_force_n", "safety_margin")
+NEEDED = ("policy", "scenario_seed", "material", "mass_kg", "disturbance", "dropped", "crushed", "lost", "mean_grip_force_n", "safety_margin")
 COLUMNS = ("policy", "group", "episodes", "lost", "dropped", "crushed", "mean_grip_force_n", "safety_margin_median")
 
 
@@ -32,7 +33,8 @@ class GroupsError(ValueError):
 
 
 def read_episodes(path: Path) -> list[dict]:
-    """``path``'s rows, with ``cup_class`` filled in where the file predates it."""
+    """``path``'s rows, with ``cup_class`` filled in where the file predates it, ``file`` naming
+    ``path``, and the counts and forces checked to be numbers."""
     try:
         with open(path, newline="") as fh:
             reader = csv.DictReader(fh)
@@ -44,24 +46,39 @@ def read_episodes(path: Path) -> list[dict]:
         raise GroupsError(f"{path} does not exist: pass an episodes.csv that python -m eval wrote") from None
     except (OSError, UnicodeDecodeError, csv.Error) as exc:
         raise GroupsError(f"{path} is not a readable CSV ({exc})") from None
-    for row in rows:
+    if not rows:
+        raise GroupsError(f"{path} holds no episodes")
+    for line, row in enumerate(rows, start=2):
+        for column in ("mass_kg", "mean_grip_force_n", "safety_margin"):
+            try:
+                float(row[column])
+            except (TypeError, ValueError):
+                raise GroupsError(f"{path} line {line}: {column} must be a number, got {row[column]!r}") from None
         if not row.get("cup_class"):
             try:
                 row["cup_class"] = cup_class(row["material"], float(row["mass_kg"]))
-            except (KeyError, ValueError):
-                raise GroupsError(f"{path}: material {row['material']!r} with mass_kg {row['mass_kg']!r} has no cup class") from None
+            except KeyError:
+                raise GroupsError(f"{path} line {line}: material {row['material']!r} has no cup class (metal, plastic or paper)") from None
+        row["file"] = str(path)
     return rows
 
 
 def unique_episodes(rows: list[dict]) -> list[dict]:
-    """``rows`` less repeats of a policy's episode (the same scenario seed, cup and mass), as two
-    evaluations of one policy on the same scenarios hold: the controller beside different runs."""
-    seen, out = set(), []
+    """``rows`` less repeats of a policy's episode with the same results, as two evaluations of one
+    policy on the same scenarios hold (the controller beside two runs); an episode of the same
+    policy, seed and cup with other results is refused, naming both files."""
+    seen: dict[tuple, dict] = {}
+    out = []
     for row in rows:
-        key = (row["policy"], row.get("scenario_seed"), row["material"], row["mass_kg"])
-        if key not in seen:
-            seen.add(key)
+        key = (row["policy"], row["scenario_seed"], row["material"], row["mass_kg"])
+        first = seen.setdefault(key, row)
+        if first is row:
             out.append(row)
+        elif any(first[c] != row[c] for c in NEEDED):
+            raise GroupsError(
+                f"{first['file']} and {row['file']} hold {row['policy']}'s episode of seed {row['scenario_seed']} with different results "
+                "(another scenario set or other options): group them one at a time"
+            )
     return out
 
 

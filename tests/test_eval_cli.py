@@ -78,6 +78,15 @@ def test_a_rerun_reuses_the_policies_already_evaluated(tmp_path):
     again = evaluate(out, "zero", extra=["--no-figures"])
     assert again.returncode == 0 and "reusing" in again.stdout
     assert (out / "episodes.csv").read_text() == first and (out / "report.md").exists()
+    # Rows written before a column existed (a copy without a git commit keeps the same key) are run again.
+    cache = next((out / "policies").glob("*.json"))
+    data = json.loads(cache.read_text())
+    for row in data["rows"]:
+        del row["cup_class"]
+    cache.write_text(json.dumps(data))
+    stale = evaluate(out, "zero", extra=["--no-figures"])
+    assert stale.returncode == 0 and "reusing" not in stale.stdout
+    assert (out / "episodes.csv").read_text() == first
 
 
 def test_an_out_folder_holding_another_evaluation_is_refused_and_kept(tmp_path):

@@ -214,6 +214,8 @@ def test_cup_class_places_a_mass_against_train_range():
     assert cup_class("paper", 0.06) == "paper light" and cup_class("paper", 0.36) == "paper heavy"
     assert set_classes("train") == {"metal train", "paper train", "plastic train"}
     assert set_classes("heldout") == {f"{m} {c}" for m in ("metal", "paper", "plastic") for c in ("light", "heavy")}
+    assert set_classes("stress") == set_classes("train")  # train's masses
+    assert set_classes("paper") == {"metal train", "plastic train", "paper train"}  # Table I's masses all lie inside
 
 
 def _rows(margin, lost, margins, grip=1.0):
@@ -228,16 +230,17 @@ def test_class_oracle_takes_the_lowest_median_within_the_budget():
         "a": {1.2: _rows(1.2, 1, [1.2, 1.2, 1.2]), 2.0: _rows(2.0, 0, [2.0, 2.0, 2.0], grip=2.0)},
         "b": {1.2: _rows(1.2, 0, [1.3, 1.3]), 2.0: _rows(2.0, 0, [2.0, 2.0], grip=2.0)},
     }
-    keep_all = best_class_margins(table, 0)  # a at 2.0: margins 2, 2, 2, 1.3, 1.3, median 2.0
+    keep_all, lose_one = best_class_margins(table, [0, 1])
+    # Budget 0: a at 2.0, margins 2, 2, 2, 1.3, 1.3, median 2.0.
     assert keep_all["margins"] == {"a": 2.0, "b": 1.2} and keep_all["lost"] == 0
     assert keep_all["median_safety_margin"] == 2.0 and keep_all["mean_grip_force_n"] == pytest.approx(8 / 5)
-    lose_one = best_class_margins(table, 1)  # a at 1.2: 1.2, 1.2, 1.2, 1.3, 1.3, median 1.2
+    # Budget 1: a at 1.2, margins 1.2, 1.2, 1.2, 1.3, 1.3, median 1.2.
     assert lose_one["margins"] == {"a": 1.2, "b": 1.2} and lose_one["lost"] == 1 and lose_one["median_safety_margin"] == 1.2
     # Where losing a cup buys no lower median, the one that keeps it is taken.
     table["a"][2.0] = _rows(2.0, 0, [1.2, 1.2, 1.2], grip=2.0)
-    assert best_class_margins(table, 1)["margins"] == {"a": 2.0, "b": 1.2}
+    assert best_class_margins(table, [1])[0]["margins"] == {"a": 2.0, "b": 1.2}
     table["a"] = {1.2: _rows(1.2, 1, [1.2, 1.2, 1.2])}
-    assert best_class_margins(table, 0) is None
+    assert best_class_margins(table, [0, 1])[0] is None
 
 
 def test_margin_classes_runs_the_oracle_per_class(tmp_path, capsys):
@@ -249,6 +252,8 @@ def test_margin_classes_runs_the_oracle_per_class(tmp_path, capsys):
     # Bad values are refused in one line, before anything runs.
     assert margin_classes.main(["--episodes", "2", "--budgets", "1.5", "--out", str(out)]) == 2
     assert "--budgets must be comma-separated integers" in capsys.readouterr().err
+    assert margin_classes.main(["--episodes", "2", "--margins", "1.5,1.50", "--out", str(out)]) == 2
+    assert "--margins must be distinct" in capsys.readouterr().err
     many = ",".join(str(1 + i / 10) for i in range(12))  # 12 ** 6 choices for heldout's six classes
     assert margin_classes.main(["--episodes", "2", "--margins", many, "--out", str(out)]) == 2
     assert "give at most 11" in capsys.readouterr().err and not out.exists()

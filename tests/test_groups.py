@@ -52,3 +52,20 @@ def test_groups_refuses_what_it_cannot_read_in_one_line(tmp_path, capsys):
     out = tmp_path / "taken.csv"
     out.write_text("keep me")
     assert main([str(a), "--out", str(out)]) == 2 and out.read_text() == "keep me"
+    assert main([str(write(tmp_path / "empty.csv", []))]) == 2
+    assert "empty.csv holds no episodes" in capsys.readouterr().err
+    bad = write(tmp_path / "bad.csv", [["p", 1, "metal", 0.3, "none", "False", "False", "False", "", 1.0]])
+    assert main([str(bad)]) == 2
+    assert "bad.csv line 2: mean_grip_force_n must be a number" in capsys.readouterr().err
+
+
+def test_groups_refuses_one_episode_with_two_results(tmp_path):
+    folder = tmp_path
+    # The same policy, seed and cup, another outcome: two scenario sets or options, not one run.
+    from eval.groups import GroupsError, read_episodes, unique_episodes
+
+    a = write(folder / "a.csv", [["rule-based", 1, "paper", 0.2, "pour", "False", "False", "False", 2.0, 1.5]])
+    b = write(folder / "b.csv", [["rule-based", 1, "paper", 0.2, "pour", "True", "False", "True", 2.0, 1.5]])
+    with pytest.raises(GroupsError, match="a.csv and .*b.csv hold rule-based's episode of seed 1 with different results"):
+        unique_episodes(read_episodes(a) + read_episodes(b))
+    assert len(unique_episodes(read_episodes(a) + read_episodes(a))) == 1

@@ -148,17 +148,23 @@ def test_the_soft_wall_scale_multiplies_the_grip_on_paper_walls_only():
 
 def test_the_soft_walls_base_policy_reads_the_stiffness_feature():
     from agents.load_ratio import BASE_POLICY_RULES, with_base_policy
+    from features.observations import entry_index
     from train.config import BASE_POLICIES, BASE_POLICY_GROUPS
 
     assert set(BASE_POLICIES) == {"none", *BASE_POLICY_RULES} == {"none", *BASE_POLICY_GROUPS}
+    # What train's config asks for is what the rule reads: the stiffness only with a soft-wall scale.
+    for name, rule in BASE_POLICY_RULES.items():
+        assert ("stiffness" in BASE_POLICY_GROUPS[name]) == (rule.get("soft_wall_scale", 1.0) != 1.0), name
     groups = ["fsr_window", "load", "stiffness"]
+    at = entry_index(groups, 32, "load")
     for material, factor in (("paper", 2.0), ("plastic", 1.0)):
         env = with_base_policy(gym.make(envs.ENV_ID, scenario="train", feature_groups=groups, impulse_rate_hz=0.0, pour_probability=1.0), "load-ratio-soft-walls")
         for seed in range(50):
             obs, info = env.reset(seed=seed)
             if info["material"] == material:
                 break
-        load, change = float(obs[37]), float(obs[38])  # 32 FSR + 5 motor
+        assert info["material"] == material
+        load, change = float(obs[at]), float(obs[at + 1])
         grip = 0.8 * info["desired_force_n"] * max(1.0, load / max(load - change, 0.05)) * factor  # by hand
         _, _, _, _, info = env.step(np.zeros(1, dtype=np.float32))
         assert info["base_grip_n"] == pytest.approx(grip, rel=1e-5), material

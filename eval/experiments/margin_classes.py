@@ -15,7 +15,7 @@ more often when it is held loosely.  The table says, per class and margin, how m
 Then the class oracle: one margin from the grid per class, chosen to give the lowest median over
 episodes of each episode's mean grip over its holding force (``python -m eval``'s
 ``safety_margin``) while losing at most ``budget`` cups in all, for each of ``--budgets``
-(ties: fewer cups lost, then less mean grip).  It searches every choice, so it refuses more than
+(ties: fewer cups lost, then less mean grip).  It searches every choice once, so it refuses more than
 ``MAX_CHOICES`` of them.  It knows the holding force and the class, so it is a reference for what
 a policy could reach, not a bound: a policy that reacts to a slip can keep a cup that a fixed
 margin loses.
@@ -41,19 +41,27 @@ from envs.cli import error
 
 DEFAULT_CLASS_MARGINS = (*DEFAULT_MARGINS[1:], 2.5, 3.0)  # 1.0 drops most cups (results/margin_oracle)
 DEFAULT_BUDGETS = (0, 1, 2, 5, 10, 20)
-MAX_CHOICES = 2_000_000  # margins ** classes the search may try (about a minute)
+MAX_CHOICES = 2_000_000  # margins ** classes the search may try (about 35 s on 1000 episodes)
 EPISODE_COLUMNS = ("margin", "scenario_seed", "material", "mass_kg", "cup_class", "dropped", "crushed", "lost", "mean_grip_force_n", "safety_margin")
 
 
 def set_classes(scenarios: str) -> set[str]:
-    """The cup classes (``envs.scenarios.cup_class``) that the scenario set's masses can fall in."""
+    """The cup classes (``envs.scenarios.cup_class``) that the scenario set's masses can fall in:
+    each mass range's overlap with ``train``'s range for its material."""
     from envs.scenarios import PAPER_OBJECTS
 
     spec = SCENARIO_SETS[scenarios]
-    masses = [(material, mass) for material, _, mass, _ in PAPER_OBJECTS] if spec.paper_objects else []
+    if spec.paper_objects:
+        return {cup_class(material, mass) for material, _, mass, _ in PAPER_OBJECTS}
+    classes = set()
     for material, ranges in spec.mass_kg.items():
-        masses += [(material, x) for low, high in ranges for x in (low, (low + high) / 2, high)]
-    return {cup_class(material, mass) for material, mass in masses}
+        train = SCENARIO_SETS["train"].mass_kg[material]
+        low, high = min(lo for lo, _ in train), max(hi for _, hi in train)
+        for lo, hi in ranges:
+            classes |= {f"{material} light"} if lo < low else set()
+            classes |= {f"{material} heavy"} if hi > high else set()
+            classes |= {f"{material} train"} if lo <= high and hi >= low else set()
+    return classes
 
 
 def class_table(rows: list[dict]) -> dict[str, dict[float, list[dict]]]:
@@ -64,33 +72,39 @@ def class_table(rows: list[dict]) -> dict[str, dict[float, list[dict]]]:
     return dict(sorted(table.items()))
 
 
-def best_class_margins(table: dict[str, dict[float, list[dict]]], budget: int) -> dict | None:
-    """The margin per class with the lowest median ``safety_margin`` over all the episodes that
-    loses at most ``budget`` cups (ties: fewer lost, then less mean grip), or None if none does.
-    Every class must hold the same scenarios at every margin."""
+def best_class_margins(table: dict[str, dict[float, list[dict]]], budgets) -> list[dict | None]:
+    """Per budget, the margin per class with the lowest median ``safety_margin`` over all the
+    episodes that loses at most that many cups (ties: fewer lost, then less mean grip), or None
+    if none does; one pass over every choice.  Every class must hold the same scenarios at every
+    margin."""
     classes = list(table)
-    margins = [sorted(table[c]) for c in classes]
     options = []  # per class: (margin, lost, safety margins, grip sum, steps)
-    for c, ms in zip(classes, margins):
+    for c in classes:
         options.append([
-            (m, sum(r["lost"] for r in table[c][m]), np.array([r["safety_margin"] for r in table[c][m]]),
-             sum(r["grip_sum_n"] for r in table[c][m]), sum(r["steps"] for r in table[c][m]))
-            for m in ms
+            (m, sum(r["lost"] for r in rows), np.array([r["safety_margin"] for r in rows]),
+             sum(r["grip_sum_n"] for r in rows), sum(r["steps"] for r in rows))
+            for m, rows in sorted(table[c].items())
         ])  # fmt: skip
-    best = None
+    budgets = [int(b) for b in budgets]
+    best: dict[int, tuple] = {}
     for choice in itertools.product(*options):
         lost = sum(o[1] for o in choice)
-        if lost > budget:
+        within = [b for b in budgets if lost <= b]
+        if not within:
             continue
         median = float(np.median(np.concatenate([o[2] for o in choice])))
-        grip = sum(o[3] for o in choice) / sum(o[4] for o in choice)
-        key = (median, lost, grip)
-        if best is None or key < best[0]:
-            best = (key, choice)
-    if best is None:
-        return None
-    (median, lost, grip), choice = best
-    return {"budget": budget, "lost": lost, "median_safety_margin": median, "mean_grip_force_n": grip, "margins": {c: o[0] for c, o in zip(classes, choice)}}
+        key = (median, lost, sum(o[3] for o in choice) / sum(o[4] for o in choice))
+        for b in within:
+            if b not in best or key < best[b][0]:
+                best[b] = (key, choice)
+    out = []
+    for b in budgets:
+        if b not in best:
+            out.append(None)
+            continue
+        (median, lost, grip), choice = best[b]
+        out.append({"budget": b, "lost": lost, "median_safety_margin": median, "mean_grip_force_n": grip, "margins": {c: o[0] for c, o in zip(classes, choice)}})
+    return out
 
 
 def class_summary(table: dict[str, dict[float, list[dict]]]) -> list[dict]:
@@ -131,8 +145,8 @@ def main(argv: list[str] | None = None) -> int:
     margins, budgets = numbers(args.margins), numbers(args.budgets)
     if message := episode_error(args):
         return error(message)
-    if not margins or min(margins) <= 0:
-        return error(f"--margins must be comma-separated numbers > 0, got {args.margins!r}")
+    if not margins or min(margins) <= 0 or len(set(margins)) != len(margins):
+        return error(f"--margins must be distinct comma-separated numbers > 0, got {args.margins!r}")
     if not budgets or any(b != int(b) for b in budgets):
         return error(f"--budgets must be comma-separated integers >= 0 (cups lost), got {args.budgets!r}")
     classes = set_classes(args.scenarios)
@@ -153,7 +167,7 @@ def main(argv: list[str] | None = None) -> int:
         table = class_table(rows)
         summary = class_summary(table)
         print_table(summary)
-        results = [best_class_margins(table, int(b)) or {"budget": int(b), "lost": None} for b in budgets]
+        results = [r or {"budget": int(b), "lost": None} for b, r in zip(budgets, best_class_margins(table, budgets))]
         for r in results:
             if r["lost"] is None:
                 print(f"at most {r['budget']} lost: no choice of these margins")
