@@ -178,15 +178,21 @@ SCENARIO_SETS["stress"] = SCENARIO_SETS["train"].replace(
 )
 
 
+def train_mass_range_kg(material: str) -> Interval:
+    """The lightest and heaviest mass ``train`` draws for the material (kg)."""
+    ranges = SCENARIO_SETS["train"].mass_kg[material]
+    return min(low for low, _ in ranges), max(high for _, high in ranges)
+
+
 def cup_class(material: str, mass_kg: float) -> str:
     """The material and where the mass lies against ``train``'s range for it: ``"paper light"``
     (below it), ``"paper train"`` (inside) or ``"paper heavy"`` (above).  A held-out cup is
     always light or heavy; what it asks of a policy differs between the two (a knock loads the
     pads by the striker's force, not by the cup's weight)."""
-    ranges = SCENARIO_SETS["train"].mass_kg[material]
-    if mass_kg < min(low for low, _ in ranges):
+    low, high = train_mass_range_kg(material)
+    if mass_kg < low:
         return f"{material} light"
-    return f"{material} heavy" if mass_kg > max(high for _, high in ranges) else f"{material} train"
+    return f"{material} heavy" if mass_kg > high else f"{material} train"
 
 
 def get_scenario_set(name: str) -> ScenarioSet:

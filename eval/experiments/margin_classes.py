@@ -34,7 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
-from envs.scenarios import SCENARIO_SETS, cup_class
+from envs.scenarios import SCENARIO_SETS, cup_class, train_mass_range_kg
 from eval.experiments.margin_oracle import DEFAULT_MARGINS, oracle_episodes
 from eval.experiments.scripted import episode_error, episode_parser, numbers, run_in_folder
 from envs.cli import error
@@ -55,8 +55,7 @@ def set_classes(scenarios: str) -> set[str]:
         return {cup_class(material, mass) for material, _, mass, _ in PAPER_OBJECTS}
     classes = set()
     for material, ranges in spec.mass_kg.items():
-        train = SCENARIO_SETS["train"].mass_kg[material]
-        low, high = min(lo for lo, _ in train), max(hi for _, hi in train)
+        low, high = train_mass_range_kg(material)
         for lo, hi in ranges:
             classes |= {f"{material} light"} if lo < low else set()
             classes |= {f"{material} heavy"} if hi > high else set()

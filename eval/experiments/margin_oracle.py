@@ -16,43 +16,19 @@ from __future__ import annotations
 
 import sys
 
-import numpy as np
-
-from eval.experiments.scripted import lost_line, sweep_main
+from eval.experiments.scripted import lost_line, scripted_episodes, sweep_main
 
 DEFAULT_MARGINS = (1.0, 1.2, 1.4, 1.6, 2.0)
 
 
 def oracle_episodes(margin: float, scenarios: str, seeds) -> list[dict]:
-    """The oracle at ``margin``, one row per scenario seed: the cup (``material``, ``mass_kg``),
-    ``dropped``, ``crushed``, ``lost``, and the episode's ``steps``, ``grip_sum_n`` (its grip forces
-    summed, N), ``mean_grip_force_n`` and ``safety_margin`` (its mean grip over the holding force),
-    the last two as ``python -m eval`` writes them to ``episodes.csv``."""
-    import gymnasium as gym
+    """The oracle at ``margin``, one row per scenario seed (``scripted_episodes``' columns and
+    ``margin``); it adds nothing before the first step, whose ``info`` carries no holding force."""
 
-    import envs
+    def act(_, info):
+        return 0.0 if "holding_force_n" not in info else margin * info["holding_force_n"] - info["desired_force_n"]
 
-    env = gym.make(envs.ENV_ID, scenario=scenarios)
-    rows = []
-    for seed in seeds:
-        _, info = env.reset(seed=int(seed))
-        cup = {"material": info["material"], "mass_kg": float(info["true_mass_kg"])}
-        grip, holding = [], []
-        done = False
-        while not done:
-            action = 0.0 if "holding_force_n" not in info else margin * info["holding_force_n"] - info["desired_force_n"]
-            _, _, terminated, truncated, info = env.step(np.array([action], dtype=np.float32))
-            grip.append(info["grip_force_n"])
-            holding.append(info["holding_force_n"])
-            done = terminated or truncated
-        dropped, crushed = bool(info["dropped"]), bool(info["crushed"])
-        rows.append({
-            "margin": margin, "scenario_seed": int(seed), **cup, "dropped": dropped, "crushed": crushed, "lost": dropped or crushed,
-            "steps": len(grip), "grip_sum_n": float(np.sum(grip)), "mean_grip_force_n": float(np.mean(grip)),
-            "safety_margin": float(np.mean(np.asarray(grip) / np.asarray(holding))),
-        })  # fmt: skip
-    env.close()
-    return rows
+    return [{"margin": margin, **row} for row in scripted_episodes(act, scenarios, seeds)]
 
 
 def summarise(margin: float, rows: list[dict]) -> dict:

@@ -1,6 +1,6 @@
 """What the scripted-policy experiments (``margin_oracle``, ``load_follow``, ``load_ratio``)
 share: their scenario-seed arguments, a run folder with ``run.json`` beside one result file,
-and the episode loop of a rule that reads only the observation."""
+and the episode loop of a scripted policy (``scripted_episodes``)."""
 
 from __future__ import annotations
 
@@ -38,34 +38,53 @@ def numbers(text: str) -> list[float] | None:
     return values if values and all(v >= 0 for v in values) else None
 
 
+def scripted_episodes(act, scenarios: str, seeds, feature_groups: list[str] | None = None) -> list[dict]:
+    """``act(observation, info) -> added force (N)`` on the scenario seeds (``info`` is the last
+    step's, or the reset's before the first step), one row per seed: the cup (``material``,
+    ``mass_kg``), ``dropped``, ``crushed``, ``lost``, and the episode's ``steps``, ``grip_sum_n``
+    (its grip forces summed, N), ``mean_grip_force_n`` and ``safety_margin`` (its mean grip over
+    the holding force), the last two as ``python -m eval`` writes them to ``episodes.csv``."""
+    import gymnasium as gym
+    import numpy as np
+
+    import envs
+
+    env = gym.make(envs.ENV_ID, scenario=scenarios, feature_groups=feature_groups)
+    rows = []
+    for seed in seeds:
+        obs, info = env.reset(seed=int(seed))
+        cup = {"material": info["material"], "mass_kg": float(info["true_mass_kg"])}
+        grip, holding = [], []
+        done = False
+        while not done:
+            obs, _, terminated, truncated, info = env.step(np.array([act(obs, info)], dtype=np.float32).reshape(1))
+            grip.append(info["grip_force_n"])
+            holding.append(info["holding_force_n"])
+            done = terminated or truncated
+        dropped, crushed = bool(info["dropped"]), bool(info["crushed"])
+        rows.append({
+            "scenario_seed": int(seed), **cup, "dropped": dropped, "crushed": crushed, "lost": dropped or crushed,
+            "steps": len(grip), "grip_sum_n": float(np.sum(grip)), "mean_grip_force_n": float(np.mean(grip)),
+            "safety_margin": float(np.mean(np.asarray(grip) / np.asarray(holding))),
+        })  # fmt: skip
+    env.close()
+    return rows
+
+
 def run_observed_rule(act, feature_groups: list[str], scenarios: str, seeds) -> dict:
     """``act(observation) -> added force (N)`` on the scenario seeds: the share of cups lost
     (dropped or crushed), its Wilson interval, and over episodes the mean of each episode's mean
     grip force and the median of its mean grip over the holding force, as ``python -m eval``
     summarises its ``episodes.csv`` (``mean_grip_force_n``, ``safety_margin``)."""
-    import gymnasium as gym
     import numpy as np
 
-    import envs
     from eval.stats import wilson_interval
 
-    env = gym.make(envs.ENV_ID, scenario=scenarios, feature_groups=feature_groups)
-    lost, grips, margins = 0, [], []
-    for seed in seeds:
-        obs, _ = env.reset(seed=int(seed))
-        grip, holding = [], []
-        done = False
-        while not done:
-            obs, _, terminated, truncated, info = env.step(np.array([act(obs)], dtype=np.float32).reshape(1))
-            grip.append(info["grip_force_n"])
-            holding.append(info["holding_force_n"])
-            done = terminated or truncated
-        lost += bool(info["dropped"] or info["crushed"])
-        grips.append(float(np.mean(grip)))
-        margins.append(float(np.mean(np.asarray(grip) / np.asarray(holding))))
-    env.close()
-    n = len(seeds)
+    rows = scripted_episodes(lambda obs, _: act(obs), scenarios, seeds, feature_groups)
+    n = len(rows)
+    lost = sum(r["lost"] for r in rows)
     low, high = wilson_interval(lost, n)
+    grips, margins = [r["mean_grip_force_n"] for r in rows], [r["safety_margin"] for r in rows]
     return {"lost": lost / n, "lost_wilson": [low, high], "mean_grip_force_n": float(np.mean(grips)), "median_safety_margin": float(np.median(margins))}
 
 
