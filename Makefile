@@ -8,7 +8,7 @@ STAMP := $(VENV)/.prosgrasp-installed
 #   make test TORCH_PIP_ARGS="--index-url https://download.pytorch.org/whl/cpu"
 TORCH_PIP_ARGS ?=
 
-.PHONY: setup demo grasp-demo benchmark test docs clean
+.PHONY: setup demo demo-gentle grasp-demo benchmark test docs clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -24,6 +24,10 @@ setup: $(STAMP)
 # against the papers' rule-based controller on 200 held-out scenarios.
 demo: $(STAMP)
 	MUJOCO_GL=egl $(PY) -m train.default_job --out runs/default
+
+# The same for the shipped gentle policy (PPO on top of the load-ratio rule; lighter grip, fewer cups kept).
+demo-gentle: $(STAMP)
+	MUJOCO_GL=egl $(PY) -m train.default_job --job gentle --out runs/gentle
 
 # The shipped policy against the rule-based controller, without training.
 benchmark: $(STAMP)

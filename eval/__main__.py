@@ -5,7 +5,8 @@
 A policy is a run folder of ``python -m train`` (its best model, with its own feature
 groups and VecNormalize statistics), a model ``.zip`` inside one, an rl_zoo3 run folder, any
 SB3 model ``.zip`` (``--features`` where its observation's shape does not tell them),
-``pretrained`` (the shipped default policy), ``rule-based`` (the papers' controller) or
+``pretrained`` (the shipped default policy), ``pretrained-gentle`` (the shipped gentle one),
+``rule-based`` (the papers' controller), ``load-ratio`` (the load-following rule) or
 ``zero`` (adds no force).  No model file runs code when loaded; a pickled ``vecnormalize.pkl``
 (rl_zoo3's) is read only with ``--trust-pickle``.  Writes episodes.csv/.parquet, summary.csv,
 paired.csv, groups.csv, summary.json, report.md and figures under --out, which is locked
@@ -20,13 +21,14 @@ from pathlib import Path
 
 from envs.cli import USAGE_ERROR, ArgumentParser, OutputError, OutputFolder, env_kwargs_from_words, error, progress_printer, run_command
 from envs.scenarios import SCENARIO_SETS
+from eval.policies import NAMED
 
 MAX_SEED = 2**62  # scenario seeds are stored as 64-bit integers (episodes.parquet)
 
 
 def build_parser() -> ArgumentParser:
     p = ArgumentParser(prog="python -m eval", description=__doc__.split("\n\n")[0], epilog="Exit status: 0 all policies evaluated and every file written, 1 some policy failed or a figure or file could not be written (the others are written), 2 bad options, 130 stopped by Ctrl-C or SIGTERM (the finished policies are kept).")
-    p.add_argument("--policy", action="append", required=True, help="a run folder (python -m train or rl_zoo3), a model .zip, pretrained, rule-based, load-ratio or zero; repeat for several")
+    p.add_argument("--policy", action="append", required=True, help=f"{NAMED}; repeat for several")
     p.add_argument("--scenarios", default="heldout", help=f"scenario set: {', '.join(sorted(SCENARIO_SETS))}")
     p.add_argument("--episodes", type=int, default=200, help="episodes per policy (scenario seeds seed .. seed+episodes-1)")
     p.add_argument("--seed", type=int, default=0, help="first scenario seed; also seeds the bootstrap")

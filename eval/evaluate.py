@@ -26,7 +26,7 @@ from pathlib import Path
 
 from envs.cli import error, git_commit, json_safe, package_versions, safe_name, write_atomic, write_csv_atomic, write_json_atomic
 from eval.episodes import EPISODE_COLUMNS, run_episodes, run_episodes_parallel
-from eval.policies import PRETRAINED, LoadOptions, PolicyError, load_policy, pretrained_dir
+from eval.policies import PRETRAINED_FOLDERS, LoadOptions, PolicyError, load_policy, pretrained_dir
 from eval.summary import grouped, paired_comparisons, policy_summary, win_probabilities
 
 DEFAULT_BASELINE = "rule-based"
@@ -43,7 +43,7 @@ class Evaluation:
 
 def _fingerprint(spec: str) -> str:
     """Identifies a policy's files, so cached rows are reused only for the same model."""
-    path = pretrained_dir() if spec == PRETRAINED else Path(spec)
+    path = pretrained_dir(spec) if spec in PRETRAINED_FOLDERS else Path(spec)
     parts = [spec]
     if path.exists():
         folder = path.parent if path.is_file() else path

@@ -2,8 +2,9 @@
 
 A policy is ``"rule-based"`` (``agents.RuleBasedController``), ``"zero"`` (adds nothing),
 ``"load-ratio"`` (``agents.LoadRatioRule``: the user's force scaled by the FSR-read load),
-``"pretrained"`` (the shipped default, ``agents/pretrained/ppo_default``) or a trained SB3
-model:
+``"pretrained"`` (the shipped default, ``agents/pretrained/ppo_default``),
+``"pretrained-gentle"`` (the shipped gentle policy, ``agents/pretrained/ppo_gentle``) or a
+trained SB3 model:
 
 - a run folder of ``python -m train`` (its ``final_model.zip``, or while it trains the
   periodic evaluation's ``best_model.zip``), or a model ``.zip`` inside one: run with its own
@@ -57,14 +58,18 @@ class LoadOptions:
 
 
 PRETRAINED = "pretrained"  # the shipped default policy, agents/pretrained/ppo_default
+# The shipped policies by name: what train.default_job's --job makes, under agents/pretrained/.
+PRETRAINED_FOLDERS = {PRETRAINED: "ppo_default", "pretrained-gentle": "ppo_gentle"}
 LOAD_RATIO = "load-ratio"  # agents.LoadRatioRule at its defaults
+NAMED = "a run folder of python -m train or rl_zoo3, a model .zip, pretrained, pretrained-gentle, rule-based, load-ratio or zero"
 
 
-def pretrained_dir() -> Path:
-    """The shipped default policy's folder (inside the installed ``agents`` package)."""
+def pretrained_dir(name: str = PRETRAINED) -> Path:
+    """The folder of the shipped policy ``name`` (a key of ``PRETRAINED_FOLDERS``), inside the
+    installed ``agents`` package."""
     import agents
 
-    return Path(agents.__file__).parent / "pretrained" / "ppo_default"
+    return Path(agents.__file__).parent / "pretrained" / PRETRAINED_FOLDERS[name]
 
 
 def load_policy(spec: str, options: LoadOptions = LoadOptions()) -> LoadedPolicy:
@@ -94,8 +99,8 @@ def load_policy(spec: str, options: LoadOptions = LoadOptions()) -> LoadedPolicy
         rule = LoadRatioRule.for_env(env)
         env.close()
         return LoadedPolicy(LOAD_RATIO, lambda obs: rule.predict(obs)[0], rule.reset, list(FEATURE_GROUPS), None)
-    if spec == PRETRAINED:
-        return _load_trained(pretrained_dir(), options, name=PRETRAINED)
+    if spec in PRETRAINED_FOLDERS:
+        return _load_trained(pretrained_dir(spec), options, name=spec)
     return _load_trained(Path(spec), options)
 
 
@@ -128,7 +133,7 @@ def _source(path: Path) -> _Source:
     else:
         model_path = path
     if not model_path.is_file():
-        raise PolicyError(f"{model_path}: no such model file (pass a run folder of python -m train or rl_zoo3, a model .zip, pretrained, rule-based, load-ratio or zero)")
+        raise PolicyError(f"{model_path}: no such model file (pass {NAMED})")
     # A prosgrasp run folder holds config.yml: beside the model, or above a checkpoint or best/.
     run_dir = next((p for p in (model_path.parent, *model_path.parents[:3]) if (p / "config.yml").is_file() and (p / "run.json").is_file()), None)
     if run_dir is not None:

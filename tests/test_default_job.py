@@ -80,12 +80,34 @@ def test_a_budget_or_run_that_disagrees_with_the_default_job_is_refused(tiny_run
     assert "Traceback" not in both.stderr + other.stderr and not (tiny_run / "benchmark_heldout").exists()
 
 
-def test_the_shipped_policy_loads_and_runs(tmp_path):
+def test_the_gentle_job_trains_ppo_on_the_load_ratio_rule(tmp_path):
+    out = tmp_path / "gentle"
+    result = run("train.default_job", "--job", "gentle", "--timesteps", 64, "--episodes", 1, "--out", out)
+    assert result.returncode == 0, result.stderr
+    config = yaml.safe_load((out / "config.yml").read_text())
+    assert config["base_policy"] == "load-ratio" and config["seed"] == 3 and config["scenarios"] == "train,stress"
+    assert config["env_kwargs"] == {} and config["scenario_env_kwargs"] == {} and config["eval_freq"] == 0
+    # The default job refuses the gentle job's run rather than benchmark it as its own.
+    other = run("train.default_job", "--timesteps", 64, "--episodes", 1, "--out", out)
+    assert other.returncode == 2 and "holds a run that is not the default job's (its config.yml differs in base_policy, seed, env_kwargs, scenario_env_kwargs)" in other.stderr
+    both = run("train.default_job", "--job", "gentle", "--policy", "zero", "--out", tmp_path / "b")
+    assert both.returncode == 2 and both.stderr == "error: --job picks what to train, and --policy skips training: drop one of them\n"
+
+
+@pytest.mark.parametrize("name,folder", [("pretrained", "ppo_default"), ("pretrained-gentle", "ppo_gentle")])
+def test_each_shipped_policy_is_what_its_job_trains_and_runs(tmp_path, name, folder):
     from pathlib import Path
 
-    shipped = Path(__file__).resolve().parents[1] / "agents" / "pretrained" / "ppo_default"
-    for name in ("final_model.zip", "vecnormalize.npz", "config.yml", "run.json", "COMMAND.md"):
-        assert (shipped / name).exists(), name
-    result = run("train.default_job", "--policy", shipped, "--episodes", 2, "--out", tmp_path)
+    from train.__main__ import build_parser, config_from_args
+    from train.config import TrainConfig
+    from train.default_job import DEFAULT_TIMESTEPS, JOBS
+
+    shipped = Path(__file__).resolve().parents[1] / "agents" / "pretrained" / folder
+    for file in ("final_model.zip", "vecnormalize.npz", "config.yml", "run.json", "COMMAND.md"):
+        assert (shipped / file).exists(), file
+    job = JOBS[folder.removeprefix("ppo_")]
+    wanted = config_from_args(build_parser().parse_args(job.train_args(DEFAULT_TIMESTEPS, tmp_path / "run")))
+    assert TrainConfig.from_dict(yaml.safe_load((shipped / "config.yml").read_text())) == wanted
+    result = run("train.default_job", "--policy", name, "--episodes", 2, "--out", tmp_path / "bench")
     assert result.returncode == 0, result.stderr
-    assert "rule-based" in result.stdout
+    assert "rule-based" in result.stdout and name in result.stdout

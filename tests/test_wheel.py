@@ -23,7 +23,7 @@ import pytest
 REPO = Path(__file__).resolve().parents[1]
 PACKAGES = ("envs", "features", "agents", "train", "eval")  # the top-level names, fixed by the design
 # Data the commands below read from inside the packages; every file in these folders ships.
-DATA_FOLDERS = ("agents/pretrained/ppo_default", "envs/assets", "eval/paper_tables", "train/hyperparams", "train/sweeps")
+DATA_FOLDERS = ("agents/pretrained/ppo_default", "agents/pretrained/ppo_gentle", "envs/assets", "eval/paper_tables", "train/hyperparams", "train/sweeps")
 SKIP = shutil.ignore_patterns("__pycache__", "*.pyc", "*.nbi", "*.nbc")
 
 
@@ -79,7 +79,7 @@ def installed(tmp_path_factory):
 def test_the_wheel_holds_the_packages_and_their_data(installed):
     wheel, _, _, _ = installed
     names = set(zipfile.ZipFile(wheel).namelist())
-    assert {"agents/pretrained/ppo_default/final_model.zip", "agents/pretrained/ppo_default/vecnormalize.npz"} <= names
+    assert {f"agents/pretrained/{name}/{file}" for name in ("ppo_default", "ppo_gentle") for file in ("final_model.zip", "vecnormalize.npz")} <= names
     for folder in DATA_FOLDERS:
         files = [p.relative_to(REPO).as_posix() for p in sorted((REPO / folder).iterdir()) if p.is_file()]
         assert files, folder

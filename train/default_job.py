@@ -1,9 +1,10 @@
 """The default job: train the default PPO policy (the papers' features with the FSR-read load
 and the cup's stiffness, on the ``train`` and ``stress`` scenarios), then benchmark it against
 the papers' rule-based controller and the zero policy (the user's grasp alone) on the held-out
-scenarios, side by side.
+scenarios, side by side.  ``--job gentle`` does the same for the shipped gentle policy (PPO on
+top of the load-ratio rule), which grips more lightly and keeps fewer cups.
 
-    python -m train.default_job [--timesteps 400000] [--episodes 200] [--out runs/default]
+    python -m train.default_job [--job default|gentle] [--timesteps 400000] [--episodes 200] [--out runs/default]
     python -m train.default_job --policy agents/pretrained/ppo_default   # benchmark only
 
 All three meet the same ``--episodes`` held-out scenarios (seeds ``--seed`` + i).
@@ -15,6 +16,7 @@ from __future__ import annotations
 
 import json
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 
 from envs.cli import USAGE_ERROR, ArgumentParser, OutputError, OutputFolder, error, make_out_dir, progress_printer, run_command
@@ -26,16 +28,44 @@ TRAIN_SCENARIOS = "train,stress"
 # The papers' four groups, the FSR-read load (a pour fills the cup before anything slips) and the
 # cup's stiffness (it tells a paper cup from the rest): results/stiffness_screening.
 FEATURES = "fsr_window,weight_fft,slip_dwt,grip_decline,load,stiffness"
-# Grip beyond the free band costs 0.5 per newton on train's cups and the environment's default
-# 0.25 on stress's, which need more margin (docs/training.md, "Telling a paper cup from the rest").
-ENV_KWARGS = ("excess_force_weight=0.5", "stress:excess_force_weight=0.25")
-# Of seeds 0-3 of this configuration, seed 1 had the highest summed return on 200 held-out and
-# 200 stress scenarios that no report uses (--seed 2000000, results/stiffness_screening).
-TRAIN_SEED = 1
-# The final model is the policy (--eval-freq 0, no periodic evaluation): the best of ten `val`
-# episodes every 10k steps picked a model from before PPO had learnt the stress cups
-# (docs/training.md, "Why PPO stayed light").
 BENCHMARK_SEED = 1_000_000  # held-out scenario seeds start here: none is a training seed
+
+
+@dataclass(frozen=True)
+class Job:
+    """A shipped policy's recipe: what ``python -m train`` is asked for, beside the shared
+    features, scenario sets and budget.  The final model is the policy (``--eval-freq 0``): the
+    best of ten ``val`` episodes every 10k steps picked a model from before PPO had learnt the
+    stress cups (docs/training.md, "Why PPO stayed light")."""
+
+    name: str  # --job's value; the shipped copy is agents/pretrained/ppo_<name>
+    seed: int  # the training seed
+    base_policy: str = "none"  # --base-policy: what the action means
+    env_kwargs: tuple[str, ...] = ()  # --env-kwargs words ([SET:]KEY=VALUE)
+
+    def train_args(self, timesteps: int, out: Path) -> list[str]:
+        """``python -m train``'s arguments for this job."""
+        args = ["--algo", "ppo", "--features", FEATURES, "--scenarios", TRAIN_SCENARIOS, "--seed", str(self.seed), "--timesteps", str(timesteps), "--eval-freq", "0"]
+        if self.base_policy != "none":
+            args += ["--base-policy", self.base_policy]
+        if self.env_kwargs:
+            args += ["--env-kwargs", *self.env_kwargs]
+        return args + ["--out", str(out)]
+
+
+JOBS = {
+    # The cups-first default.  Grip beyond the free band costs 0.5 per newton on train's cups and
+    # the environment's default 0.25 on stress's, which need more margin (docs/training.md,
+    # "Telling a paper cup from the rest").  Of seeds 0-3, seed 1 had the highest summed return on
+    # 200 held-out and 200 stress scenarios that no report uses (--seed 2000000,
+    # results/stiffness_screening).
+    "default": Job("default", seed=1, env_kwargs=("excess_force_weight=0.5", "stress:excess_force_weight=0.25")),
+    # The action scales the load-ratio rule's grip (agents.OnLoadRatio), on the environment's own
+    # reward.  Of seeds 0-3, seed 3 met every item of issue 19 on 200 held-out and 200 stress
+    # scenarios that no report uses (--seed 4000000, results/base_policy_screening/eval_fresh_*).
+    # It is not the default: on 1000 stress scenarios it loses 10.6 % of the cups, the default 7.0 %.
+    "gentle": Job("gentle", seed=3, base_policy="load-ratio"),
+}
 
 
 def benchmark(policy_spec: str, episodes: int, seed: int, out: Path):
@@ -70,12 +100,18 @@ def benchmark(policy_spec: str, episodes: int, seed: int, out: Path):
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     parser = ArgumentParser(prog="python -m train.default_job", description=__doc__.split("\n\n")[0])
-    parser.add_argument("--timesteps", type=int, default=DEFAULT_TIMESTEPS, help="training budget of the default PPO policy (environment steps)")
+    parser.add_argument("--job", choices=sorted(JOBS), default=None, help="which shipped policy to train: default (cups first) or gentle (PPO on the load-ratio rule) (default: default)")
+    parser.add_argument("--timesteps", type=int, default=DEFAULT_TIMESTEPS, help="training budget of the PPO policy (environment steps)")
     parser.add_argument("--episodes", type=int, default=200, help="held-out episodes per policy")
     parser.add_argument("--seed", type=int, default=BENCHMARK_SEED, help="first held-out scenario seed")
-    parser.add_argument("--out", type=Path, default=Path("runs/default"), help="run folder (training and benchmark)")
-    parser.add_argument("--policy", default=None, help="benchmark this run folder or model .zip (or rule-based, load-ratio, zero) instead of training one")
+    parser.add_argument("--out", type=Path, default=None, help="run folder (training and benchmark) (default: runs/<job>)")
+    parser.add_argument("--policy", default=None, help="benchmark this run folder or model .zip (or pretrained, pretrained-gentle, rule-based, load-ratio, zero) instead of training one")
     args = parser.parse_args(argv)
+    if args.job is not None and args.policy is not None:
+        return error("--job picks what to train, and --policy skips training: drop one of them")
+    job = JOBS[args.job or "default"]
+    if args.out is None:
+        args.out = Path("runs") / job.name
     if args.timesteps < 1 or args.episodes < 1 or args.seed < 0:
         return error("--timesteps and --episodes must be >= 1 and --seed >= 0")
     policy = args.policy
@@ -98,10 +134,7 @@ def main(argv: list[str] | None = None) -> int:
         from train.run import load_run_config
 
         run = args.out
-        fresh_args = [
-            "--algo", "ppo", "--features", FEATURES, "--scenarios", TRAIN_SCENARIOS, "--seed", str(TRAIN_SEED), "--timesteps", str(args.timesteps),
-            "--eval-freq", "0", "--env-kwargs", *ENV_KWARGS, "--out", str(run),
-        ]
+        fresh_args = job.train_args(args.timesteps, run)
         try:
             found = load_run_config(run)
         except ConfigError:  # no run there yet, or one that train's --resume will refuse in one line
@@ -113,7 +146,7 @@ def main(argv: list[str] | None = None) -> int:
             if differs == ["timesteps"]:
                 return error(f"--out {run} holds a run of {found.timesteps} steps; pass --timesteps {found.timesteps} to continue or benchmark it, or another --out")
             if differs:
-                return error(f"--out {run} holds a run that is not the default job's (its config.yml differs in {', '.join(differs)}); pass another --out")
+                return error(f"--out {run} holds a run that is not the {job.name} job's (its config.yml differs in {', '.join(differs)}); pass another --out")
         if (run / "run.json").exists() and json.loads((run / "run.json").read_text()).get("status") == "done":
             print(f"{run} is already trained; benchmarking it")
         else:
