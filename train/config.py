@@ -131,6 +131,7 @@ class TrainConfig:
     eval_episodes: int = setting(10, "episodes per evaluation", unit="episodes")
     checkpoint_freq: int = setting(10_000, "checkpoint every this many environment steps", unit="steps")
     torch_threads: int = setting(1, "torch threads (torch.set_num_threads); 1 makes a seed reproduce the same model")
+    init_from: str = setting("", "a finished python -m train run folder whose final model (weights and optimiser state) and observation and return statistics this run starts from, to fine-tune it; the same algo, features, base policy and normalisation; an off-policy algorithm's replay buffer starts empty (empty: a fresh model)")
     env_kwargs: dict = setting({}, f"extra keyword arguments of {ENV_ID}", option=False)
     scenario_env_kwargs: dict = setting({}, "per training scenario set, keyword arguments that its environments take over env_kwargs (--env-kwargs SET:KEY=VALUE), e.g. a reward weight on stress only; the periodic evaluation takes them too where it evaluates on that set", option=False)
     hyperparams: dict = setting({}, f"SB3 constructor arguments: the hyperparameter file's (less {', '.join(RUN_KEYS)}), then --hyperparams overrides", option=False)
@@ -176,6 +177,8 @@ class TrainConfig:
             raise ConfigError(f"--env-kwargs {stray[0]}:KEY=VALUE names a set this run does not train on; --scenarios is {self.scenarios}")
         if self.base_policy != "none" and any(kw.get("action_unit", "N") != "N" for kw in (self.env_kwargs, *per_set.values())):
             raise ConfigError(f"--base-policy {self.base_policy} scales the rule's grip itself: drop action_unit from --env-kwargs")
+        if not isinstance(self.init_from, str):
+            raise ConfigError(f"--init-from must be a run folder's path, got {self.init_from!r}")
         if not isinstance(self.hyperparams, dict):
             raise ConfigError(f"hyperparams must be a mapping of SB3 arguments, got {self.hyperparams!r}")
         self.hyperparams = resolve_action_noise(self.hyperparams)

@@ -207,6 +207,21 @@ def load_vecnormalize(path: Path, venv, *, trust_pickle: bool = False):
     scalars = {name: arrays[name].item() for name in VECNORMALIZE_SCALARS}
     vec = VecNormalize(venv, norm_obs=bool(scalars["norm_obs"]), norm_reward=bool(scalars["norm_reward"]), clip_obs=float(scalars["clip_obs"]),
                        clip_reward=float(scalars["clip_reward"]), gamma=float(scalars["gamma"]), epsilon=float(scalars["epsilon"]))
+    _set_statistics(vec, arrays, path)
+    if arrays["returns"].shape == vec.returns.shape:
+        vec.returns = arrays["returns"].astype(np.float64)
+    return vec
+
+
+def load_statistics(path: Path, vec) -> None:
+    """Set the running observation and return statistics of the ``VecNormalize`` ``vec`` to
+    those saved in ``path`` (``.npz``), keeping ``vec``'s own settings (clips, gamma): where a
+    run starts from another run's model (``--init-from``)."""
+    arrays = read_npz(path, [f"{n}_{p}" for n in ("obs_rms", "ret_rms") for p in ("mean", "var", "count")])
+    _set_statistics(vec, arrays, path)
+
+
+def _set_statistics(vec, arrays: dict, path: Path) -> None:
     if arrays["obs_rms_mean"].shape != vec.obs_rms.mean.shape:
         raise UnsafeFileError(f"{path} normalises shape {arrays['obs_rms_mean'].shape}, the environment observes {vec.obs_rms.mean.shape}")
     for name in ("obs_rms", "ret_rms"):
@@ -214,9 +229,6 @@ def load_vecnormalize(path: Path, venv, *, trust_pickle: bool = False):
         rms.mean = arrays[f"{name}_mean"].astype(np.float64)
         rms.var = arrays[f"{name}_var"].astype(np.float64)
         rms.count = float(arrays[f"{name}_count"])
-    if arrays["returns"].shape == vec.returns.shape:
-        vec.returns = arrays["returns"].astype(np.float64)
-    return vec
 
 
 def save_replay_buffer(buffer, path: Path) -> None:

@@ -19,6 +19,7 @@ loaded through ``train.model_files``, which never decodes the pickles SB3 puts i
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import platform
@@ -100,6 +101,46 @@ def new_model(config: TrainConfig, env, **options):
     return algo_class(config.algo)(policy, env, device="cpu", verbose=0, **options, **kwargs)
 
 
+# What a model's weights and statistics mean: a run starts only from one that observes and acts alike.
+INIT_MATCH = ("algo", "features", "base_policy", "normalize")
+
+
+def init_source(config: TrainConfig) -> Path:
+    """The final model of the run folder ``config.init_from``, checked against ``config``
+    (``INIT_MATCH``); a ``ConfigError`` in one line where it is missing or differs."""
+    source = Path(config.init_from)
+    model = source / "final_model.zip"
+    if not model.is_file():
+        raise ConfigError(f"--init-from {source} holds no final_model.zip: pass a finished python -m train run folder")
+    try:
+        theirs = load_run_config(source)
+    except ConfigError as exc:
+        raise ConfigError(f"--init-from {source}: {str(exc).removeprefix(f'--resume {source} ')}") from None
+    differs = [name for name in INIT_MATCH if getattr(theirs, name) != getattr(config, name)]
+    if differs:
+        said = "; ".join(f"{name} {getattr(theirs, name)!r}, not {getattr(config, name)!r}" for name in differs)
+        raise ConfigError(f"--init-from {source} was trained with {said}: pass the same options")
+    if config.normalize and not (source / "vecnormalize.npz").is_file():
+        raise ConfigError(f"--init-from {source} holds no vecnormalize.npz beside its final_model.zip")
+    return model
+
+
+def start_from(model, vec_env, source: Path) -> None:
+    """Give the fresh ``model`` the weights and optimiser state of the model file ``source``, and
+    ``vec_env`` (a VecNormalize, if the run normalises) its statistics; read without pickles (SB3
+    reads the ``.pth`` entries with ``weights_only``).  A network of another shape is a
+    ``ConfigError``."""
+    try:
+        model.set_parameters(str(source), exact_match=True, device="cpu")
+    except (RuntimeError, ValueError, KeyError) as exc:
+        raise ConfigError(f"--init-from {source.parent}: its network does not fit this run's hyperparams ({_first_line(exc)})") from None
+    if hasattr(vec_env, "obs_rms"):
+        try:
+            model_files.load_statistics(source.with_name("vecnormalize.npz"), vec_env)
+        except model_files.UnsafeFileError as exc:
+            raise ConfigError(f"--init-from {source.parent}: {exc}") from None
+
+
 def check_buildable(config: TrainConfig) -> None:
     """Build the run's environment and SB3 model once and throw them away, so that a
     hyperparameter or environment keyword that SB3 or the environment refuses is a one-line
@@ -110,7 +151,9 @@ def check_buildable(config: TrainConfig) -> None:
     except (TypeError, ValueError) as exc:
         raise ConfigError(f"env_kwargs: {_first_line(exc)}") from None
     try:
-        new_model(config, env)
+        model = new_model(config, env)
+        if config.init_from:
+            start_from(model, env, init_source(config))
     except ConfigError:  # the project's own checks of the hyperparameters: already one line
         raise
     except (TypeError, ValueError, AssertionError, KeyError, RuntimeError) as exc:  # RuntimeError: torch's, e.g. a negative layer size
@@ -384,6 +427,10 @@ def train(config: TrainConfig, run_dir: Path, *, resume: bool = False, progress:
         start_steps = model.num_timesteps
     else:
         model = new_model(config, train_env, seed=config.seed, tensorboard_log=str(run_dir / "tb"))
+        if config.init_from:  # again on a resume before the first checkpoint
+            source = init_source(config)
+            start_from(model, train_env, source)
+            _update_run_json(run_dir, init_from={"path": str(source.resolve()), "model_sha256": hashlib.sha256(source.read_bytes()).hexdigest()})
         # Saved inside every model file, so an evaluator can tell a model from another
         # feature set even where the observation sizes agree.
         model.prosgrasp_features = list(config.features)
