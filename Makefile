@@ -29,7 +29,7 @@ demo: $(STAMP)
 demo-gentle: $(STAMP)
 	MUJOCO_GL=egl $(PY) -m train.default_job --job gentle --out runs/gentle
 
-# The shipped policy against the rule-based controller, without training.
+# The shipped default policy against the rule-based controller, without training.
 benchmark: $(STAMP)
 	MUJOCO_GL=egl $(PY) -m train.default_job --policy agents/pretrained/ppo_default --out runs/benchmark_pretrained
 

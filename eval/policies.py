@@ -61,7 +61,8 @@ PRETRAINED = "pretrained"  # the shipped default policy, agents/pretrained/ppo_d
 # The shipped policies by name: what train.default_job's --job makes, under agents/pretrained/.
 PRETRAINED_FOLDERS = {PRETRAINED: "ppo_default", "pretrained-gentle": "ppo_gentle"}
 LOAD_RATIO = "load-ratio"  # agents.LoadRatioRule at its defaults
-NAMED = "a run folder of python -m train or rl_zoo3, a model .zip, pretrained, pretrained-gentle, rule-based, load-ratio or zero"
+# The policies a command can be given, in words for its --help and messages.
+NAMED = f"a run folder of python -m train or rl_zoo3, a model .zip, {', '.join(PRETRAINED_FOLDERS)}, rule-based, {LOAD_RATIO} or zero"
 
 
 def pretrained_dir(name: str = PRETRAINED) -> Path:

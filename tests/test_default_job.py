@@ -9,8 +9,8 @@ import pytest
 import yaml
 
 
-def run(*args, timeout=600):
-    return subprocess.run([sys.executable, "-m", *map(str, args)], capture_output=True, text=True, timeout=timeout)
+def run(*args, timeout=600, cwd=None):
+    return subprocess.run([sys.executable, "-m", *map(str, args)], capture_output=True, text=True, timeout=timeout, cwd=cwd)
 
 
 @pytest.fixture(scope="module")
@@ -98,11 +98,14 @@ def test_the_gentle_job_trains_ppo_on_the_load_ratio_rule(tmp_path):
 def test_each_shipped_policy_is_what_its_job_trains_and_runs(tmp_path, name, folder):
     from pathlib import Path
 
+    from eval.policies import PRETRAINED_FOLDERS, pretrained_dir
     from train.__main__ import build_parser, config_from_args
     from train.config import TrainConfig
     from train.default_job import DEFAULT_TIMESTEPS, JOBS
 
     shipped = Path(__file__).resolve().parents[1] / "agents" / "pretrained" / folder
+    assert pretrained_dir(name).resolve() == shipped.resolve()  # the name reads this folder
+    assert sorted(PRETRAINED_FOLDERS.values()) == sorted(f"ppo_{job}" for job in JOBS)  # one shipped folder per job
     for file in ("final_model.zip", "vecnormalize.npz", "config.yml", "run.json", "COMMAND.md"):
         assert (shipped / file).exists(), file
     job = JOBS[folder.removeprefix("ppo_")]
@@ -111,3 +114,14 @@ def test_each_shipped_policy_is_what_its_job_trains_and_runs(tmp_path, name, fol
     result = run("train.default_job", "--policy", name, "--episodes", 2, "--out", tmp_path / "bench")
     assert result.returncode == 0, result.stderr
     assert "rule-based" in result.stdout and name in result.stdout
+
+
+def test_a_benchmark_of_its_own_goes_to_its_own_folder_and_keeps_it(tmp_path):
+    first = run("train.default_job", "--policy", "zero", "--episodes", 1, cwd=tmp_path)
+    assert first.returncode == 0, first.stderr
+    report = tmp_path / "runs" / "benchmark_zero" / "benchmark_heldout" / "report.md"
+    assert report.is_file() and not (tmp_path / "runs" / "default").exists()  # never the training run's folder
+    before = report.read_text()
+    other = run("train.default_job", "--policy", "rule-based", "--episodes", 1, "--out", "runs/benchmark_zero", cwd=tmp_path)
+    assert other.returncode == 2 and "holds another run" in other.stderr and len(other.stderr.strip().splitlines()) == 1
+    assert report.read_text() == before

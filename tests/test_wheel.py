@@ -94,12 +94,12 @@ def test_the_installed_wheel_runs_outside_the_repository(installed):
         "import gymnasium as gym, envs, agents, eval\n"
         "from eval.policies import pretrained_dir\n"
         "for m in (envs, agents, eval): print(m.__file__)\n"
-        "print(pretrained_dir() / 'final_model.zip')\n"
+        "print(pretrained_dir() / 'final_model.zip', pretrained_dir('pretrained-gentle') / 'final_model.zip')\n"
         "env = gym.make('envs:prosgrasp/ProstheticGrasp-v1'); env.reset(seed=0); print(env.spec.id)\n"
     )], cwd=work, env=env)  # fmt: skip
-    *files, policy, env_id = out.split()
-    assert env_id == "prosgrasp/ProstheticGrasp-v1"
-    for path in (*files, policy):  # the wheel's copies, not the checkout's (no editable finder)
+    *files, policy, gentle, env_id = out.split()
+    assert env_id == "prosgrasp/ProstheticGrasp-v1" and Path(gentle).parent.name == "ppo_gentle"
+    for path in (*files, policy, gentle):  # the wheel's copies, not the checkout's (no editable finder)
         assert Path(path).is_relative_to(site) and Path(path).is_file(), path
     assert (site / "bin" / "prosgrasp-eval").is_file()
 

@@ -4,8 +4,8 @@ the papers' rule-based controller and the zero policy (the user's grasp alone) o
 scenarios, side by side.  ``--job gentle`` does the same for the shipped gentle policy (PPO on
 top of the load-ratio rule), which grips more lightly and keeps fewer cups.
 
-    python -m train.default_job [--job default|gentle] [--timesteps 400000] [--episodes 200] [--out runs/default]
-    python -m train.default_job --policy agents/pretrained/ppo_default   # benchmark only
+    python -m train.default_job [--job default|gentle] [--timesteps 400000] [--episodes 200] [--out runs/<job>]
+    python -m train.default_job --policy pretrained-gentle [--out runs/benchmark_pretrained-gentle]   # benchmark only
 
 All three meet the same ``--episodes`` held-out scenarios (seeds ``--seed`` + i).
 Writes the evaluator's files (``episodes.csv``, ``summary.csv``, ``report.md``, figures)
@@ -20,6 +20,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from envs.cli import USAGE_ERROR, ArgumentParser, OutputError, OutputFolder, error, make_out_dir, progress_printer, run_command
+from eval.policies import NAMED
 
 DEFAULT_TIMESTEPS = 400_000
 # Half the training environments draw from train, half from stress: a policy that has met
@@ -77,7 +78,8 @@ def benchmark(policy_spec: str, episodes: int, seed: int, out: Path):
 
     folder = out / "benchmark_heldout"
     policies = [policy_spec, "rule-based", "zero"]
-    claimed = OutputFolder.claim(folder, "python -m eval", {"scenarios": "heldout", "episodes": episodes, "first_seed": seed})
+    # The policies too: a second policy's benchmark never replaces the first's in one folder.
+    claimed = OutputFolder.claim(folder, "python -m eval", {"scenarios": "heldout", "episodes": episodes, "first_seed": seed, "policies": policies})
     if claimed is None:
         return None
     with claimed:
@@ -104,14 +106,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--timesteps", type=int, default=DEFAULT_TIMESTEPS, help="training budget of the PPO policy (environment steps)")
     parser.add_argument("--episodes", type=int, default=200, help="held-out episodes per policy")
     parser.add_argument("--seed", type=int, default=BENCHMARK_SEED, help="first held-out scenario seed")
-    parser.add_argument("--out", type=Path, default=None, help="run folder (training and benchmark) (default: runs/<job>)")
-    parser.add_argument("--policy", default=None, help="benchmark this run folder or model .zip (or pretrained, pretrained-gentle, rule-based, load-ratio, zero) instead of training one")
+    parser.add_argument("--out", type=Path, default=None, help="run folder (training and benchmark) (default: runs/<job>, or with --policy runs/benchmark_<its name>)")
+    parser.add_argument("--policy", default=None, help=f"benchmark this policy instead of training one: {NAMED}")
     args = parser.parse_args(argv)
     if args.job is not None and args.policy is not None:
         return error("--job picks what to train, and --policy skips training: drop one of them")
     job = JOBS[args.job or "default"]
-    if args.out is None:
-        args.out = Path("runs") / job.name
+    if args.out is None:  # a benchmark of its own never lands in a training run's folder
+        args.out = Path("runs") / (job.name if args.policy is None else f"benchmark_{Path(args.policy.rstrip('/')).stem or 'policy'}")
     if args.timesteps < 1 or args.episodes < 1 or args.seed < 0:
         return error("--timesteps and --episodes must be >= 1 and --seed >= 0")
     policy = args.policy
@@ -140,7 +142,7 @@ def main(argv: list[str] | None = None) -> int:
         except ConfigError:  # no run there yet, or one that train's --resume will refuse in one line
             found = None
         if found is not None:
-            # A run left by another version or command is not the default policy: say so, keep it.
+            # A run left by another version or command is not this job's policy: say so, keep it.
             wanted = config_from_args(train_parser().parse_args(fresh_args))
             differs = [f.name for f in dataclasses.fields(TrainConfig) if getattr(found, f.name) != getattr(wanted, f.name)]
             if differs == ["timesteps"]:

@@ -19,7 +19,7 @@ scenario_sets: ["train,stress"]               # what the default policy trains o
 # The default budget (train.default_job), with the periodic evaluation off (the final model, as
 # the default job ships): 35 trials of 5.5-14 minutes each, about 2 h 30 min two at a time on 2
 # cores (results/ablation/COMMAND.md). The reward is the environment's default on every set; the
-# default job's split (train.default_job.ENV_KWARGS) is screened in results/stiffness_screening.
+# default job's split (train.default_job.JOBS["default"].env_kwargs) is screened in results/stiffness_screening.
 timesteps:
   ppo: 400000
 checkpoint_freq: 20000
