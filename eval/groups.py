@@ -1,11 +1,13 @@
 """Cups lost, grip and margin per policy and group, from evaluations already run: their
-``episodes.csv``, grouped by cup class (default), material or disturbance.
+``episodes.csv``, grouped by cup class (default), material, disturbance or the strongest knock.
 
     python -m eval.groups results/eval_default/episodes.csv [more episodes.csv ...] [--by cup_class] [--out groups.csv]
 
 A cup's class is its material and where its mass lies against ``train``'s range
 (``envs.scenarios.cup_class``: ``paper heavy``); files written before ``python -m eval`` had
-the ``cup_class`` column get it from their ``material`` and ``mass_kg``.  A policy's episode met
+the ``cup_class`` column get it from their ``material`` and ``mass_kg``.  ``--by knock`` groups by
+the episode's strongest knock (``max_impulse_n``) in bins of ``KNOCK_BIN_N``, ``16-18 N``, or
+``no knock``.  A policy's episode met
 in two files with the same results (the controller beside two runs) counts once; with different
 ones (another scenario set or other options) the files are refused.  Per policy and group:
 the episodes, the cups lost, dropped and crushed (counts), the mean of the episodes' mean grip
@@ -23,7 +25,8 @@ from pathlib import Path
 from envs.cli import ArgumentParser, error, write_csv_atomic
 from envs.scenarios import cup_class
 
-GROUPS = ("cup_class", "material", "disturbance")
+GROUPS = ("cup_class", "material", "disturbance", "knock")
+KNOCK_BIN_N = 2.0  # the striker's force in stress spans 4-18 N: seven bins
 NEEDED = ("policy", "scenario_seed", "material", "mass_kg", "disturbance", "dropped", "crushed", "lost", "mean_grip_force_n", "safety_margin")
 COLUMNS = ("policy", "group", "episodes", "lost", "dropped", "crushed", "mean_grip_force_n", "safety_margin_median")
 
@@ -82,6 +85,29 @@ def unique_episodes(rows: list[dict]) -> list[dict]:
     return out
 
 
+def knock_bin(max_impulse_n: float) -> str:
+    """The bin of an episode's strongest knock: ``"16-18 N"`` (lower edge in, upper out), zero-padded
+    so that the bins sort in order; ``"no knock"`` where nothing struck the cup."""
+    if not max_impulse_n > 0:
+        return "no knock"
+    low = int(max_impulse_n // KNOCK_BIN_N * KNOCK_BIN_N)
+    return f"{low:02d}-{low + int(KNOCK_BIN_N):02d} N"
+
+
+def with_knock_bins(rows: list[dict]) -> list[dict]:
+    """``rows`` with ``knock`` set from ``max_impulse_n`` (``knock_bin``); a file without that column,
+    or a value that is not a number, is a ``GroupsError``."""
+    for row in rows:
+        value = row.get("max_impulse_n")
+        try:
+            row["knock"] = knock_bin(float(value) if value not in (None, "") else 0.0)
+        except ValueError:
+            raise GroupsError(f"{row['file']}: max_impulse_n must be a number, got {value!r}") from None
+        if value is None:
+            raise GroupsError(f"{row['file']} lacks the column max_impulse_n: --by knock needs an episodes.csv that python -m eval wrote")
+    return rows
+
+
 def group_table(rows: list[dict], by: str) -> list[dict]:
     """One row per policy and group (``COLUMNS``), policies in first-seen order, groups sorted."""
     cells: dict[tuple[str, str], list[dict]] = {}
@@ -103,13 +129,18 @@ def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     parser = ArgumentParser(prog="python -m eval.groups", description=__doc__.split("\n\n")[0])
     parser.add_argument("episodes", nargs="+", type=Path, help="episodes.csv files that python -m eval wrote")
-    parser.add_argument("--by", default="cup_class", choices=GROUPS, help="what to group the episodes by")
+    parser.add_argument("--by", default="cup_class", choices=GROUPS, help="what to group the episodes by (knock: the strongest knock, in bins of 2 N)")
     parser.add_argument("--out", type=Path, default=None, help="also write the table to this CSV file")
     args = parser.parse_args(argv)
     if args.out is not None and args.out.exists():
         return error(f"--out {args.out} exists: give a new file")
     try:
         rows = unique_episodes([row for path in args.episodes for row in read_episodes(path)])
+    except GroupsError as exc:
+        return error(str(exc))
+    try:
+        if args.by == "knock":
+            rows = with_knock_bins(rows)
     except GroupsError as exc:
         return error(str(exc))
     table = group_table(rows, args.by)

@@ -69,3 +69,25 @@ def test_groups_refuses_one_episode_with_two_results(tmp_path):
     with pytest.raises(GroupsError, match="a.csv and .*b.csv hold rule-based's episode of seed 1 with different results"):
         unique_episodes(read_episodes(a) + read_episodes(b))
     assert len(unique_episodes(read_episodes(a) + read_episodes(a))) == 1
+
+
+def test_groups_by_the_strongest_knock_in_bins_of_2_n_by_hand(tmp_path, capsys):
+    def rows_with(impulses):
+        return [["p", i, "metal", 0.5, "impulse" if f else "pour", "False", "True" if f >= 16 else "False", "True" if f >= 16 else "False", 2.0, 1.5 + i, f]
+                for i, f in enumerate(impulses)]  # fmt: skip
+
+    path = tmp_path / "k.csv"
+    with open(path, "w", newline="") as fh:
+        writer = csv.writer(fh)
+        writer.writerow(COLUMNS + ["max_impulse_n"])
+        writer.writerows(rows_with([0.0, 5.0, 15.99, 16.0, 17.9, 4.0]))
+    out = tmp_path / "groups.csv"
+    assert main([str(path), "--by", "knock", "--out", str(out)]) == 0
+    table = [(r["group"], r["episodes"], r["crushed"], r["safety_margin_median"]) for r in csv.DictReader(open(out))]
+    # Lower edge in, upper edge out; sorted as numbers by the zero padding.
+    assert table == [("04-06 N", "2", "0", "4.5"), ("14-16 N", "1", "0", "3.5"), ("16-18 N", "2", "2", "5.0"), ("no knock", "1", "0", "1.5")]
+    capsys.readouterr()
+    plain = write(tmp_path / "old.csv", [["p", 1, "metal", 0.5, "impulse", "False", "False", "False", 2.0, 1.5]])
+    assert main([str(plain), "--by", "knock"]) == 2
+    err = capsys.readouterr().err
+    assert err == f"error: {plain} lacks the column max_impulse_n: --by knock needs an episodes.csv that python -m eval wrote\n"
