@@ -7,9 +7,9 @@ A cup's class is its material and where its mass lies against ``train``'s range
 (``envs.scenarios.cup_class``: ``paper heavy``); files written before ``python -m eval`` had
 the ``cup_class`` column get it from their ``material`` and ``mass_kg``.  ``--by knock`` groups by
 the episode's strongest knock (``max_impulse_n``) in bins of ``KNOCK_BIN_N``, ``16-18 N``, or
-``no knock``.  A policy's episode met
-in two files with the same results (the controller beside two runs) counts once; with different
-ones (another scenario set or other options) the files are refused.  Per policy and group:
+``no knock``.  A policy's episode met in two files with the same results (the controller beside
+two runs) counts once; with different ones (another scenario set or other options) the files are
+refused.  Per policy and group:
 the episodes, the cups lost, dropped and crushed (counts), the mean of the episodes' mean grip
 force (N) and the median of their mean grip over the holding force (``safety_margin``), as
 ``python -m eval`` summarises them.  Nothing is simulated.
@@ -99,12 +99,12 @@ def with_knock_bins(rows: list[dict]) -> list[dict]:
     or a value that is not a number, is a ``GroupsError``."""
     for row in rows:
         value = row.get("max_impulse_n")
-        try:
-            row["knock"] = knock_bin(float(value) if value not in (None, "") else 0.0)
-        except ValueError:
-            raise GroupsError(f"{row['file']}: max_impulse_n must be a number, got {value!r}") from None
         if value is None:
             raise GroupsError(f"{row['file']} lacks the column max_impulse_n: --by knock needs an episodes.csv that python -m eval wrote")
+        try:
+            row["knock"] = knock_bin(float(value) if value != "" else 0.0)
+        except ValueError:
+            raise GroupsError(f"{row['file']}: max_impulse_n must be a number, got {value!r}") from None
     return rows
 
 
@@ -136,9 +136,6 @@ def main(argv: list[str] | None = None) -> int:
         return error(f"--out {args.out} exists: give a new file")
     try:
         rows = unique_episodes([row for path in args.episodes for row in read_episodes(path)])
-    except GroupsError as exc:
-        return error(str(exc))
-    try:
         if args.by == "knock":
             rows = with_knock_bins(rows)
     except GroupsError as exc:

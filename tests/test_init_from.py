@@ -1,6 +1,7 @@
 """``python -m train --init-from``: a run that starts from another run's model and statistics,
 run for real with tiny budgets, against the source's own files."""
 
+import hashlib
 import json
 import subprocess
 import sys
@@ -53,8 +54,6 @@ def test_a_run_starts_from_the_source_model_and_statistics(source, tmp_path):
     config = yaml.safe_load((tuned / "config.yml").read_text())
     assert config["init_from"] == str(source) and yaml.safe_load((fresh / "config.yml").read_text())["init_from"] == ""
     record = json.loads((tuned / "run.json").read_text())["init_from"]
-    import hashlib
-
     assert record == {"path": str((source / "final_model.zip").resolve()), "model_sha256": hashlib.sha256((source / "final_model.zip").read_bytes()).hexdigest()}
 
 

@@ -19,7 +19,7 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
-from envs.cli import USAGE_ERROR, ArgumentParser, OutputError, OutputFolder, error, make_out_dir, progress_printer, run_command
+from envs.cli import USAGE_ERROR, ArgumentParser, OutputError, OutputFolder, error, make_out_dir, progress_printer, run_command, safe_name
 from eval.policies import NAMED
 
 DEFAULT_TIMESTEPS = 400_000
@@ -113,7 +113,7 @@ def main(argv: list[str] | None = None) -> int:
         return error("--job picks what to train, and --policy skips training: drop one of them")
     job = JOBS[args.job or "default"]
     if args.out is None:  # a benchmark of its own never lands in a training run's folder
-        args.out = Path("runs") / (job.name if args.policy is None else f"benchmark_{Path(args.policy.rstrip('/')).stem or 'policy'}")
+        args.out = Path("runs") / (job.name if args.policy is None else f"benchmark_{safe_name(Path(args.policy.rstrip('/')).stem, 'policy')}")
     if args.timesteps < 1 or args.episodes < 1 or args.seed < 0:
         return error("--timesteps and --episodes must be >= 1 and --seed >= 0")
     policy = args.policy

@@ -37,6 +37,8 @@ SCHEDULE_KEYS = ("lr_schedule", "learning_rate", "clip_range", "clip_range_vf")
 _NUMBER = r"[-+]?(?:\d+\.?\d*(?:[eE][-+]?\d+)?|inf|nan)"
 _TORCH_CLASS = re.compile(r"<class 'torch\.nn\.modules\.[a-z_.]+\.([A-Za-z0-9_]+)'>")
 VECNORMALIZE_SCALARS = ("clip_obs", "clip_reward", "gamma", "epsilon", "norm_obs", "norm_reward")
+# The running statistics of a VecNormalize file: what --init-from carries over.
+STATISTICS_ARRAYS = tuple(f"{name}_{part}" for name in ("obs_rms", "ret_rms") for part in ("mean", "var", "count"))
 
 
 class UnsafeFileError(ValueError):
@@ -203,7 +205,7 @@ def load_vecnormalize(path: Path, venv, *, trust_pickle: bool = False):
         if not trust_pickle:
             raise UnsafeFileError(f"{path} is a pickle, which runs code when read; pass --trust-pickle if its source is trusted")
         return VecNormalize.load(str(path), venv)
-    arrays = read_npz(path, [f"{n}_{p}" for n in ("obs_rms", "ret_rms") for p in ("mean", "var", "count")] + [*VECNORMALIZE_SCALARS, "returns"])
+    arrays = read_npz(path, [*STATISTICS_ARRAYS, *VECNORMALIZE_SCALARS, "returns"])
     scalars = {name: arrays[name].item() for name in VECNORMALIZE_SCALARS}
     vec = VecNormalize(venv, norm_obs=bool(scalars["norm_obs"]), norm_reward=bool(scalars["norm_reward"]), clip_obs=float(scalars["clip_obs"]),
                        clip_reward=float(scalars["clip_reward"]), gamma=float(scalars["gamma"]), epsilon=float(scalars["epsilon"]))
@@ -217,8 +219,7 @@ def load_statistics(path: Path, vec) -> None:
     """Set the running observation and return statistics of the ``VecNormalize`` ``vec`` to
     those saved in ``path`` (``.npz``), keeping ``vec``'s own settings (clips, gamma): where a
     run starts from another run's model (``--init-from``)."""
-    arrays = read_npz(path, [f"{n}_{p}" for n in ("obs_rms", "ret_rms") for p in ("mean", "var", "count")])
-    _set_statistics(vec, arrays, path)
+    _set_statistics(vec, read_npz(path, STATISTICS_ARRAYS), path)
 
 
 def _set_statistics(vec, arrays: dict, path: Path) -> None:
